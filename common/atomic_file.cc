@@ -1,0 +1,77 @@
+#include "common/atomic_file.h"
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+#include <system_error>
+
+namespace pomona {
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path ParentOf(const fs::path& path) {
+  fs::path parent = path.parent_path();
+  return parent.empty() ? fs::path(".") : parent;
+}
+
+std::string UniqueSuffix() { return ".tmp." + std::to_string(::getpid()); }
+
+}  // namespace
+
+void WriteFileAtomic(const std::string& path, const std::string& content) {
+  const fs::path target(path);
+  if (!fs::is_directory(ParentOf(target))) {
+    throw std::runtime_error("cannot write '" + path + "': folder '" +
+                             ParentOf(target).string() + "' does not exist");
+  }
+  const fs::path tmp = target.string() + UniqueSuffix();
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out.write(content.data(), static_cast<std::streamsize>(content.size()));
+    out.flush();
+    if (!out) {
+      std::error_code ec;
+      fs::remove(tmp, ec);
+      throw std::runtime_error("cannot write '" + path + "'");
+    }
+  }
+  std::error_code ec;
+  fs::rename(tmp, target, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw std::runtime_error("cannot move '" + tmp.string() + "' to '" + path + "': " +
+                             ec.message());
+  }
+}
+
+void WriteFilesAtomic(const std::string& path,
+                      const std::function<void(const std::string&, const std::string&)>& write) {
+  const fs::path target(path);
+  const fs::path parent = ParentOf(target);
+  if (!fs::is_directory(parent)) {
+    throw std::runtime_error("cannot write '" + path + "': folder '" + parent.string() +
+                             "' does not exist");
+  }
+  const fs::path tmp_dir = parent / ("." + target.filename().string() + UniqueSuffix());
+  std::error_code ec;
+  fs::remove_all(tmp_dir, ec);
+  fs::create_directory(tmp_dir);
+  try {
+    write(tmp_dir.string(), target.filename().string());
+    const fs::path main_file = tmp_dir / target.filename();
+    if (!fs::exists(main_file)) throw std::runtime_error("cannot write '" + path + "'");
+    for (const auto& entry : fs::directory_iterator(tmp_dir)) {
+      if (entry.path() != main_file) fs::rename(entry.path(), parent / entry.path().filename());
+    }
+    fs::rename(main_file, target);
+  } catch (...) {
+    fs::remove_all(tmp_dir, ec);
+    throw;
+  }
+  fs::remove_all(tmp_dir, ec);
+}
+
+}  // namespace pomona

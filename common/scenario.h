@@ -1,0 +1,289 @@
+#pragma once
+
+// The scenario: everything one run needs, as plain structs with defaults. Units are SI
+// (metres, seconds, kilograms, newtons, radians unless a key says _deg). Defaults come from
+// ../shared/FACTS.md where a figure exists there; figures marked "unconfirmed" are defaults only.
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "common/config.h"
+
+namespace pomona {
+
+struct TreeConfig {
+  Interval height_m{3.0, 3.5};           // tall spindle 3 - 3.7 m (FACTS: orchards)
+  double trunk_radius_m = 0.035;         // leader radius at the ground
+  double tip_radius_m = 0.008;           // leader radius at the top
+  double first_lateral_height_m = 0.6;   // lowest lateral (fruit at least 0.6 m up, FACTS)
+  int laterals_min = 14;
+  int laterals_max = 20;
+  Interval lateral_length_m{0.25, 0.45};  // spindle laterals are short (canopy ~0.9 m deep)
+  double lateral_radius_ratio = 0.45;     // lateral base radius / leader radius at its height
+  double lateral_taper = 0.35;            // lateral tip radius / base radius
+  Interval lateral_droop_deg{-10.0, 25.0};  // downward pitch of laterals
+  double segment_length_m = 0.15;         // capsule length used to discretise branches
+  double crookedness_deg = 6.0;           // random bend between consecutive segments
+
+  template <class V>
+  void Visit(V& v) {
+    v.Field("height_m", height_m, Range{0.5, 8.0});
+    v.Field("trunk_radius_m", trunk_radius_m, Range{0.005, 0.3});
+    v.Field("tip_radius_m", tip_radius_m, Range{0.002, 0.3});
+    v.Field("first_lateral_height_m", first_lateral_height_m, Range{0.1, 5.0});
+    v.Field("laterals_min", laterals_min, Range{0, 200});
+    v.Field("laterals_max", laterals_max, Range{0, 200});
+    v.Field("lateral_length_m", lateral_length_m, Range{0.05, 3.0});
+    v.Field("lateral_radius_ratio", lateral_radius_ratio, Range{0.05, 1.0});
+    v.Field("lateral_taper", lateral_taper, Range{0.05, 1.0});
+    v.Field("lateral_droop_deg", lateral_droop_deg, Range{-60.0, 80.0});
+    v.Field("segment_length_m", segment_length_m, Range{0.02, 1.0});
+    v.Field("crookedness_deg", crookedness_deg, Range{0.0, 45.0});
+  }
+};
+
+struct TrellisConfig {
+  double post_spacing_m = 4.0;           // a post every 3 - 4 trees
+  double post_radius_m = 0.05;
+  double post_height_m = 3.3;
+  std::vector<double> wire_heights_m{0.8, 1.5, 2.2, 2.9};  // 3 - 4 wires (FACTS: orchards)
+  double wire_radius_m = 0.0015;
+  double v_angle_deg = 15.0;             // v_trellis: lean of each side from vertical
+
+  template <class V>
+  void Visit(V& v) {
+    v.Field("post_spacing_m", post_spacing_m, Range{0.5, 30.0});
+    v.Field("post_radius_m", post_radius_m, Range{0.01, 0.3});
+    v.Field("post_height_m", post_height_m, Range{0.5, 8.0});
+    v.Field("wire_heights_m", wire_heights_m, Range{0.1, 8.0});
+    v.Field("wire_radius_m", wire_radius_m, Range{0.0005, 0.02});
+    v.Field("v_angle_deg", v_angle_deg, Range{0.0, 40.0});
+  }
+};
+
+struct FruitConfig {
+  int per_tree = 40;
+  Interval diameter_m{0.065, 0.085};     // 60 - 90 mm (FACTS: apples)
+  double density_kg_m3 = 830.0;          // mass from size; gives ~130 - 300 g (unconfirmed)
+  double clustering = 0.3;               // probability that a fruit joins the previous spur
+  int max_cluster = 3;                   // fruit per spur at most
+  double red = 0.6;                      // colour mix, normalised: red, bicolour, green
+  double bicolour = 0.3;
+  double green = 0.1;
+  double clearance_m = 0.005;            // free gap to wood, wire and other fruit at rest
+
+  template <class V>
+  void Visit(V& v) {
+    v.Field("per_tree", per_tree, Range{0, 1000});
+    v.Field("diameter_m", diameter_m, Range{0.02, 0.15});
+    v.Field("density_kg_m3", density_kg_m3, Range{100.0, 2000.0});
+    v.Field("clustering", clustering, Range{0.0, 1.0});
+    v.Field("max_cluster", max_cluster, Range{1, 10});
+    v.Field("red", red, Range{0.0, 1.0});
+    v.Field("bicolour", bicolour, Range{0.0, 1.0});
+    v.Field("green", green, Range{0.0, 1.0});
+    v.Field("clearance_m", clearance_m, Range{0.0, 0.1});
+  }
+};
+
+struct StemConfig {
+  Interval length_m{0.015, 0.040};       // FACTS: apples
+  Interval diameter_m{0.002, 0.003};
+  Interval pull_threshold_n{28.0, 47.0};  // straight pull (FACTS: MSU thesis 2022)
+  Interval twist_threshold_nm{0.05, 0.26};
+  // Bending moment at the abscission layer that detaches a fruit on its own; a lift bends the
+  // stem there, which is why lift-and-twist needs less force than a straight pull (unconfirmed).
+  Interval bend_threshold_nm{0.3, 0.6};
+
+  template <class V>
+  void Visit(V& v) {
+    v.Field("length_m", length_m, Range{0.002, 0.2});
+    v.Field("diameter_m", diameter_m, Range{0.0005, 0.02});
+    v.Field("pull_threshold_n", pull_threshold_n, Range{0.1, 500.0});
+    v.Field("twist_threshold_nm", twist_threshold_nm, Range{0.001, 50.0});
+    v.Field("bend_threshold_nm", bend_threshold_nm, Range{0.001, 50.0});
+  }
+};
+
+struct LeafConfig {
+  // Leaves per metre of modelled branch; they stand for the leaves of the shoots and spurs that
+  // are not modelled as wood, so they spread up to petiole_m.hi from the axis (unconfirmed).
+  double per_metre = 120.0;
+  Interval length_m{0.05, 0.10};         // FACTS: apples (unconfirmed)
+  double width_ratio = 0.45;             // leaf width / length
+  double thickness_m = 0.001;            // collider thickness
+  Interval petiole_m{0.01, 0.12};        // distance of a leaf's base from the branch surface
+
+  template <class V>
+  void Visit(V& v) {
+    v.Field("per_metre", per_metre, Range{0.0, 500.0});
+    v.Field("length_m", length_m, Range{0.005, 0.5});
+    v.Field("width_ratio", width_ratio, Range{0.05, 2.0});
+    v.Field("thickness_m", thickness_m, Range{0.0001, 0.01});
+    v.Field("petiole_m", petiole_m, Range{0.0, 0.2});
+  }
+};
+
+struct OrchardConfig {
+  std::string architecture = "tall_spindle";  // tall_spindle | planar_wall | v_trellis
+  int trees = 1;
+  double spacing_m = 1.0;                // in-row spacing 0.9 - 1.2 m (FACTS: orchards)
+  double canopy_depth_m = 0.9;           // across the row
+  TreeConfig tree;
+  TrellisConfig trellis;
+  FruitConfig fruit;
+  StemConfig stem;
+  LeafConfig leaves;
+
+  template <class V>
+  void Visit(V& v) {
+    v.Field("architecture", architecture, {"tall_spindle", "planar_wall", "v_trellis"});
+    v.Field("trees", trees, Range{1, 200});
+    v.Field("spacing_m", spacing_m, Range{0.2, 10.0});
+    v.Field("canopy_depth_m", canopy_depth_m, Range{0.1, 5.0});
+    v.Section("tree", tree);
+    v.Section("trellis", trellis);
+    v.Section("fruit", fruit);
+    v.Section("stem", stem);
+    v.Section("leaves", leaves);
+  }
+};
+
+// Robot placement. The row runs along x with its trunks on y = 0; the robot stands on the -y side
+// facing +y.
+struct RobotConfig {
+  double x_m = 0.0;                      // position along the row
+  double row_distance_m = 1.0;           // arm base to the trunk line (0.8 - 1.2 m in the paper)
+  double arm_height_m = 1.3;             // arm base (shoulder axis foot) above the ground
+  double reach_m = 0.85;                 // UR5 reach (FACTS: UR5)
+
+  template <class V>
+  void Visit(V& v) {
+    v.Field("x_m", x_m, Range{-100.0, 100.0});
+    v.Field("row_distance_m", row_distance_m, Range{0.2, 5.0});
+    v.Field("arm_height_m", arm_height_m, Range{0.0, 4.0});
+    v.Field("reach_m", reach_m, Range{0.1, 3.0});
+  }
+};
+
+struct CameraConfig {
+  int width = 640;
+  int height = 480;
+  double hfov_deg = 69.0;                // D435 colour FOV about 69 x 42 deg (FACTS: D435)
+
+  template <class V>
+  void Visit(V& v) {
+    v.Field("width", width, Range{16, 4096});
+    v.Field("height", height, Range{16, 4096});
+    v.Field("hfov_deg", hfov_deg, Range{10.0, 170.0});
+  }
+};
+
+struct CamerasConfig {
+  CameraConfig base;
+  CameraConfig wrist;
+
+  template <class V>
+  void Visit(V& v) {
+    v.Section("base", base);
+    v.Section("wrist", wrist);
+  }
+};
+
+struct PerceptionConfig {
+  std::string kind = "classical";        // oracle | classical | a3n
+
+  template <class V>
+  void Visit(V& v) {
+    v.Field("kind", kind, {"oracle", "classical", "a3n"});
+  }
+};
+
+struct PlannerConfig {
+  std::string name = "RRTConnect";
+  double time_limit_s = 1.0;
+
+  template <class V>
+  void Visit(V& v) {
+    v.Field("name", name,
+            {"RRTConnect", "RRT", "RRTstar", "BITstar", "PRM", "PRMstar", "LazyPRMstar", "KPIECE1",
+             "BKPIECE1", "LBKPIECE1", "EST", "SBL", "InformedRRTstar"});
+    v.Field("time_limit_s", time_limit_s, Range{0.001, 600.0});
+  }
+};
+
+struct StrategyConfig {
+  std::string kind = "global_to_local";  // global | local | global_to_local
+
+  template <class V>
+  void Visit(V& v) {
+    v.Field("kind", kind, {"global", "local", "global_to_local"});
+  }
+};
+
+struct MapConfig {
+  double resolution = 0.05;              // OctoMap leaf size; the paper used 5 cm
+
+  template <class V>
+  void Visit(V& v) {
+    v.Field("resolution", resolution, Range{0.005, 0.5});
+  }
+};
+
+struct PhysicsConfig {
+  double rate_hz = 240.0;
+  int solver_iterations = 10;
+  double gravity_mps2 = 9.81;
+  // Let bodies at rest sleep (Bullet deactivation); contacts and applied forces wake them.
+  bool sleeping = true;
+
+  template <class V>
+  void Visit(V& v) {
+    v.Field("rate_hz", rate_hz, Range{30.0, 10000.0});
+    v.Field("solver_iterations", solver_iterations, Range{1, 500});
+    v.Field("gravity_mps2", gravity_mps2, Range{0.0, 100.0});
+    v.Field("sleeping", sleeping);
+  }
+};
+
+struct Scenario {
+  std::string name = "unnamed";
+  std::uint64_t seed = 1;
+  int episodes = 1;
+  OrchardConfig orchard;
+  RobotConfig robot;
+  CamerasConfig cameras;
+  PerceptionConfig perception;
+  PlannerConfig planner;
+  StrategyConfig strategy;
+  MapConfig map;
+  PhysicsConfig physics;
+
+  template <class V>
+  void Visit(V& v) {
+    v.Field("name", name);
+    v.Field("seed", seed);
+    v.Field("episodes", episodes, Range{1, 100000});
+    v.Section("orchard", orchard);
+    v.Section("robot", robot);
+    v.Section("cameras", cameras);
+    v.Section("perception", perception);
+    v.Section("planner", planner);
+    v.Section("strategy", strategy);
+    v.Section("map", map);
+    v.Section("physics", physics);
+  }
+};
+
+// Loads a scenario file, applies "key.path=value" overrides, validates every key and the
+// cross-field rules. Throws ConfigError naming the file (or the --set), the key and the value.
+Scenario LoadScenario(const std::string& path, const std::vector<std::string>& overrides = {});
+// Same, from YAML text; `source` names it in errors.
+Scenario ParseScenario(const std::string& yaml, const std::string& source,
+                       const std::vector<std::string>& overrides = {});
+// The effective scenario as YAML text.
+std::string DumpScenario(Scenario scenario);
+
+}  // namespace pomona

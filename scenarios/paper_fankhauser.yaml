@@ -1,0 +1,33 @@
+# A section of a modern tall-spindle apple orchard like the seed paper's field trials: three
+# trees 1 m apart, about 3.2 m tall, ~70 fruit and ~1000 leaves per tree, the arm base 0.8 m
+# from the trunk line (the base camera sits behind it, about 1 m from the canopy).
+name: paper_fankhauser
+seed: 2024
+episodes: 1
+orchard:
+  architecture: tall_spindle
+  trees: 3
+  spacing_m: 1.0
+  canopy_depth_m: 0.9
+  tree:
+    height_m: [3.0, 3.4]
+    laterals_min: 24
+    laterals_max: 30
+    lateral_length_m: [0.3, 0.5]
+  fruit:
+    per_tree: 75
+    diameter_m: [0.065, 0.085]
+  leaves:
+    per_metre: 120
+robot:
+  x_m: 0.0
+  row_distance_m: 0.8
+  arm_height_m: 1.3
+perception:
+  kind: classical
+strategy:
+  kind: global_to_local
+planner:
+  name: RRTConnect
+map:
+  resolution: 0.05

@@ -1,0 +1,24 @@
+# One small tall-spindle tree in front of the robot: the fastest scenario, used by `tools/run`.
+name: quickstart
+seed: 7
+episodes: 1
+orchard:
+  architecture: tall_spindle
+  trees: 1
+  tree:
+    height_m: [2.6, 2.8]
+    laterals_min: 10
+    laterals_max: 12
+  fruit:
+    per_tree: 30
+  leaves:
+    per_metre: 100
+robot:
+  row_distance_m: 0.75
+  arm_height_m: 1.2
+perception:
+  kind: oracle
+strategy:
+  kind: global_to_local
+planner:
+  name: RRTConnect

@@ -1,0 +1,18 @@
+# A planar fruiting wall on a four-wire trellis: robot-friendly, fruit close to one plane.
+name: trellis
+seed: 11
+orchard:
+  architecture: planar_wall
+  trees: 4
+  spacing_m: 0.9
+  canopy_depth_m: 0.5
+  tree:
+    height_m: [3.0, 3.2]
+    laterals_min: 12
+    laterals_max: 16
+    lateral_length_m: [0.35, 0.6]
+  fruit:
+    per_tree: 35
+robot:
+  row_distance_m: 0.8
+  arm_height_m: 1.2

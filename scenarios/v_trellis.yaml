@@ -1,0 +1,17 @@
+# A V-trellis: trees lean alternately towards and away from the robot by 15 degrees.
+name: v_trellis
+seed: 5
+orchard:
+  architecture: v_trellis
+  trees: 4
+  spacing_m: 0.9
+  canopy_depth_m: 0.6
+  tree:
+    height_m: [3.0, 3.3]
+    lateral_length_m: [0.3, 0.5]
+  trellis:
+    v_angle_deg: 15
+  fruit:
+    per_tree: 35
+robot:
+  row_distance_m: 1.0

@@ -1,0 +1,36 @@
+#pragma once
+
+// Triangle meshes of orchard parts, shared by the mesh exporter and (later) the renderer.
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <vector>
+
+#include "sim/orchard.h"
+
+namespace pomona {
+
+struct TriangleMesh {
+  std::vector<Eigen::Vector3f> positions;  // metres, world frame
+  std::vector<Eigen::Vector3f> normals;    // unit, per vertex
+  std::vector<Eigen::Vector3f> colours;    // linear RGB in [0, 1], per vertex
+  std::vector<std::uint32_t> indices;      // three per triangle, counter-clockwise from outside
+  size_t triangle_count() const { return indices.size() / 3; }
+};
+
+// A tapered tube from s.p0 to s.p1 with `sides` facets, closed by flat end caps.
+void AppendTube(TriangleMesh& mesh, const Segment& s, int sides, const Eigen::Vector3f& colour);
+// A UV sphere with `rings` latitude bands and 2 * rings longitude facets.
+void AppendSphere(TriangleMesh& mesh, const Eigen::Vector3d& centre, double radius, int rings,
+                  const Eigen::Vector3f& colour);
+// A box of half extents `half` at pose X_WB.
+void AppendBox(TriangleMesh& mesh, const Eigen::Isometry3d& X_WB, const Eigen::Vector3d& half,
+               const Eigen::Vector3f& colour);
+
+// Named meshes of a whole orchard section: "wood", "leaves", "trellis", "fruit", "ground".
+struct OrchardMeshes {
+  TriangleMesh wood, leaves, trellis, fruit, ground;
+};
+OrchardMeshes BuildOrchardMeshes(const Orchard& orchard);
+
+}  // namespace pomona

@@ -1,0 +1,304 @@
+#include "sim/world.h"
+
+#include <btBulletDynamicsCommon.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace pomona {
+namespace {
+
+enum ObjectKind : int { kWood = 1, kPost, kWire, kLeaf, kFruit, kGround };
+
+btVector3 ToBt(const Eigen::Vector3d& v) { return btVector3(v.x(), v.y(), v.z()); }
+Eigen::Vector3d ToEigen(const btVector3& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); }
+
+// A transform whose z axis runs from p0 to p1, placed at their midpoint.
+btTransform AlongSegment(const Segment& s) {
+  const Eigen::Vector3d d = (s.p1 - s.p0).normalized();
+  const Eigen::Quaterniond q = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), d);
+  btTransform t;
+  t.setOrigin(ToBt(0.5 * (s.p0 + s.p1)));
+  t.setRotation(btQuaternion(q.x(), q.y(), q.z(), q.w()));
+  return t;
+}
+
+}  // namespace
+
+struct World::Impl {
+  struct FruitBody {
+    btRigidBody* body = nullptr;
+    btGeneric6DofSpring2Constraint* stem = nullptr;
+    btJointFeedback feedback;
+    Eigen::Vector3d anchor;
+    Eigen::Vector3d axis;  // unit vector from the fruit centre up to the anchor, at rest
+    double pull_threshold = 0.0;   // N
+    double twist_threshold = 0.0;  // N m
+    double bend_threshold = 0.0;   // N m
+    bool attached = true;
+    StemLoad load;
+    Eigen::Vector3d force = Eigen::Vector3d::Zero();
+    Eigen::Vector3d torque = Eigen::Vector3d::Zero();
+  };
+
+  btDefaultCollisionConfiguration config;
+  btCollisionDispatcher dispatcher{&config};
+  btDbvtBroadphase broadphase;
+  btSequentialImpulseConstraintSolver solver;
+  btDiscreteDynamicsWorld world{&dispatcher, &broadphase, &solver, &config};
+
+  std::vector<std::unique_ptr<btCollisionShape>> shapes;
+  std::vector<std::unique_ptr<btRigidBody>> statics;
+  std::vector<std::unique_ptr<btRigidBody>> fruit_bodies;
+  std::vector<std::unique_ptr<btGeneric6DofSpring2Constraint>> stems;
+  std::vector<FruitBody> fruits;
+
+  ~Impl() {
+    for (auto& c : stems) world.removeConstraint(c.get());
+    for (auto& b : fruit_bodies) world.removeRigidBody(b.get());
+    for (auto& b : statics) world.removeRigidBody(b.get());
+  }
+
+  btCollisionShape* Keep(btCollisionShape* shape) {
+    shapes.emplace_back(shape);
+    return shape;
+  }
+
+  void AddStatic(btCollisionShape* shape, const btTransform& pose, ObjectKind kind, int index) {
+    btRigidBody::btRigidBodyConstructionInfo info(0.0, nullptr, Keep(shape));
+    info.m_startWorldTransform = pose;
+    info.m_friction = 0.8;
+    auto body = std::make_unique<btRigidBody>(info);
+    body->setUserIndex(kind);
+    body->setUserIndex2(index);
+    if (kind == kLeaf) {
+      body->setCollisionFlags(body->getCollisionFlags() | btCollisionObject::CF_NO_CONTACT_RESPONSE);
+    }
+    world.addRigidBody(body.get());
+    statics.push_back(std::move(body));
+  }
+};
+
+World::World(const Orchard& orchard, const PhysicsConfig& physics) : impl_(new Impl) {
+  if (!(physics.rate_hz > 0.0)) {
+    throw std::invalid_argument("World: physics.rate_hz must be positive, got " +
+                                std::to_string(physics.rate_hz));
+  }
+  dt_ = 1.0 / physics.rate_hz;
+  Impl& m = *impl_;
+  m.world.setGravity(btVector3(0, 0, -physics.gravity_mps2));
+  m.world.getSolverInfo().m_numIterations = physics.solver_iterations;
+  // Static wood and leaves never move: recomputing their bounding boxes every step (Bullet's
+  // default) would cost more than the whole simulation of the fruit.
+  m.world.setForceUpdateAllAabbs(false);
+
+  m.AddStatic(new btStaticPlaneShape(btVector3(0, 0, 1), 0), btTransform::getIdentity(), kGround,
+              0);
+  for (size_t i = 0; i < orchard.branches.size(); ++i) {
+    const Segment& s = orchard.branches[i];
+    m.AddStatic(new btCapsuleShapeZ(s.max_radius(), s.length()), AlongSegment(s), kWood,
+                static_cast<int>(i));
+  }
+  for (size_t i = 0; i < orchard.posts.size(); ++i) {
+    const Segment& s = orchard.posts[i];
+    m.AddStatic(new btCylinderShapeZ(btVector3(s.r0, s.r0, 0.5 * s.length())), AlongSegment(s),
+                kPost, static_cast<int>(i));
+  }
+  for (size_t i = 0; i < orchard.wires.size(); ++i) {
+    const Segment& s = orchard.wires[i];
+    m.AddStatic(new btCapsuleShapeZ(s.r0, s.length()), AlongSegment(s), kWire,
+                static_cast<int>(i));
+  }
+  for (size_t i = 0; i < orchard.leaves.size(); ++i) {
+    const Leaf& l = orchard.leaves[i];
+    auto* box = new btBoxShape(btVector3(0.5 * l.length, 0.5 * l.width, 0.5 * l.thickness));
+    box->setMargin(std::min(0.0004, 0.25 * l.thickness));  // the default 4 cm swamps a leaf
+    const Eigen::Quaterniond q(l.X_WL.linear());
+    btTransform pose(btQuaternion(q.x(), q.y(), q.z(), q.w()), ToBt(l.X_WL.translation()));
+    m.AddStatic(box, pose, kLeaf, static_cast<int>(i));
+  }
+
+  m.fruits.resize(orchard.fruits.size());
+  for (size_t i = 0; i < orchard.fruits.size(); ++i) {
+    const Fruit& f = orchard.fruits[i];
+    btCollisionShape* sphere = m.Keep(new btSphereShape(f.radius));
+    btVector3 inertia;
+    sphere->calculateLocalInertia(f.mass, inertia);
+    btRigidBody::btRigidBodyConstructionInfo info(f.mass, nullptr, sphere, inertia);
+    info.m_startWorldTransform = btTransform(btQuaternion::getIdentity(), ToBt(f.centre));
+    info.m_friction = 0.6;
+    info.m_rollingFriction = 0.001;
+    info.m_restitution = 0.1;
+    info.m_linearDamping = 0.05;
+    info.m_angularDamping = 0.1;
+    auto body = std::make_unique<btRigidBody>(info);
+    body->setUserIndex(kFruit);
+    body->setUserIndex2(static_cast<int>(i));
+    body->setSleepingThresholds(0.005, 0.02);
+    if (!physics.sleeping) body->setActivationState(DISABLE_DEACTIVATION);
+    m.world.addRigidBody(body.get());
+
+    Impl::FruitBody& fb = m.fruits[i];
+    fb.body = body.get();
+    fb.anchor = f.stem_anchor;
+    fb.axis = (f.stem_anchor - f.centre).normalized();
+    fb.pull_threshold = f.pull_threshold_n;
+    fb.twist_threshold = f.twist_threshold_nm;
+    fb.bend_threshold = f.bend_threshold_nm;
+    // The stem frame sits at the anchor; in the fruit's frame that is anchor - centre.
+    const btTransform frame_in_fruit(btQuaternion::getIdentity(), ToBt(f.stem_anchor - f.centre));
+    auto stem = std::make_unique<btGeneric6DofSpring2Constraint>(*body, frame_in_fruit);
+    stem->setLinearLowerLimit(btVector3(0, 0, 0));
+    stem->setLinearUpperLimit(btVector3(0, 0, 0));
+    stem->setAngularLowerLimit(btVector3(0, 0, 0));
+    stem->setAngularUpperLimit(btVector3(0, 0, 0));
+    stem->setJointFeedback(&fb.feedback);
+    stem->enableFeedback(true);
+    m.world.addConstraint(stem.get(), true);
+    fb.stem = stem.get();
+    fb.load.tension_n = f.mass * physics.gravity_mps2;
+    m.stems.push_back(std::move(stem));
+    m.fruit_bodies.push_back(std::move(body));
+  }
+}
+
+World::~World() = default;
+
+int World::fruit_count() const { return static_cast<int>(impl_->fruits.size()); }
+
+void World::Step(int steps) {
+  Impl& m = *impl_;
+  for (int s = 0; s < steps; ++s) {
+    for (auto& f : m.fruits) {
+      if (f.force.isZero() && f.torque.isZero()) continue;
+      f.body->activate(true);
+      f.body->applyCentralForce(ToBt(f.force));
+      f.body->applyTorque(ToBt(f.torque));
+    }
+    m.world.stepSimulation(dt_, 0, dt_);
+    time_ += dt_;
+    for (size_t i = 0; i < m.fruits.size(); ++i) {
+      auto& f = m.fruits[i];
+      if (!f.attached || !f.body->isActive()) continue;  // a sleeping fruit's load is unchanged
+      const Eigen::Vector3d force = ToEigen(f.feedback.m_appliedForceBodyB);
+      const Eigen::Vector3d torque_com = ToEigen(f.feedback.m_appliedTorqueBodyB);
+      const Eigen::Vector3d com = ToEigen(f.body->getCenterOfMassPosition());
+      // The stem's wrench on the fruit, moved from the centre of mass to the abscission point.
+      const Eigen::Vector3d torque = torque_com + (com - f.anchor).cross(force);
+      StemLoad& load = f.load;
+      load.tension_n = force.dot(f.axis);
+      load.twist_nm = std::abs(torque.dot(f.axis));
+      load.bend_nm = (torque - torque.dot(f.axis) * f.axis).norm();
+      const double pull = std::max(load.tension_n, 0.0) / f.pull_threshold;
+      const double twist = load.twist_nm / f.twist_threshold;
+      const double bend = load.bend_nm / f.bend_threshold;
+      load.failure_index = pull * pull + twist * twist + bend * bend;
+      if (load.failure_index >= 1.0) {
+        m.world.removeConstraint(f.stem);
+        f.attached = false;
+        f.body->activate(true);
+        const char* cause = pull >= twist && pull >= bend ? "pull" : (twist >= bend ? "twist" : "bend");
+        detachments_.push_back({static_cast<int>(i), time_, load, cause});
+      }
+    }
+  }
+}
+
+namespace {
+void CheckIndex(int i, size_t n) {
+  if (i < 0 || static_cast<size_t>(i) >= n) {
+    throw std::out_of_range("World: fruit index " + std::to_string(i) + " out of range [0, " +
+                            std::to_string(n) + ")");
+  }
+}
+}  // namespace
+
+Eigen::Vector3d World::FruitPosition(int i) const {
+  CheckIndex(i, impl_->fruits.size());
+  return ToEigen(impl_->fruits[i].body->getCenterOfMassPosition());
+}
+
+Eigen::Quaterniond World::FruitOrientation(int i) const {
+  CheckIndex(i, impl_->fruits.size());
+  const btQuaternion q = impl_->fruits[i].body->getOrientation();
+  return Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z());
+}
+
+Eigen::Vector3d World::FruitVelocity(int i) const {
+  CheckIndex(i, impl_->fruits.size());
+  return ToEigen(impl_->fruits[i].body->getLinearVelocity());
+}
+
+bool World::IsAttached(int i) const {
+  CheckIndex(i, impl_->fruits.size());
+  return impl_->fruits[i].attached;
+}
+
+const StemLoad& World::stem_load(int i) const {
+  CheckIndex(i, impl_->fruits.size());
+  return impl_->fruits[i].load;
+}
+
+void World::SetFruitWrench(int i, const Eigen::Vector3d& f, const Eigen::Vector3d& tau) {
+  CheckIndex(i, impl_->fruits.size());
+  impl_->fruits[i].force = f;
+  impl_->fruits[i].torque = tau;
+}
+
+ContactCounts World::CountContacts() const {
+  ContactCounts counts;
+  btDispatcher& d = impl_->dispatcher;
+  for (int k = 0; k < d.getNumManifolds(); ++k) {
+    const btPersistentManifold* pm = d.getManifoldByIndexInternal(k);
+    bool touching = false;
+    for (int j = 0; j < pm->getNumContacts() && !touching; ++j) {
+      touching = pm->getContactPoint(j).getDistance() <= 0.0;
+    }
+    if (!touching) continue;
+    int a = pm->getBody0()->getUserIndex();
+    int b = pm->getBody1()->getUserIndex();
+    if (a != kFruit) std::swap(a, b);
+    if (a != kFruit) continue;
+    switch (b) {
+      case kWood:
+      case kPost:
+      case kWire:
+        ++counts.fruit_wood;
+        break;
+      case kFruit:
+        ++counts.fruit_fruit;
+        break;
+      case kLeaf:
+        ++counts.fruit_leaf;
+        break;
+      case kGround:
+        ++counts.fruit_ground;
+        break;
+      default:
+        break;
+    }
+  }
+  return counts;
+}
+
+std::vector<double> World::Snapshot() const {
+  std::vector<double> out;
+  out.reserve(impl_->fruits.size() * 13);
+  for (const auto& f : impl_->fruits) {
+    const btTransform& t = f.body->getWorldTransform();
+    const btQuaternion q = t.getRotation();
+    const btVector3 v = f.body->getLinearVelocity();
+    const btVector3 w = f.body->getAngularVelocity();
+    for (double x : {double(t.getOrigin().x()), double(t.getOrigin().y()), double(t.getOrigin().z()),
+                     double(q.x()), double(q.y()), double(q.z()), double(q.w()), double(v.x()),
+                     double(v.y()), double(v.z()), double(w.x()), double(w.y()), double(w.z())}) {
+      out.push_back(x);
+    }
+  }
+  return out;
+}
+
+int World::static_object_count() const { return static_cast<int>(impl_->statics.size()); }
+
+}  // namespace pomona

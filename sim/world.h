@@ -1,0 +1,90 @@
+#pragma once
+
+// The physics world of one orchard section in Bullet: static wood (capsules), trellis posts
+// (cylinders) and wires (capsules), leaves as thin static boxes that detect contacts but exert no
+// force (soft obstacles: a gripper pushes through them, contacts are counted), a ground plane,
+// and every fruit as a dynamic sphere held at its spur by a breakable stem.
+//
+// Stem model: a joint locked in all six degrees of freedom between the spur (the abscission
+// point) and the fruit. After each step the wrench the stem carries at the abscission point is
+// split into tension N along the stem, twist T about it and bending moment M across it, and
+// the stem breaks when
+//     (max(N, 0) / N_pull)^2 + (T / T_twist)^2 + (M / M_bend)^2 >= 1,
+// with the three thresholds sampled per fruit. A straight pull needs N_pull on its own; lifting
+// (bending) and twisting share the budget, so a lift-and-twist pick detaches with less force.
+
+#include <Eigen/Geometry>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "common/scenario.h"
+#include "sim/orchard.h"
+
+namespace pomona {
+
+// Load on one stem during the last step, at the abscission point.
+struct StemLoad {
+  double tension_n = 0.0;      // along the stem, positive when pulling the fruit off
+  double twist_nm = 0.0;       // |torque about the stem axis|
+  double bend_nm = 0.0;        // |bending moment across the stem|
+  double failure_index = 0.0;  // >= 1 breaks the stem (formula above)
+};
+
+struct Detachment {
+  int fruit = 0;        // index into Orchard::fruits
+  double time_s = 0.0;  // simulated time of the step that broke the stem
+  StemLoad load;        // the load that broke it
+  std::string cause;    // the largest term: "pull", "twist" or "bend"
+};
+
+// Contact pairs touching in the current step, by kind.
+struct ContactCounts {
+  int fruit_wood = 0;    // fruit against branches, spurs, posts or wires
+  int fruit_fruit = 0;
+  int fruit_leaf = 0;
+  int fruit_ground = 0;
+};
+
+class World {
+ public:
+  // Builds the world; `orchard` must outlive it. Throws std::invalid_argument for a
+  // non-positive physics rate.
+  World(const Orchard& orchard, const PhysicsConfig& physics);
+  ~World();
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+
+  // Advances `steps` fixed steps of 1 / rate_hz seconds, breaking stems as loads require.
+  void Step(int steps = 1);
+  double time() const { return time_; }
+  double dt() const { return dt_; }
+  int fruit_count() const;
+
+  // State of fruit `i` (index into Orchard::fruits); throws std::out_of_range for a bad index.
+  Eigen::Vector3d FruitPosition(int i) const;
+  Eigen::Quaterniond FruitOrientation(int i) const;
+  Eigen::Vector3d FruitVelocity(int i) const;
+  bool IsAttached(int i) const;
+  const StemLoad& stem_load(int i) const;
+  const std::vector<Detachment>& detachments() const { return detachments_; }
+
+  // Applies force f (N, world frame, through the fruit centre) and torque tau (N m, world frame)
+  // to fruit i on every following step until changed; zero vectors clear it.
+  void SetFruitWrench(int i, const Eigen::Vector3d& f, const Eigen::Vector3d& tau);
+
+  ContactCounts CountContacts() const;
+  // Positions, orientations and velocities of every fruit, flattened, for determinism checks.
+  std::vector<double> Snapshot() const;
+
+  int static_object_count() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  double dt_ = 0.0;
+  double time_ = 0.0;
+  std::vector<Detachment> detachments_;
+};
+
+}  // namespace pomona

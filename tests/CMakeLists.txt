@@ -1,0 +1,47 @@
+include(GoogleTest)
+
+add_executable(pomona_common_tests
+  common/atomic_file_test.cc
+  common/config_test.cc
+  common/rng_test.cc
+)
+target_link_libraries(pomona_common_tests PRIVATE pomona::common GTest::gtest_main)
+gtest_discover_tests(pomona_common_tests)
+
+add_executable(pomona_sim_tests
+  sim/orchard_export_test.cc
+  sim/orchard_generator_test.cc
+  sim/world_test.cc
+)
+target_compile_definitions(pomona_sim_tests PRIVATE POMONA_SOURCE_DIR="${POMONA_SOURCE_DIR}")
+target_link_libraries(pomona_sim_tests PRIVATE pomona::sim assimp::assimp PkgConfig::TINYXML2
+                      GTest::gtest_main)
+gtest_discover_tests(pomona_sim_tests)
+
+# The CLI's contracts: exit codes and messages.
+set(EXPECT ${CMAKE_CURRENT_SOURCE_DIR}/tools/expect_exit.sh)
+set(POMONA $<TARGET_FILE:pomona>)
+set(DATA ${CMAKE_CURRENT_SOURCE_DIR}/data)
+foreach(s quickstart paper_fankhauser trellis v_trellis)
+  add_test(NAME cli.validate.${s}
+           COMMAND ${EXPECT} 0 "ok" ${POMONA} validate ${PROJECT_SOURCE_DIR}/scenarios/${s}.yaml)
+endforeach()
+add_test(NAME cli.validate.typo_key COMMAND ${EXPECT} 2
+         "orchard.fruit.per_tre: unknown key" ${POMONA} validate ${DATA}/typo_key.yaml)
+add_test(NAME cli.validate.negative_count COMMAND ${EXPECT} 2
+         "orchard.fruit.per_tree: -5 is out of range" ${POMONA} validate ${DATA}/negative_count.yaml)
+add_test(NAME cli.validate.string_number COMMAND ${EXPECT} 2
+         "orchard.spacing_m: 'wide' is not a number" ${POMONA} validate ${DATA}/string_number.yaml)
+add_test(NAME cli.validate.bad_set COMMAND ${EXPECT} 2 "--set orchard.trees=many: orchard.trees"
+         ${POMONA} validate ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml --set orchard.trees=many)
+add_test(NAME cli.validate.missing_file COMMAND ${EXPECT} 2 "scenario file not found"
+         ${POMONA} validate ${DATA}/does_not_exist.yaml)
+add_test(NAME cli.orchard.missing_file COMMAND ${EXPECT} 2 "scenario file not found"
+         ${POMONA} orchard ${DATA}/does_not_exist.yaml)
+add_test(NAME cli.orchard.bad_mesh_extension COMMAND ${EXPECT} 2 "unsupported extension"
+         ${POMONA} orchard ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml
+         --mesh ${CMAKE_CURRENT_BINARY_DIR}/cli_out/orchard.xyz)
+add_test(NAME cli.orchard.exports COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/orchard_exports.sh
+         ${POMONA} ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml
+         ${CMAKE_CURRENT_BINARY_DIR}/cli_out)
+add_test(NAME cli.help COMMAND ${EXPECT} 0 "orchard" ${POMONA} --help)

@@ -1,0 +1,4 @@
+seed: 1
+orchard:
+  fruit:
+    per_tree: -5

@@ -1,0 +1,134 @@
+#include "sim/orchard_generator.h"
+
+#include <gtest/gtest.h>
+
+#include "sim/orchard_export.h"
+
+namespace pomona {
+namespace {
+
+Scenario Load(const std::string& name) {
+  return LoadScenario(std::string(POMONA_SOURCE_DIR) + "/scenarios/" + name + ".yaml");
+}
+
+TEST(OrchardGeneratorTest, SameSeedGivesIdenticalOrchard) {
+  const Scenario s = Load("paper_fankhauser");
+  const Orchard a = GenerateOrchard(s.orchard, s.seed);
+  const Orchard b = GenerateOrchard(s.orchard, s.seed);
+  EXPECT_EQ(OrchardToJson(a).dump(), OrchardToJson(b).dump());
+}
+
+TEST(OrchardGeneratorTest, DifferentSeedsGiveDifferentOrchards) {
+  const Scenario s = Load("quickstart");
+  const Orchard a = GenerateOrchard(s.orchard, 1);
+  const Orchard b = GenerateOrchard(s.orchard, 2);
+  ASSERT_FALSE(a.fruits.empty());
+  ASSERT_FALSE(b.fruits.empty());
+  EXPECT_GT((a.fruits[0].centre - b.fruits[0].centre).norm(), 1e-3);
+  EXPECT_NE(OrchardToJson(a).dump(), OrchardToJson(b).dump());
+}
+
+TEST(OrchardGeneratorTest, LeafDensityDoesNotMoveFruit) {
+  // Each part of the generator draws from its own stream.
+  Scenario s = Load("quickstart");
+  const Orchard a = GenerateOrchard(s.orchard, s.seed);
+  s.orchard.leaves.per_metre *= 0.5;
+  const Orchard b = GenerateOrchard(s.orchard, s.seed);
+  ASSERT_EQ(a.fruits.size(), b.fruits.size());
+  EXPECT_LT(b.leaves.size(), a.leaves.size());
+  for (size_t i = 0; i < a.fruits.size(); ++i) {
+    EXPECT_EQ(a.fruits[i].centre, b.fruits[i].centre);
+  }
+}
+
+class ArchitectureTest : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(ArchitectureTest, FruitHangFreeOfWoodWiresAndEachOther) {
+  const Scenario s = Load(GetParam());
+  const Orchard dut = GenerateOrchard(s.orchard, s.seed);
+  ASSERT_GE(dut.fruits.size(), 0.8 * dut.fruits_requested);
+  const double gap = s.orchard.fruit.clearance_m - 1e-9;
+  for (const Fruit& f : dut.fruits) {
+    for (const auto* list : {&dut.branches, &dut.posts, &dut.wires}) {
+      for (const Segment& seg : *list) ASSERT_GE(SphereCapsuleGap(f.centre, f.radius, seg), gap);
+    }
+    for (const Fruit& g : dut.fruits) {
+      if (g.id != f.id) ASSERT_GE((f.centre - g.centre).norm() - f.radius - g.radius, gap);
+    }
+    // Hanging straight down from the anchor, a stem length above the fruit's top.
+    EXPECT_NEAR((f.stem_anchor - f.centre).norm(), f.stem_length + f.radius, 1e-12);
+    EXPECT_NEAR(f.stem_anchor.x(), f.centre.x(), 1e-12);
+    EXPECT_NEAR(f.stem_anchor.y(), f.centre.y(), 1e-12);
+    EXPECT_GT(f.centre.z() - f.radius, 0.3);
+  }
+}
+
+TEST_P(ArchitectureTest, LeavesNeverIntersectFruit) {
+  const Scenario s = Load(GetParam());
+  const Orchard dut = GenerateOrchard(s.orchard, s.seed);
+  ASSERT_GT(dut.leaves.size(), 100u);
+  for (const Leaf& l : dut.leaves) {
+    const Eigen::Vector3d half(0.5 * l.length, 0.5 * l.width, 0.5 * l.thickness);
+    for (const Fruit& f : dut.fruits) {
+      const Eigen::Vector3d p = l.X_WL.inverse() * f.centre;
+      ASSERT_GT((p - p.cwiseMax(-half).cwiseMin(half)).norm(), f.radius);
+    }
+  }
+}
+
+TEST_P(ArchitectureTest, PropertiesWithinConfiguredRanges) {
+  const Scenario s = Load(GetParam());
+  const Orchard dut = GenerateOrchard(s.orchard, s.seed);
+  const StemConfig& stem = s.orchard.stem;
+  for (const Fruit& f : dut.fruits) {
+    EXPECT_GE(2 * f.radius, s.orchard.fruit.diameter_m.lo);
+    EXPECT_LE(2 * f.radius, s.orchard.fruit.diameter_m.hi);
+    EXPECT_GT(f.mass, 0.09);  // 60 - 90 mm apples weigh about 130 - 300 g (FACTS)
+    EXPECT_LT(f.mass, 0.35);
+    EXPECT_GE(f.pull_threshold_n, stem.pull_threshold_n.lo);
+    EXPECT_LE(f.pull_threshold_n, stem.pull_threshold_n.hi);
+    EXPECT_GE(f.twist_threshold_nm, stem.twist_threshold_nm.lo);
+    EXPECT_LE(f.twist_threshold_nm, stem.twist_threshold_nm.hi);
+    EXPECT_GE(f.stem_length, stem.length_m.lo);
+    EXPECT_LE(f.stem_length, stem.length_m.hi);
+  }
+  for (const Tree& t : dut.trees) {
+    EXPECT_GE(t.height, s.orchard.tree.height_m.lo);
+    EXPECT_LE(t.height, s.orchard.tree.height_m.hi);
+  }
+  // Laterals stay inside the canopy depth (small slack for the random bends).
+  for (const Segment& b : dut.branches) {
+    const double lean = dut.architecture == "v_trellis" ? b.p1.z() * std::tan(0.3) : 0.0;
+    EXPECT_LE(std::abs(b.p1.y()), 0.5 * s.orchard.canopy_depth_m + lean + 0.05);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenarios, ArchitectureTest,
+                         ::testing::Values("quickstart", "paper_fankhauser", "trellis",
+                                           "v_trellis"));
+
+TEST(OrchardGeneratorTest, TrellisOnlyForWalls) {
+  const Scenario spindle = Load("paper_fankhauser");
+  EXPECT_TRUE(GenerateOrchard(spindle.orchard, 1).posts.empty());
+  const Scenario wall = Load("trellis");
+  const Orchard planar = GenerateOrchard(wall.orchard, 1);
+  EXPECT_GE(planar.posts.size(), 2u);
+  EXPECT_EQ(planar.wires.size(), wall.orchard.trellis.wire_heights_m.size());
+  for (const Segment& w : planar.wires) EXPECT_NEAR(w.p0.y(), 0.0, 1e-12);
+  const Scenario v = Load("v_trellis");
+  const Orchard vee = GenerateOrchard(v.orchard, 1);
+  EXPECT_EQ(vee.wires.size(), 2 * v.orchard.trellis.wire_heights_m.size());
+}
+
+TEST(OrchardGeneratorTest, PaperSectionHasFifteenToTwentyFiveFruitInReach) {
+  const Scenario s = Load("paper_fankhauser");
+  const Orchard dut = GenerateOrchard(s.orchard, s.seed);
+  const int n = FruitWithinReach(dut, s.robot);
+  EXPECT_GE(n, 15);
+  EXPECT_LE(n, 25);
+  EXPECT_GE(s.robot.row_distance_m, 0.8);
+  EXPECT_LE(s.robot.row_distance_m, 1.2);
+}
+
+}  // namespace
+}  // namespace pomona

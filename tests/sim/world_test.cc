@@ -1,0 +1,202 @@
+#include "sim/world.h"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "sim/orchard_generator.h"
+
+namespace pomona {
+namespace {
+
+using Eigen::Vector3d;
+
+Scenario Load(const std::string& name) {
+  return LoadScenario(std::string(POMONA_SOURCE_DIR) + "/scenarios/" + name + ".yaml");
+}
+
+class WorldTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    scenario_ = Load("quickstart");
+    orchard_ = GenerateOrchard(scenario_.orchard, scenario_.seed);
+    ASSERT_GE(orchard_.fruits.size(), 6u);
+  }
+  double Weight(int i) const { return orchard_.fruits[i].mass * scenario_.physics.gravity_mps2; }
+  // Ramps fruit i's external wrench up over 0.25 s, holds it for 1 s, and reports whether the
+  // stem still holds.
+  static void RampAndHold(World& w, const std::vector<std::pair<Vector3d, Vector3d>>& wrenches) {
+    const int ramp = static_cast<int>(0.25 / w.dt());
+    for (int k = 1; k <= ramp; ++k) {
+      for (size_t i = 0; i < wrenches.size(); ++i) {
+        const double s = static_cast<double>(k) / ramp;
+        w.SetFruitWrench(static_cast<int>(i), s * wrenches[i].first, s * wrenches[i].second);
+      }
+      w.Step();
+    }
+    w.Step(static_cast<int>(1.0 / w.dt()));
+  }
+  Scenario scenario_;
+  Orchard orchard_;
+};
+
+TEST_F(WorldTest, StemCarriesTheFruitWeightAtRest) {
+  World dut(orchard_, scenario_.physics);
+  dut.Step(60);
+  for (int i = 0; i < dut.fruit_count(); ++i) {
+    EXPECT_NEAR(dut.stem_load(i).tension_n, Weight(i), 0.01 * Weight(i)) << "fruit " << i;
+    EXPECT_LT(dut.stem_load(i).bend_nm, 1e-3);
+    EXPECT_LT(dut.stem_load(i).twist_nm, 1e-3);
+  }
+}
+
+TEST_F(WorldTest, PullJustBelowThresholdHoldsJustAboveDetaches) {
+  const int n = 6;
+  for (double k : {0.97, 1.03}) {
+    World dut(orchard_, scenario_.physics);
+    std::vector<std::pair<Vector3d, Vector3d>> wrenches;
+    for (int i = 0; i < n; ++i) {
+      // Stem tension = external pull + weight.
+      const double pull = k * orchard_.fruits[i].pull_threshold_n - Weight(i);
+      wrenches.push_back({Vector3d(0, 0, -pull), Vector3d::Zero()});
+    }
+    RampAndHold(dut, wrenches);
+    for (int i = 0; i < n; ++i) EXPECT_EQ(dut.IsAttached(i), k < 1.0) << "fruit " << i << " k " << k;
+    if (k > 1.0) {
+      // A detached fruit, still pulled, may knock others off on its way down: check the first n.
+      std::vector<Detachment> pulled;
+      for (const Detachment& d : dut.detachments()) {
+        if (d.fruit < n) pulled.push_back(d);
+      }
+      ASSERT_EQ(pulled.size(), static_cast<size_t>(n));
+      for (const Detachment& d : pulled) {
+        EXPECT_EQ(d.cause, "pull");
+        EXPECT_NEAR(d.load.tension_n, orchard_.fruits[d.fruit].pull_threshold_n,
+                    0.04 * orchard_.fruits[d.fruit].pull_threshold_n);
+      }
+    }
+  }
+}
+
+TEST_F(WorldTest, TwistJustBelowThresholdHoldsJustAboveDetaches) {
+  const int n = 6;
+  for (double k : {0.97, 1.03}) {
+    World dut(orchard_, scenario_.physics);
+    std::vector<std::pair<Vector3d, Vector3d>> wrenches;
+    for (int i = 0; i < n; ++i) {
+      wrenches.push_back({Vector3d::Zero(),
+                          Vector3d(0, 0, k * orchard_.fruits[i].twist_threshold_nm)});
+    }
+    RampAndHold(dut, wrenches);
+    for (int i = 0; i < n; ++i) EXPECT_EQ(dut.IsAttached(i), k < 1.0) << "fruit " << i << " k " << k;
+    for (const Detachment& d : dut.detachments()) {
+      if (d.fruit < n) EXPECT_EQ(d.cause, "twist");
+    }
+  }
+}
+
+TEST_F(WorldTest, LiftAndTwistDetachesWithLessForceThanAStraightPull) {
+  const int n = 6;
+  auto run = [&](double pull_frac, double twist_frac) {
+    World w(orchard_, scenario_.physics);
+    std::vector<std::pair<Vector3d, Vector3d>> wrenches;
+    for (int i = 0; i < n; ++i) {
+      const Fruit& f = orchard_.fruits[i];
+      const double pull = pull_frac * f.pull_threshold_n - Weight(i);
+      wrenches.push_back({Vector3d(0, 0, -pull), Vector3d(0, 0, twist_frac * f.twist_threshold_nm)});
+    }
+    RampAndHold(w, wrenches);
+    int attached = 0;
+    for (int i = 0; i < n; ++i) attached += w.IsAttached(i);
+    return attached;
+  };
+  EXPECT_EQ(run(0.75, 0.0), n);  // 75 % of the pull alone holds
+  EXPECT_EQ(run(0.0, 0.75), n);  // 75 % of the twist alone holds
+  EXPECT_EQ(run(0.75, 0.75), 0);  // together they detach
+
+  // A lift bends the stem at the abscission layer: a sideways force far below the straight-pull
+  // threshold detaches the fruit.
+  World w(orchard_, scenario_.physics);
+  std::vector<std::pair<Vector3d, Vector3d>> wrenches;
+  std::vector<double> lift(n);
+  for (int i = 0; i < n; ++i) {
+    const Fruit& f = orchard_.fruits[i];
+    lift[i] = 1.05 * f.bend_threshold_nm / (f.stem_length + f.radius);
+    EXPECT_LT(lift[i], 0.5 * f.pull_threshold_n);
+    wrenches.push_back({Vector3d(lift[i], 0, 0), Vector3d::Zero()});
+  }
+  RampAndHold(w, wrenches);
+  for (int i = 0; i < n; ++i) EXPECT_FALSE(w.IsAttached(i)) << "fruit " << i;
+  for (const Detachment& d : w.detachments()) {
+    if (d.fruit < n) EXPECT_EQ(d.cause, "bend");
+  }
+}
+
+TEST_F(WorldTest, DetachedFruitFallsToTheGround) {
+  World dut(orchard_, scenario_.physics);
+  const double z0 = orchard_.fruits[0].centre.z();
+  dut.SetFruitWrench(0, Vector3d(0, 0, -1.2 * orchard_.fruits[0].pull_threshold_n),
+                     Vector3d::Zero());
+  dut.Step(2);
+  ASSERT_FALSE(dut.IsAttached(0));
+  dut.SetFruitWrench(0, Vector3d::Zero(), Vector3d::Zero());
+  dut.Step(static_cast<int>(3.0 / dut.dt()));
+  EXPECT_LT(dut.FruitPosition(0).z(), z0 - 0.2);
+  EXPECT_LT(dut.FruitPosition(0).z(), 0.5);
+  for (int i = 1; i < dut.fruit_count(); ++i) EXPECT_TRUE(dut.IsAttached(i));
+}
+
+class HangStillTest : public ::testing::TestWithParam<std::tuple<const char*, bool>> {};
+
+TEST_P(HangStillTest, FruitMoveLessThanOneMillimetreInTenSeconds) {
+  Scenario s = Load(std::get<0>(GetParam()));
+  s.physics.sleeping = std::get<1>(GetParam());
+  const Orchard orchard = GenerateOrchard(s.orchard, s.seed);
+  World dut(orchard, s.physics);
+  dut.Step(static_cast<int>(10.0 * s.physics.rate_hz));
+  EXPECT_NEAR(dut.time(), 10.0, 1e-9);
+  for (int i = 0; i < dut.fruit_count(); ++i) {
+    EXPECT_LT((dut.FruitPosition(i) - orchard.fruits[i].centre).norm(), 1e-3) << "fruit " << i;
+    EXPECT_TRUE(dut.IsAttached(i));
+  }
+  const ContactCounts c = dut.CountContacts();
+  EXPECT_EQ(c.fruit_wood, 0);
+  EXPECT_EQ(c.fruit_fruit, 0);
+  EXPECT_EQ(c.fruit_ground, 0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenarios, HangStillTest,
+                         ::testing::Combine(::testing::Values("paper_fankhauser", "trellis"),
+                                            ::testing::Bool()));
+
+TEST_F(WorldTest, SameSeedSameStateBitForBit) {
+  auto run = [&](std::uint64_t seed) {
+    const Orchard o = GenerateOrchard(scenario_.orchard, seed);
+    World w(o, scenario_.physics);
+    w.Step(100);
+    // Knock two fruit off so that falling, bouncing and rolling are part of the comparison.
+    w.SetFruitWrench(0, Vector3d(3, 0, -60), Vector3d(0, 0, 0.1));
+    w.SetFruitWrench(1, Vector3d(0, 20, 0), Vector3d::Zero());
+    w.Step(10);
+    w.SetFruitWrench(0, Vector3d::Zero(), Vector3d::Zero());
+    w.SetFruitWrench(1, Vector3d::Zero(), Vector3d::Zero());
+    w.Step(900);
+    return w.Snapshot();
+  };
+  const std::vector<double> a = run(scenario_.seed), b = run(scenario_.seed);
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(double)), 0);
+  EXPECT_NE(a, run(scenario_.seed + 1));
+}
+
+TEST_F(WorldTest, RejectsBadInput) {
+  PhysicsConfig bad = scenario_.physics;
+  bad.rate_hz = 0.0;
+  EXPECT_THROW(World(orchard_, bad), std::invalid_argument);
+  World dut(orchard_, scenario_.physics);
+  EXPECT_THROW(dut.FruitPosition(-1), std::out_of_range);
+  EXPECT_THROW(dut.IsAttached(dut.fruit_count()), std::out_of_range);
+}
+
+}  // namespace
+}  // namespace pomona

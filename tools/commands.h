@@ -1,0 +1,11 @@
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace pomona {
+
+// Each subcommand registers itself on the app; its callback stores the exit code in `code`.
+void AddValidateCommand(CLI::App& app, int& code);
+void AddOrchardCommand(CLI::App& app, int& code);
+
+}  // namespace pomona

@@ -1,0 +1,26 @@
+// pomona: the command-line front end. Exit codes: 0 done, 1 internal error, 2 bad input.
+
+#include <cstdio>
+#include <stdexcept>
+
+#include "tools/commands.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"Pomona: a physics-based orchard harvesting simulator"};
+  app.require_subcommand(1);
+  int code = 0;
+  pomona::AddValidateCommand(app, code);
+  pomona::AddOrchardCommand(app, code);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "pomona: error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "pomona: internal error: %s\n", e.what());
+    return 1;
+  }
+  return code;
+}
