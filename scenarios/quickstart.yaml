@@ -10,7 +10,7 @@ orchard:
     laterals_min: 10
     laterals_max: 12
   fruit:
-    per_tree: 30
+    per_tree: 24
   leaves:
     per_metre: 100
 robot:

@@ -14,5 +14,5 @@ orchard:
   fruit:
     per_tree: 35
 robot:
-  row_distance_m: 0.8
+  row_distance_m: 0.6
   arm_height_m: 1.2

@@ -14,4 +14,4 @@ orchard:
   fruit:
     per_tree: 35
 robot:
-  row_distance_m: 1.0
+  row_distance_m: 0.8

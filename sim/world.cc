@@ -11,6 +11,16 @@ namespace {
 
 enum ObjectKind : int { kWood = 1, kPost, kWire, kLeaf, kFruit, kGround };
 
+// Broadphase collision groups. Leaves push nothing, so only robot links (which count leaf
+// contacts) are paired with them; fruit-leaf pairs are filtered out before any narrowphase work.
+constexpr int kGroupFruit = btBroadphaseProxy::DefaultFilter;
+constexpr int kGroupFixed = btBroadphaseProxy::StaticFilter;  // wood, trellis, ground
+constexpr int kGroupLeaf = 1 << 6;
+constexpr int kGroupRobot = 1 << 7;
+constexpr int kMaskFruit = kGroupFruit | kGroupFixed | kGroupRobot;
+constexpr int kMaskFixed = kGroupFruit | kGroupRobot;
+constexpr int kMaskLeaf = kGroupRobot;
+
 btVector3 ToBt(const Eigen::Vector3d& v) { return btVector3(v.x(), v.y(), v.z()); }
 Eigen::Vector3d ToEigen(const btVector3& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); }
 
@@ -75,7 +85,11 @@ struct World::Impl {
     if (kind == kLeaf) {
       body->setCollisionFlags(body->getCollisionFlags() | btCollisionObject::CF_NO_CONTACT_RESPONSE);
     }
-    world.addRigidBody(body.get());
+    if (kind == kLeaf) {
+      world.addRigidBody(body.get(), kGroupLeaf, kMaskLeaf);
+    } else {
+      world.addRigidBody(body.get(), kGroupFixed, kMaskFixed);
+    }
     statics.push_back(std::move(body));
   }
 };
@@ -137,7 +151,7 @@ World::World(const Orchard& orchard, const PhysicsConfig& physics) : impl_(new I
     body->setUserIndex2(static_cast<int>(i));
     body->setSleepingThresholds(0.005, 0.02);
     if (!physics.sleeping) body->setActivationState(DISABLE_DEACTIVATION);
-    m.world.addRigidBody(body.get());
+    m.world.addRigidBody(body.get(), kGroupFruit, kMaskFruit);
 
     Impl::FruitBody& fb = m.fruits[i];
     fb.body = body.get();
@@ -269,9 +283,6 @@ ContactCounts World::CountContacts() const {
       case kFruit:
         ++counts.fruit_fruit;
         break;
-      case kLeaf:
-        ++counts.fruit_leaf;
-        break;
       case kGround:
         ++counts.fruit_ground;
         break;
@@ -280,6 +291,43 @@ ContactCounts World::CountContacts() const {
     }
   }
   return counts;
+}
+
+World::Overlaps World::QuerySphere(const Eigen::Vector3d& centre, double radius) const {
+  struct Collector : btCollisionWorld::ContactResultCallback {
+    Overlaps hits;
+    btScalar addSingleResult(btManifoldPoint& cp, const btCollisionObjectWrapper* a, int, int,
+                             const btCollisionObjectWrapper* b, int, int) override {
+      if (cp.getDistance() > 0.0) return 0;
+      const btCollisionObject* other =
+          a->getCollisionObject()->getUserIndex() == 0 ? b->getCollisionObject()
+                                                       : a->getCollisionObject();
+      const int index = other->getUserIndex2();
+      switch (other->getUserIndex()) {
+        case kWood: hits.branches.push_back(index); break;
+        case kPost: hits.posts.push_back(index); break;
+        case kWire: hits.wires.push_back(index); break;
+        case kLeaf: hits.leaves.push_back(index); break;
+        case kFruit: hits.fruits.push_back(index); break;
+        default: break;
+      }
+      return 0;
+    }
+  } collector;
+  collector.m_collisionFilterGroup = kGroupRobot;
+  collector.m_collisionFilterMask = kGroupFruit | kGroupFixed | kGroupLeaf;
+  btSphereShape sphere(radius);
+  btCollisionObject probe;
+  probe.setCollisionShape(&sphere);
+  probe.setWorldTransform(btTransform(btQuaternion::getIdentity(), ToBt(centre)));
+  probe.setUserIndex(0);
+  impl_->world.contactTest(&probe, collector);
+  Overlaps& h = collector.hits;
+  for (auto* v : {&h.branches, &h.posts, &h.wires, &h.leaves, &h.fruits}) {
+    std::sort(v->begin(), v->end());
+    v->erase(std::unique(v->begin(), v->end()), v->end());
+  }
+  return h;
 }
 
 std::vector<double> World::Snapshot() const {

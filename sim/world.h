@@ -38,11 +38,11 @@ struct Detachment {
   std::string cause;    // the largest term: "pull", "twist" or "bend"
 };
 
-// Contact pairs touching in the current step, by kind.
+// Contact pairs touching in the current step, by kind. (Fruit and leaves are never paired:
+// leaves exert no force, and only robot-leaf contacts are counted.)
 struct ContactCounts {
   int fruit_wood = 0;    // fruit against branches, spurs, posts or wires
   int fruit_fruit = 0;
-  int fruit_leaf = 0;
   int fruit_ground = 0;
 };
 
@@ -74,6 +74,13 @@ class World {
   void SetFruitWrench(int i, const Eigen::Vector3d& f, const Eigen::Vector3d& tau);
 
   ContactCounts CountContacts() const;
+
+  // What a probe sphere (centre in W, radius in m) placed as a robot part would touch: indices
+  // into Orchard::branches, ::posts, ::wires, ::leaves and ::fruits, each sorted.
+  struct Overlaps {
+    std::vector<int> branches, posts, wires, leaves, fruits;
+  };
+  Overlaps QuerySphere(const Eigen::Vector3d& centre, double radius) const;
   // Positions, orientations and velocities of every fruit, flattened, for determinism checks.
   std::vector<double> Snapshot() const;
 

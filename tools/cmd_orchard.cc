@@ -58,8 +58,8 @@ void Settle(const Scenario& s, const Orchard& o, double seconds) {
               s.physics.rate_hz, wall, wall > 0 ? seconds / wall : 0.0);
   std::printf("  %-28s %.3f mm\n", "largest fruit drift", 1000.0 * drift);
   std::printf("  %-28s %d\n", "fruit detached", static_cast<int>(world.detachments().size()));
-  std::printf("  %-28s wood %d, fruit %d, leaf %d, ground %d\n", "fruit contacts", c.fruit_wood,
-              c.fruit_fruit, c.fruit_leaf, c.fruit_ground);
+  std::printf("  %-28s wood %d, fruit %d, ground %d\n", "fruit contacts", c.fruit_wood,
+              c.fruit_fruit, c.fruit_ground);
 }
 
 }  // namespace

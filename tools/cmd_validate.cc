@@ -17,7 +17,8 @@ void AddValidateCommand(CLI::App& app, int& code) {
       "validate", "Check scenario files: every key known, of the right type and in range");
   sub->add_option("files", opts->files, "scenario YAML files")->required();
   sub->add_option("--set", opts->sets, "override a key before checking (repeatable)")
-      ->type_name("KEY=VALUE");
+      ->type_name("KEY=VALUE")
+      ->allow_extra_args(false);
   sub->add_flag("--print", opts->print, "print the effective scenario (defaults filled in)");
   sub->callback([opts, &code] {
     int bad = 0;

@@ -8,7 +8,8 @@ void ScenarioArgs::AddTo(CLI::App& sub) {
   sub.add_option("scenario", path, "scenario YAML file")->required();
   sub.add_option("--seed", seed, "replaces the scenario's seed");
   sub.add_option("--set", sets, "override a scenario key, e.g. --set orchard.trees=3 (repeatable)")
-      ->type_name("KEY=VALUE");
+      ->type_name("KEY=VALUE")
+      ->allow_extra_args(false);
 }
 
 Scenario ScenarioArgs::Load() const {

@@ -189,6 +189,24 @@ TEST_F(WorldTest, SameSeedSameStateBitForBit) {
   EXPECT_NE(a, run(scenario_.seed + 1));
 }
 
+TEST_F(WorldTest, LeavesAreCollidersForRobotParts) {
+  // Leaves push nothing, but a robot part passing through them registers each contact.
+  World dut(orchard_, scenario_.physics);
+  ASSERT_GT(orchard_.leaves.size(), 10u);
+  for (int i = 0; i < 10; ++i) {
+    const World::Overlaps hits = dut.QuerySphere(orchard_.leaves[i].X_WL.translation(), 0.002);
+    EXPECT_TRUE(std::binary_search(hits.leaves.begin(), hits.leaves.end(), i)) << "leaf " << i;
+  }
+  // A probe inside a fruit finds that fruit; one far above the canopy finds nothing.
+  const World::Overlaps in_fruit = dut.QuerySphere(orchard_.fruits[2].centre, 0.01);
+  EXPECT_EQ(in_fruit.fruits, std::vector<int>{2});
+  EXPECT_TRUE(in_fruit.branches.empty());
+  const World::Overlaps sky = dut.QuerySphere(Vector3d(0, 0, 10), 0.1);
+  EXPECT_TRUE(sky.branches.empty() && sky.leaves.empty() && sky.fruits.empty());
+  // A probe on the leader touches wood.
+  EXPECT_FALSE(dut.QuerySphere(orchard_.trees[0].base + Vector3d(0, 0, 0.3), 0.01).branches.empty());
+}
+
 TEST_F(WorldTest, RejectsBadInput) {
   PhysicsConfig bad = scenario_.physics;
   bad.rate_hz = 0.0;
