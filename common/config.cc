@@ -1,6 +1,8 @@
 #include "common/config.h"
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <sstream>
 
 namespace pomona {
@@ -147,17 +149,26 @@ void ConfigReader::Field(const char* key, std::vector<double>& v, Range r) {
   v = std::move(out);
 }
 
+std::string ConfigWriter::Shortest(double v) {
+  char buf[32];
+  for (int precision = 6; precision <= 17; ++precision) {
+    std::snprintf(buf, sizeof(buf), "%.*g", precision, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
+  return buf;
+}
+
 void ConfigWriter::Field(const char* key, const Interval& v, Range) {
   YAML::Node pair(YAML::NodeType::Sequence);
-  pair.push_back(v.lo);
-  pair.push_back(v.hi);
+  pair.push_back(Shortest(v.lo));
+  pair.push_back(Shortest(v.hi));
   pair.SetStyle(YAML::EmitterStyle::Flow);
   stack_.back()[key] = pair;
 }
 
 void ConfigWriter::Field(const char* key, const std::vector<double>& v, Range) {
   YAML::Node list(YAML::NodeType::Sequence);
-  for (double x : v) list.push_back(x);
+  for (double x : v) list.push_back(Shortest(x));
   list.SetStyle(YAML::EmitterStyle::Flow);
   stack_.back()[key] = list;
 }

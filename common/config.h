@@ -100,7 +100,7 @@ class ConfigWriter {
     s.Visit(*this);
     return stack_.front();
   }
-  void Field(const char* key, double v, Range = {}) { stack_.back()[key] = v; }
+  void Field(const char* key, double v, Range = {}) { stack_.back()[key] = Shortest(v); }
   void Field(const char* key, int v, Range = {}) { stack_.back()[key] = v; }
   void Field(const char* key, std::uint64_t v) { stack_.back()[key] = v; }
   void Field(const char* key, bool v) { stack_.back()[key] = v; }
@@ -119,6 +119,8 @@ class ConfigWriter {
   }
 
  private:
+  // The shortest decimal text that reads back as the same double.
+  static std::string Shortest(double v);
   std::vector<YAML::Node> stack_;
 };
 

@@ -62,7 +62,6 @@ Scenario LoadScenario(const std::string& path, const std::vector<std::string>& o
 
 std::string DumpScenario(Scenario scenario) {
   YAML::Emitter out;
-  out.SetDoublePrecision(12);
   out << ConfigWriter().Write(scenario);
   return out.c_str();
 }

@@ -1,11 +1,17 @@
 // pomona: the command-line front end. Exit codes: 0 done, 1 internal error, 2 bad input.
 
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
 #include <cstdio>
 #include <stdexcept>
 
 #include "tools/commands.h"
 
 int main(int argc, char** argv) {
+  // Logs and warnings go to stderr so stdout stays the command's own output.
+  spdlog::set_default_logger(spdlog::stderr_color_mt("pomona"));
+  spdlog::set_pattern("%^%l%$: %v");
   CLI::App app{"Pomona: a physics-based orchard harvesting simulator"};
   app.require_subcommand(1);
   int code = 0;
