@@ -1,5 +1,6 @@
 add_library(pomona_common
   atomic_file.cc
+  camera.cc
   config.cc
   rng.cc
   scenario.cc

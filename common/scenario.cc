@@ -21,6 +21,9 @@ void CheckConsistency(const Scenario& s, const std::string& source) {
         "orchard.tree.tip_radius_m exceeds orchard.tree.trunk_radius_m");
   Check(t.first_lateral_height_m < t.height_m.lo, source,
         "orchard.tree.first_lateral_height_m must lie below orchard.tree.height_m");
+  for (const auto* cam : {&s.cameras.base, &s.cameras.wrist}) {
+    Check(cam->mount_xyz_m.size() == 3, source, "cameras.*.mount_xyz_m must hold 3 numbers");
+  }
   const FruitConfig& f = s.orchard.fruit;
   Check(f.red + f.bicolour + f.green > 0.0, source,
         "orchard.fruit: red + bicolour + green must be positive");

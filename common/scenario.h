@@ -172,12 +172,18 @@ struct CameraConfig {
   int width = 640;
   int height = 480;
   double hfov_deg = 69.0;                // D435 colour FOV about 69 x 42 deg (FACTS: D435)
+  // Base camera: position in the robot base frame (x along the row, y towards the trees, z up)
+  // and downward tilt; it looks towards the row. (The wrist camera's mount is on the flange.)
+  std::vector<double> mount_xyz_m{0.0, -0.3, 1.45};
+  double tilt_deg = 5.0;
 
   template <class V>
   void Visit(V& v) {
     v.Field("width", width, Range{16, 4096});
     v.Field("height", height, Range{16, 4096});
     v.Field("hfov_deg", hfov_deg, Range{10.0, 170.0});
+    v.Field("mount_xyz_m", mount_xyz_m, Range{-5.0, 5.0});
+    v.Field("tilt_deg", tilt_deg, Range{-89.0, 89.0});
   }
 };
 
@@ -189,6 +195,68 @@ struct CamerasConfig {
   void Visit(V& v) {
     v.Section("base", base);
     v.Section("wrist", wrist);
+  }
+};
+
+// RealSense D435-style depth noise (defaults from FACTS: D435 unless marked unconfirmed).
+struct SensorConfig {
+  bool noise = true;                     // false: depth is the ideal render
+  double baseline_m = 0.05;
+  double subpixel = 0.08;                // disparity noise, px (sigma_z = Z^2 subpixel / (f B))
+  double lateral_px = 0.4;               // std dev of lateral jitter, px (unconfirmed)
+  double disparity_search_px = 126.0;    // MinZ = f B / 126
+  double max_range_m = 6.0;              // (unconfirmed)
+  double quantisation_m = 0.001;         // 1 mm depth unit
+  bool stereo_occlusion = true;          // shadows left of foreground objects, left-edge band
+  double edge_threshold = 0.03;          // relative depth jump that makes a discontinuity
+  double edge_holes = 0.35;              // chance of no depth at a discontinuity (unconfirmed)
+  double flying_pixels = 0.25;           // chance of a mixed depth there (unconfirmed)
+  double thin_dropout = 0.5;             // chance of no depth on leaf edges and twigs (unconfirmed)
+  double dropout_patches = 2.0;          // mean random dropout patches per frame (unconfirmed)
+  double sunlight = 0.0;                 // 0 - 1: bright sun raises dropouts (unconfirmed)
+
+  template <class V>
+  void Visit(V& v) {
+    v.Field("noise", noise);
+    v.Field("baseline_m", baseline_m, Range{0.001, 1.0});
+    v.Field("subpixel", subpixel, Range{0.0, 2.0});
+    v.Field("lateral_px", lateral_px, Range{0.0, 10.0});
+    v.Field("disparity_search_px", disparity_search_px, Range{1.0, 1024.0});
+    v.Field("max_range_m", max_range_m, Range{0.1, 100.0});
+    v.Field("quantisation_m", quantisation_m, Range{0.0, 0.1});
+    v.Field("stereo_occlusion", stereo_occlusion);
+    v.Field("edge_threshold", edge_threshold, Range{0.0, 1.0});
+    v.Field("edge_holes", edge_holes, Range{0.0, 1.0});
+    v.Field("flying_pixels", flying_pixels, Range{0.0, 1.0});
+    v.Field("thin_dropout", thin_dropout, Range{0.0, 1.0});
+    v.Field("dropout_patches", dropout_patches, Range{0.0, 100.0});
+    v.Field("sunlight", sunlight, Range{0.0, 1.0});
+  }
+};
+
+// Lighting and per-frame domain randomisation of the renderer.
+struct RenderConfig {
+  double sun_elevation_deg = 50.0;
+  double sun_azimuth_deg = -70.0;        // from +x towards +y; -90 = behind the robot
+  double sun_intensity = 0.85;
+  double ambient = 0.4;
+  double exposure = 1.0;
+  bool shadows = true;
+  bool randomise = false;                // jitter sun, light, exposure and colour per frame
+  double exposure_jitter = 0.25;         // relative, when randomising
+  double colour_jitter = 0.06;           // per-channel gain std dev, when randomising
+
+  template <class V>
+  void Visit(V& v) {
+    v.Field("sun_elevation_deg", sun_elevation_deg, Range{5.0, 90.0});
+    v.Field("sun_azimuth_deg", sun_azimuth_deg, Range{-360.0, 360.0});
+    v.Field("sun_intensity", sun_intensity, Range{0.0, 5.0});
+    v.Field("ambient", ambient, Range{0.0, 5.0});
+    v.Field("exposure", exposure, Range{0.05, 10.0});
+    v.Field("shadows", shadows);
+    v.Field("randomise", randomise);
+    v.Field("exposure_jitter", exposure_jitter, Range{0.0, 1.0});
+    v.Field("colour_jitter", colour_jitter, Range{0.0, 0.5});
   }
 };
 
@@ -255,6 +323,8 @@ struct Scenario {
   OrchardConfig orchard;
   RobotConfig robot;
   CamerasConfig cameras;
+  SensorConfig sensor;
+  RenderConfig render;
   PerceptionConfig perception;
   PlannerConfig planner;
   StrategyConfig strategy;
@@ -269,6 +339,8 @@ struct Scenario {
     v.Section("orchard", orchard);
     v.Section("robot", robot);
     v.Section("cameras", cameras);
+    v.Section("sensor", sensor);
+    v.Section("render", render);
     v.Section("perception", perception);
     v.Section("planner", planner);
     v.Section("strategy", strategy);

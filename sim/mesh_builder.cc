@@ -85,6 +85,20 @@ void AppendSphere(TriangleMesh& m, const Vector3d& centre, double radius, int ri
   }
 }
 
+void AppendLeaf(TriangleMesh& m, const Leaf& leaf) {
+  const double h = 0.5 * leaf.length, w = 0.5 * leaf.width;
+  // Outline: petiole end, two shoulders each side, tip.
+  const Vector3d local[6] = {{-h, 0, 0}, {-0.4 * h, w, 0}, {0.35 * h, 0.8 * w, 0},
+                             {h, 0, 0},  {0.35 * h, -0.8 * w, 0}, {-0.4 * h, -w, 0}};
+  const Vector3d n = leaf.X_WL.linear().col(2);
+  const std::uint32_t first = static_cast<std::uint32_t>(m.positions.size());
+  for (const Vector3d& p : local) AddVertex(m, leaf.X_WL * p, n, leaf.colour);
+  AddTriangle(m, first, first + 1, first + 5);
+  AddTriangle(m, first + 1, first + 2, first + 5);
+  AddTriangle(m, first + 2, first + 4, first + 5);
+  AddTriangle(m, first + 2, first + 3, first + 4);
+}
+
 void AppendBox(TriangleMesh& m, const Eigen::Isometry3d& X_WB, const Vector3d& half,
                const Vector3f& colour) {
   for (int axis = 0; axis < 3; ++axis) {
@@ -120,10 +134,7 @@ OrchardMeshes BuildOrchardMeshes(const Orchard& o) {
   }
   for (const Segment& s : o.posts) AppendTube(out.trellis, s, 12, timber);
   for (const Segment& s : o.wires) AppendTube(out.trellis, s, 4, steel);
-  for (const Leaf& l : o.leaves) {
-    AppendBox(out.leaves, l.X_WL, Vector3d(0.5 * l.length, 0.5 * l.width, 0.5 * l.thickness),
-              l.colour);
-  }
+  for (const Leaf& l : o.leaves) AppendLeaf(out.leaves, l);
   for (const Fruit& f : o.fruits) {
     AppendSphere(out.fruit, f.centre, f.radius, 8, f.colour);
     // The stem as a thin tube from the anchor to the fruit top.

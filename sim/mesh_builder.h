@@ -23,6 +23,9 @@ void AppendTube(TriangleMesh& mesh, const Segment& s, int sides, const Eigen::Ve
 // A UV sphere with `rings` latitude bands and 2 * rings longitude facets.
 void AppendSphere(TriangleMesh& mesh, const Eigen::Vector3d& centre, double radius, int rings,
                   const Eigen::Vector3f& colour);
+// A leaf blade: a flat six-sided outline (4 triangles) in the leaf frame's x-y plane, one sided;
+// render it without culling.
+void AppendLeaf(TriangleMesh& mesh, const Leaf& leaf);
 // A box of half extents `half` at pose X_WB.
 void AppendBox(TriangleMesh& mesh, const Eigen::Isometry3d& X_WB, const Eigen::Vector3d& half,
                const Eigen::Vector3f& colour);
@@ -31,6 +34,7 @@ void AppendBox(TriangleMesh& mesh, const Eigen::Isometry3d& X_WB, const Eigen::V
 struct OrchardMeshes {
   TriangleMesh wood, leaves, trellis, fruit, ground;
 };
+// `fruit` includes each fruit's sphere and stem at its rest pose.
 OrchardMeshes BuildOrchardMeshes(const Orchard& orchard);
 
 }  // namespace pomona

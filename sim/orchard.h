@@ -79,6 +79,10 @@ double DistanceToAxis(const Segment& s, const Eigen::Vector3d& p);
 // when they overlap.
 double SphereCapsuleGap(const Eigen::Vector3d& c, double r, const Segment& s);
 
+// Shortest distance between segments [p0, p1] and [q0, q1].
+double SegmentDistance(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
+                       const Eigen::Vector3d& q0, const Eigen::Vector3d& q1);
+
 // Shoulder of the arm placed as the scenario's robot section says (the UR5 base frame plus its
 // d1 offset), in W.
 Eigen::Vector3d ArmShoulder(const RobotConfig& robot);

@@ -324,7 +324,8 @@ class Generator {
         base = {0.45, 0.62, 0.14};
         break;
     }
-    for (int k = 0; k < 3; ++k) base[k] = std::clamp(base[k] + rng.Normal(0.0, 0.04), 0.0, 1.0);
+    // Relative jitter: an absolute one would swamp the small channels once gamma-encoded.
+    for (int k = 0; k < 3; ++k) base[k] = std::clamp(base[k] * (1.0 + rng.Normal(0.0, 0.12)), 0.0, 1.0);
     return base.cast<float>();
   }
 

@@ -9,8 +9,12 @@ target_link_libraries(pomona_common_tests PRIVATE pomona::common GTest::gtest_ma
 gtest_discover_tests(pomona_common_tests)
 
 add_executable(pomona_sim_tests
+  sim/coco_rle_test.cc
+  sim/d435_noise_test.cc
+  sim/dataset_writer_test.cc
   sim/orchard_export_test.cc
   sim/orchard_generator_test.cc
+  sim/renderer_test.cc
   sim/world_test.cc
 )
 target_compile_definitions(pomona_sim_tests PRIVATE POMONA_SOURCE_DIR="${POMONA_SOURCE_DIR}")
@@ -45,3 +49,14 @@ add_test(NAME cli.orchard.exports COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/orch
          ${POMONA} ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml
          ${CMAKE_CURRENT_BINARY_DIR}/cli_out)
 add_test(NAME cli.help COMMAND ${EXPECT} 0 "orchard" ${POMONA} --help)
+add_test(NAME cli.render_and_dataset COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/render_dataset.sh
+         ${POMONA} ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml
+         ${CMAKE_CURRENT_BINARY_DIR}/cli_render)
+add_test(NAME cli.render.bad_camera COMMAND ${EXPECT} 2 "--camera"
+         ${POMONA} render ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml --camera side --out x)
+add_test(NAME cli.render.bad_pose COMMAND ${EXPECT} 2 "--pose 1,2: expected x,y,z"
+         ${POMONA} render ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml --pose 1,2
+         --out ${CMAKE_CURRENT_BINARY_DIR}/cli_bad_pose)
+add_test(NAME cli.dataset.bad_split COMMAND ${EXPECT} 2 "fractions must add up to 1"
+         ${POMONA} dataset ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml --frames 2
+         --split train:0.5 --out ${CMAKE_CURRENT_BINARY_DIR}/cli_bad_split)

@@ -1,7 +1,10 @@
 add_executable(pomona
+  cmd_dataset.cc
   cmd_orchard.cc
+  cmd_render.cc
   cmd_validate.cc
   main.cc
+  progress.cc
   scenario_args.cc
 )
 target_link_libraries(pomona PRIVATE pomona::sim pomona::planning CLI11::CLI11)
@@ -9,3 +12,7 @@ target_link_libraries(pomona PRIVATE pomona::sim pomona::planning CLI11::CLI11)
 add_executable(pomona_bench_physics bench/physics_bench.cc)
 target_compile_definitions(pomona_bench_physics PRIVATE POMONA_SOURCE_DIR="${POMONA_SOURCE_DIR}")
 target_link_libraries(pomona_bench_physics PRIVATE pomona::sim benchmark::benchmark)
+
+add_executable(pomona_bench_render bench/render_bench.cc)
+target_compile_definitions(pomona_bench_render PRIVATE POMONA_SOURCE_DIR="${POMONA_SOURCE_DIR}")
+target_link_libraries(pomona_bench_render PRIVATE pomona::sim benchmark::benchmark)

@@ -7,5 +7,7 @@ namespace pomona {
 // Each subcommand registers itself on the app; its callback stores the exit code in `code`.
 void AddValidateCommand(CLI::App& app, int& code);
 void AddOrchardCommand(CLI::App& app, int& code);
+void AddRenderCommand(CLI::App& app, int& code);
+void AddDatasetCommand(CLI::App& app, int& code);
 
 }  // namespace pomona

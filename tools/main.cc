@@ -17,6 +17,8 @@ int main(int argc, char** argv) {
   int code = 0;
   pomona::AddValidateCommand(app, code);
   pomona::AddOrchardCommand(app, code);
+  pomona::AddRenderCommand(app, code);
+  pomona::AddDatasetCommand(app, code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

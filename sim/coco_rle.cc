@@ -1,0 +1,82 @@
+#include "sim/coco_rle.h"
+
+#include <stdexcept>
+
+namespace pomona {
+
+std::vector<std::uint32_t> RleRuns(const std::vector<std::uint8_t>& mask, int width, int height) {
+  std::vector<std::uint32_t> runs;
+  std::uint8_t current = 0;
+  std::uint32_t run = 0;
+  for (int x = 0; x < width; ++x) {
+    for (int y = 0; y < height; ++y) {
+      const std::uint8_t v = mask[static_cast<size_t>(y) * width + x] ? 1 : 0;
+      if (v != current) {
+        runs.push_back(run);
+        run = 0;
+        current = v;
+      }
+      ++run;
+    }
+  }
+  runs.push_back(run);
+  return runs;
+}
+
+std::string RleToString(const std::vector<std::uint32_t>& runs) {
+  std::string s;
+  for (size_t i = 0; i < runs.size(); ++i) {
+    long long x = runs[i];
+    if (i > 2) x -= runs[i - 2];
+    bool more = true;
+    while (more) {
+      int c = static_cast<int>(x & 0x1f);
+      x >>= 5;  // arithmetic shift keeps the sign of negative differences
+      more = (c & 0x10) ? x != -1 : x != 0;
+      if (more) c |= 0x20;
+      s.push_back(static_cast<char>(c + 48));
+    }
+  }
+  return s;
+}
+
+std::vector<std::uint32_t> RleFromString(const std::string& s) {
+  std::vector<std::uint32_t> runs;
+  size_t p = 0;
+  while (p < s.size()) {
+    long long x = 0;
+    int k = 0;
+    bool more = true;
+    while (more) {
+      if (p >= s.size() || k > 12) throw std::invalid_argument("RLE string ends mid-number");
+      const int c = s[p++] - 48;
+      if (c < 0 || c > 63) throw std::invalid_argument("RLE string holds a bad character");
+      x |= static_cast<long long>(c & 0x1f) << (5 * k);
+      more = c & 0x20;
+      ++k;
+      if (!more && (c & 0x10)) x |= -1LL << (5 * k);  // sign-extend
+    }
+    if (runs.size() > 2) x += runs[runs.size() - 2];
+    if (x < 0) throw std::invalid_argument("RLE string decodes to a negative run");
+    runs.push_back(static_cast<std::uint32_t>(x));
+  }
+  return runs;
+}
+
+std::vector<std::uint8_t> RleDecode(const std::vector<std::uint32_t>& runs, int width, int height) {
+  std::vector<std::uint8_t> mask(static_cast<size_t>(width) * height, 0);
+  size_t pos = 0;
+  std::uint8_t v = 0;
+  for (std::uint32_t run : runs) {
+    for (std::uint32_t i = 0; i < run; ++i, ++pos) {
+      if (pos >= mask.size()) throw std::invalid_argument("RLE runs exceed the image");
+      const size_t x = pos / height, y = pos % height;
+      mask[y * width + x] = v;
+    }
+    v ^= 1;
+  }
+  if (pos != mask.size()) throw std::invalid_argument("RLE runs do not cover the image");
+  return mask;
+}
+
+}  // namespace pomona

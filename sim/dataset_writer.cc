@@ -1,0 +1,249 @@
+#include "sim/dataset_writer.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "common/atomic_file.h"
+#include "common/rng.h"
+#include "sim/camera_rig.h"
+#include "sim/coco_rle.h"
+#include "sim/d435_noise.h"
+#include "sim/image_io.h"
+#include "sim/labels.h"
+#include "sim/orchard_generator.h"
+#include "sim/renderer.h"
+
+namespace pomona {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+std::uint64_t MixSeed(std::uint64_t seed, std::uint64_t index) {
+  return Rng(seed ^ (index * 0x9e3779b97f4a7c15ULL)).NextU64();
+}
+
+std::string FrameName(int i) {
+  char buf[16];
+  std::snprintf(buf, sizeof(buf), "%06d", i);
+  return buf;
+}
+
+json ReadJson(const fs::path& p) {
+  std::ifstream in(p);
+  json j;
+  try {
+    in >> j;
+  } catch (const json::exception& e) {
+    throw std::invalid_argument("cannot read '" + p.string() + "': " + e.what());
+  }
+  return j;
+}
+
+Eigen::Isometry3d SampleView(const Scenario& s, const Orchard& o, bool base, Rng& rng) {
+  const double half_depth = 0.5 * s.orchard.canopy_depth_m;
+  double x_min = 0.0, x_max = 0.0;
+  for (const Tree& t : o.trees) {
+    x_min = std::min(x_min, t.base.x());
+    x_max = std::max(x_max, t.base.x());
+  }
+  if (base || o.fruits.empty()) {
+    const double d = rng.Uniform(0.6, 1.2);
+    const Eigen::Vector3d eye(rng.Uniform(x_min - 0.3, x_max + 0.3), -(half_depth + d),
+                              rng.Uniform(0.8, 2.4));
+    const double yaw = rng.Uniform(-0.25, 0.25), tilt = rng.Uniform(-0.25, 0.25);
+    const Eigen::Vector3d look(std::sin(yaw), std::cos(yaw) * std::cos(tilt), std::sin(tilt));
+    return LookAt(eye, eye + look);
+  }
+  const Fruit& f = o.fruits[rng.UniformInt(0, static_cast<int>(o.fruits.size()) - 1)];
+  const double d = rng.Uniform(0.3, 0.6);
+  // From the robot's side (-y), within about 40 deg of straight on.
+  Eigen::Vector3d dir(rng.Normal(0.0, 0.35), -1.0, rng.Normal(0.0, 0.3));
+  const Eigen::Vector3d target = f.centre + Eigen::Vector3d(rng.Normal(0.0, 0.03), 0.0,
+                                                            rng.Normal(0.0, 0.03));
+  return LookAt(target + dir.normalized() * d, target);
+}
+
+std::string PickSplit(const std::vector<std::pair<std::string, double>>& split, double u) {
+  double acc = 0.0;
+  for (const auto& [name, fraction] : split) {
+    acc += fraction;
+    if (u < acc) return name;
+  }
+  return split.back().first;
+}
+
+}  // namespace
+
+std::vector<std::pair<std::string, double>> ParseSplit(const std::string& text) {
+  std::vector<std::pair<std::string, double>> out;
+  std::stringstream ss(text);
+  double total = 0.0;
+  for (std::string part; std::getline(ss, part, ',');) {
+    const auto colon = part.find(':');
+    char* end = nullptr;
+    const double f = colon == std::string::npos ? 0.0 : std::strtod(part.c_str() + colon + 1, &end);
+    if (colon == 0 || colon == std::string::npos || !end || *end != '\0' || !(f > 0.0)) {
+      throw std::invalid_argument("--split " + text + ": expected name:fraction,... (got '" +
+                                  part + "')");
+    }
+    out.emplace_back(part.substr(0, colon), f);
+    total += f;
+  }
+  if (out.empty() || std::abs(total - 1.0) > 1e-6) {
+    throw std::invalid_argument("--split " + text + ": fractions must add up to 1");
+  }
+  return out;
+}
+
+DatasetResult WriteDataset(const Scenario& s, const DatasetOptions& opt,
+                           const std::function<void(int, int)>& progress) {
+  if (opt.frames < 1) throw std::invalid_argument("--frames must be at least 1");
+  const fs::path dir(opt.out);
+  json manifest = {{"scenario", s.name},
+                   {"seed", s.seed},
+                   {"frames", opt.frames},
+                   {"frames_per_scene", opt.frames_per_scene},
+                   {"randomise", opt.randomise},
+                   {"split", json::array()},
+                   {"format", "pomona-dataset-1"}};
+  for (const auto& [name, f] : opt.split) manifest["split"].push_back({name, f});
+  const fs::path manifest_path = dir / "dataset.json";
+  if (fs::exists(manifest_path)) {
+    json old = ReadJson(manifest_path);
+    json a = old, b = manifest;
+    a.erase("frames");
+    b.erase("frames");
+    if (!opt.resume) {
+      throw std::invalid_argument("'" + opt.out +
+                                  "' already holds a dataset: use --resume to continue it, or "
+                                  "another folder");
+    }
+    if (a != b) {
+      throw std::invalid_argument("--resume: '" + opt.out +
+                                  "' holds a dataset of another scenario, seed or split");
+    }
+  } else if (fs::exists(dir) && !fs::is_empty(dir)) {
+    throw std::invalid_argument("'" + opt.out + "' is not empty and holds no Pomona dataset");
+  }
+  for (const char* sub : {"rgb", "depth", "masks", "labels"}) fs::create_directories(dir / sub);
+  WriteFileAtomic(manifest_path.string(), manifest.dump(1) + "\n");
+
+  DatasetResult result;
+  const auto t0 = std::chrono::steady_clock::now();
+  Renderer renderer;
+  int loaded_scene = -1;
+  Orchard orchard;
+  for (int i = 0; i < opt.frames; ++i) {
+    const std::string name = FrameName(i);
+    const fs::path label_path = dir / "labels" / (name + ".json");
+    if (fs::exists(label_path)) {
+      ++result.frames_skipped;
+      if (progress) progress(i + 1, opt.frames);
+      continue;
+    }
+    const int scene = i / opt.frames_per_scene;
+    if (scene != loaded_scene) {
+      orchard = GenerateOrchard(s.orchard, MixSeed(s.seed, static_cast<std::uint64_t>(scene)));
+      renderer.SetScene(orchard);
+      loaded_scene = scene;
+    }
+    Rng rng(MixSeed(s.seed, 1000003ULL + i), "dataset.frame");
+    const bool base = i % 2 == 0;
+    const CameraConfig& cam = base ? s.cameras.base : s.cameras.wrist;
+    const Eigen::Isometry3d X_WC = SampleView(s, orchard, base, rng);
+    RenderConfig render = s.render;
+    render.randomise = opt.randomise;
+    renderer.SetLighting(MakeLighting(render, &rng));
+    const RgbdFrame frame = renderer.Render(IntrinsicsOf(cam), X_WC, base ? "base" : "wrist");
+    Rng noise_rng = rng.Fork("sensor_noise");
+    const Image<float> depth = ApplyD435Noise(frame, s.sensor, noise_rng);
+    const std::vector<FruitLabel> labels = LabelFrame(frame, orchard);
+
+    json fruits = json::array();
+    const int w = frame.intrinsics.width, h = frame.intrinsics.height;
+    std::vector<std::uint8_t> mask(static_cast<size_t>(w) * h);
+    for (const FruitLabel& l : labels) {
+      if (l.visible_pixels < opt.min_visible_pixels) continue;
+      int x0 = w, y0 = h, x1 = -1, y1 = -1;
+      for (int y = 0; y < h; ++y) {
+        for (int x = 0; x < w; ++x) {
+          const bool in = frame.instances.at(x, y) == l.id;
+          mask[static_cast<size_t>(y) * w + x] = in;
+          if (in) x0 = std::min(x0, x), y0 = std::min(y0, y), x1 = std::max(x1, x), y1 = std::max(y1, y);
+        }
+      }
+      json j = ToJson(l);
+      j["mask_bbox"] = {x0, y0, x1 - x0 + 1, y1 - y0 + 1};
+      j["rle"] = {{"size", {h, w}}, {"counts", RleToString(RleRuns(mask, w, h))}};
+      fruits.push_back(j);
+    }
+    WriteRgbPng((dir / "rgb" / (name + ".png")).string(), frame.rgb);
+    WriteDepthPng((dir / "depth" / (name + ".png")).string(), depth);
+    WritePng16((dir / "masks" / (name + ".png")).string(), frame.instances);
+    const json frame_json = {{"index", i},
+                             {"file_name", name + ".png"},
+                             {"scene", scene},
+                             {"split", PickSplit(opt.split, rng.Uniform())},
+                             {"camera", CameraToJson(frame)},
+                             {"fruits", fruits}};
+    WriteFileAtomic(label_path.string(), frame_json.dump() + "\n");
+    ++result.frames_written;
+    if (progress) progress(i + 1, opt.frames);
+  }
+
+  // Assemble the COCO file and the grasp table from every frame's labels.
+  json images = json::array(), annotations = json::array(), grasps = json::array();
+  int next_annotation = 1;
+  for (int i = 0; i < opt.frames; ++i) {
+    const json f = ReadJson(dir / "labels" / (FrameName(i) + ".json"));
+    const int image_id = i + 1;
+    images.push_back({{"id", image_id},
+                      {"file_name", f["file_name"]},
+                      {"width", f["camera"]["width"]},
+                      {"height", f["camera"]["height"]},
+                      {"split", f["split"]},
+                      {"scene", f["scene"]},
+                      {"camera", f["camera"]}});
+    for (const json& l : f["fruits"]) {
+      const int id = next_annotation++;
+      annotations.push_back({{"id", id},
+                             {"image_id", image_id},
+                             {"category_id", 1},
+                             {"segmentation", l["rle"]},
+                             {"area", l["visible_pixels"]},
+                             {"bbox", l["mask_bbox"]},
+                             {"amodal_bbox", l["bbox"]},
+                             {"iscrowd", 0},
+                             {"fruit_id", l["id"]}});
+      grasps.push_back({{"annotation_id", id},
+                        {"image_id", image_id},
+                        {"fruit_id", l["id"]},
+                        {"centre_camera", l["centre_camera"]},
+                        {"centre_world", l["centre_world"]},
+                        {"approach_camera", l["approach_camera"]},
+                        {"approach_world", l["approach_world"]},
+                        {"euler", l["euler"]},
+                        {"distance_m", l["distance_m"]},
+                        {"occlusion", l["occlusion"]},
+                        {"grasp_clearance_m", l["grasp_clearance_m"]}});
+    }
+  }
+  const json coco = {{"info", {{"description", "Pomona synthetic apple orchard"},
+                               {"scenario", s.name}, {"seed", s.seed}}},
+                     {"images", images},
+                     {"annotations", annotations},
+                     {"categories", {{{"id", 1}, {"name", "apple"}, {"supercategory", "fruit"}}}}};
+  WriteFileAtomic((dir / "annotations.json").string(), coco.dump() + "\n");
+  WriteFileAtomic((dir / "grasps.json").string(), json{{"grasps", grasps}}.dump() + "\n");
+  result.annotations = static_cast<int>(annotations.size());
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return result;
+}
+
+}  // namespace pomona

@@ -1,0 +1,52 @@
+#pragma once
+
+// Labelled synthetic RGB-D datasets. Frame i is a pure function of (scenario, seed, i): its
+// orchard (a new seeded section every `frames_per_scene` frames), camera kind (even frames: the
+// base camera's intrinsics at 0.6 - 1.2 m from the canopy; odd: the wrist camera's at 0.3 - 0.6 m
+// from a fruit), pose, lighting and noise. So a resumed run writes exactly what an uninterrupted
+// one would.
+//
+// Layout of DIR:
+//   rgb/NNNNNN.png, depth/NNNNNN.png (16-bit mm, 0 = none), masks/NNNNNN.png (16-bit instance ids)
+//   labels/NNNNNN.json     per frame: camera, split, fruit labels with COCO RLE masks; written
+//                          last, so a frame counts as done once it exists
+//   annotations.json       COCO instance segmentation ("apple"), images carry their camera
+//   grasps.json            per annotation: centre, approach, Euler angles, distance, occlusion
+//   dataset.json           manifest: scenario, seed, frames, split, frames_per_scene
+
+#include <functional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "common/scenario.h"
+
+namespace pomona {
+
+struct DatasetOptions {
+  int frames = 100;
+  std::string out;
+  std::vector<std::pair<std::string, double>> split{{"train", 0.8}, {"val", 0.2}};
+  bool resume = false;
+  bool randomise = true;     // domain randomisation of lighting and colour per frame
+  int frames_per_scene = 8;
+  int min_visible_pixels = 20;  // smaller fragments get no annotation
+};
+
+struct DatasetResult {
+  int frames_written = 0;   // this run
+  int frames_skipped = 0;   // already present (resume)
+  int annotations = 0;
+  double seconds = 0.0;
+};
+
+// Parses "train:0.8,val:0.2"; throws std::invalid_argument (fractions must be positive and sum
+// to 1 within 1e-6).
+std::vector<std::pair<std::string, double>> ParseSplit(const std::string& text);
+
+// Writes the dataset; `progress(done, total)` is called after each frame. Throws
+// std::invalid_argument when DIR holds another dataset (or any frames, without resume).
+DatasetResult WriteDataset(const Scenario& scenario, const DatasetOptions& options,
+                           const std::function<void(int, int)>& progress = {});
+
+}  // namespace pomona

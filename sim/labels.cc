@@ -1,0 +1,161 @@
+#include "sim/labels.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+namespace pomona {
+namespace {
+
+constexpr double kGripperRadius = 0.045;
+constexpr double kGripperNear = 0.02;  // beyond the fruit surface
+constexpr double kGripperFar = 0.30;   // from the fruit centre
+constexpr double kConeHalfAngle = M_PI / 4.0;
+constexpr double kSafeClearance = 0.03;  // more clearance than this buys nothing
+constexpr int kConeSamples = 240;
+
+double Clamp45(double x) { return std::clamp(x, -M_PI / 4.0, M_PI / 4.0); }
+
+// Directions within the cone around `axis`: the axis itself, then a Fibonacci spiral.
+std::vector<Eigen::Vector3d> ConeDirections(const Eigen::Vector3d& axis) {
+  const Eigen::Vector3d helper =
+      std::abs(axis.z()) < 0.9 ? Eigen::Vector3d::UnitZ() : Eigen::Vector3d::UnitX();
+  const Eigen::Vector3d e1 = axis.cross(helper).normalized(), e2 = axis.cross(e1);
+  std::vector<Eigen::Vector3d> out{axis};
+  const double cos_min = std::cos(kConeHalfAngle);
+  for (int k = 0; k < kConeSamples; ++k) {
+    const double cos_t = 1.0 - (k + 0.5) / kConeSamples * (1.0 - cos_min);
+    const double sin_t = std::sqrt(1.0 - cos_t * cos_t);
+    const double phi = k * M_PI * (3.0 - std::sqrt(5.0));
+    out.push_back(cos_t * axis + sin_t * (std::cos(phi) * e1 + std::sin(phi) * e2));
+  }
+  return out;
+}
+
+}  // namespace
+
+GraspLabel GroundTruthGrasp(const Orchard& o, const Eigen::Vector3d& p_WF, double radius,
+                            const Eigen::Isometry3d& X_WC) {
+  // Obstacles that a gripper cylinder from this fruit could reach at all.
+  std::vector<const Segment*> near;
+  const double reach = kGripperFar + kGripperRadius + 0.3;
+  for (const auto* list : {&o.branches, &o.posts, &o.wires}) {
+    for (const Segment& s : *list) {
+      if (DistanceToAxis(s, p_WF) < reach + s.max_radius()) near.push_back(&s);
+    }
+  }
+  const Eigen::Vector3d sight = (p_WF - X_WC.translation()).normalized();
+  const std::vector<Eigen::Vector3d> dirs = ConeDirections(sight);
+  std::vector<double> clearance(dirs.size(), 1e3);
+  for (size_t i = 0; i < dirs.size(); ++i) {
+    const Eigen::Vector3d q0 = p_WF - dirs[i] * (radius + kGripperNear);
+    const Eigen::Vector3d q1 = p_WF - dirs[i] * kGripperFar;
+    for (const Segment* s : near) {
+      clearance[i] = std::min(clearance[i], SegmentDistance(q0, q1, s->p0, s->p1) -
+                                                s->max_radius() - kGripperRadius);
+    }
+  }
+  // The most clearance, counting anything beyond a safe margin as equal; within 1 mm of it, the
+  // direction closest to the line of sight (the directions are ordered by their angle to it).
+  const double wanted = std::min(*std::max_element(clearance.begin(), clearance.end()), kSafeClearance);
+  size_t pick = 0;
+  while (clearance[pick] < wanted - 1e-3) ++pick;
+  GraspLabel best;
+  best.approach_world = dirs[pick];
+  best.clearance_m = clearance[pick];
+  best.approach_camera = X_WC.linear().transpose() * best.approach_world;
+  const Eigen::Vector3d& ac = best.approach_camera;
+  best.euler = {Clamp45(std::atan2(-ac.y(), ac.z())), Clamp45(std::asin(std::clamp(ac.x(), -1.0, 1.0))),
+                0.0};
+  return best;
+}
+
+std::vector<FruitLabel> LabelFrame(const RgbdFrame& frame, const Orchard& orchard,
+                                   const std::vector<Eigen::Vector3d>& centres_W) {
+  const CameraIntrinsics& k = frame.intrinsics;
+  std::map<int, int> visible;  // fruit id -> pixels
+  for (std::uint16_t id : frame.instances.data) {
+    if (id >= 1 && id <= instance::kMaxFruit) ++visible[id];
+  }
+  const Eigen::Isometry3d X_CW = frame.X_WC.inverse();
+  std::vector<FruitLabel> out;
+  for (const auto& [id, pixels] : visible) {
+    const int index = id - 1;
+    if (index < 0 || index >= static_cast<int>(orchard.fruits.size())) continue;
+    const Fruit& f = orchard.fruits[index];
+    FruitLabel l;
+    l.id = id;
+    l.visible_pixels = pixels;
+    l.centre_world = centres_W.empty() ? f.centre : centres_W[index];
+    l.centre_camera = X_CW * l.centre_world;
+    l.distance_m = l.centre_camera.norm();
+    const Eigen::Vector3d& c = l.centre_camera;
+    // Amodal box: tangent planes from the camera centre to the sphere, in x-z and y-z.
+    auto extent = [&](double lateral, double f_px, double principal, double& lo, double& hi) {
+      const double d = std::hypot(lateral, c.z());
+      const double mid = std::atan2(lateral, c.z());
+      const double half = std::asin(std::min(1.0, f.radius / d));
+      lo = f_px * std::tan(std::max(mid - half, -1.5)) + principal;
+      hi = f_px * std::tan(std::min(mid + half, 1.5)) + principal;
+    };
+    double u0, u1, v0, v1;
+    extent(c.x(), k.fx, k.cx, u0, u1);
+    extent(c.y(), k.fy, k.cy, v0, v1);
+    l.truncated = u0 < -0.5 || v0 < -0.5 || u1 > k.width - 0.5 || v1 > k.height - 0.5;
+    const int x0 = std::max(0, static_cast<int>(std::floor(u0 + 0.5)));
+    const int y0 = std::max(0, static_cast<int>(std::floor(v0 + 0.5)));
+    const int x1 = std::min(k.width - 1, static_cast<int>(std::ceil(u1 - 0.5)));
+    const int y1 = std::min(k.height - 1, static_cast<int>(std::ceil(v1 - 0.5)));
+    l.bbox = {x0, y0, std::max(0, x1 - x0 + 1), std::max(0, y1 - y0 + 1)};
+    // Pixels whose ray meets the sphere, counted inside the image.
+    int unoccluded = 0;
+    for (int y = y0; y <= y1; ++y) {
+      for (int x = x0; x <= x1; ++x) {
+        const Eigen::Vector3d ray = Eigen::Vector3d((x - k.cx) / k.fx, (y - k.cy) / k.fy, 1.0).normalized();
+        unoccluded += c.cross(ray).norm() <= f.radius;
+      }
+    }
+    l.unoccluded_pixels = std::max(unoccluded, pixels);
+    l.occlusion = static_cast<double>(pixels) / l.unoccluded_pixels;
+    l.grasp = GroundTruthGrasp(orchard, l.centre_world, f.radius, frame.X_WC);
+    out.push_back(l);
+  }
+  return out;
+}
+
+}  // namespace pomona
+
+namespace pomona {
+namespace {
+nlohmann::json Vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+}  // namespace
+
+nlohmann::json ToJson(const FruitLabel& l) {
+  return {{"id", l.id},
+          {"visible_pixels", l.visible_pixels},
+          {"unoccluded_pixels", l.unoccluded_pixels},
+          {"occlusion", l.occlusion},
+          {"bbox", l.bbox},
+          {"truncated", l.truncated},
+          {"centre_camera", Vec(l.centre_camera)},
+          {"centre_world", Vec(l.centre_world)},
+          {"distance_m", l.distance_m},
+          {"approach_camera", Vec(l.grasp.approach_camera)},
+          {"approach_world", Vec(l.grasp.approach_world)},
+          {"euler", l.grasp.euler},
+          {"grasp_clearance_m", l.grasp.clearance_m}};
+}
+
+nlohmann::json CameraToJson(const RgbdFrame& f) {
+  nlohmann::json pose = nlohmann::json::array();
+  for (int r = 0; r < 4; ++r) {
+    nlohmann::json row = nlohmann::json::array();
+    for (int c = 0; c < 4; ++c) row.push_back(f.X_WC.matrix()(r, c));
+    pose.push_back(row);
+  }
+  const CameraIntrinsics& k = f.intrinsics;
+  return {{"name", f.camera}, {"fx", k.fx}, {"fy", k.fy}, {"cx", k.cx}, {"cy", k.cy},
+          {"width", k.width}, {"height", k.height}, {"X_WC", pose}};
+}
+
+}  // namespace pomona
