@@ -3,6 +3,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -35,19 +36,29 @@ Image<std::uint8_t> FromBgr(const cv::Mat& bgr) {
 
 cv::Mat ColouriseDepth(const Image<float>& depth) {
   cv::Mat d(depth.height, depth.width, CV_32F, const_cast<float*>(depth.data.data()));
-  float lo = 1e9f, hi = 0.0f;
+  // Colour the 2nd to 98th percentile of the valid depths, so a far background does not flatten
+  // the canopy into one colour.
+  std::vector<float> valid;
   for (float z : depth.data) {
-    if (z > 0) {
-      lo = std::min(lo, z);
-      hi = std::max(hi, z);
-    }
+    if (z > 0) valid.push_back(z);
+  }
+  float lo = 0.0f, hi = 1.0f;
+  if (!valid.empty()) {
+    auto at = [&](double q) {
+      auto it = valid.begin() + static_cast<std::ptrdiff_t>(q * (valid.size() - 1));
+      std::nth_element(valid.begin(), it, valid.end());
+      return *it;
+    };
+    lo = at(0.02);
+    hi = at(0.98);
   }
   if (hi <= lo) hi = lo + 1.0f;
   cv::Mat scaled(d.size(), CV_8U);
   for (int y = 0; y < d.rows; ++y) {
     for (int x = 0; x < d.cols; ++x) {
       const float z = d.at<float>(y, x);
-      scaled.at<uchar>(y, x) = z > 0 ? cv::saturate_cast<uchar>(255.0f * (hi - z) / (hi - lo)) : 0;
+      scaled.at<uchar>(y, x) =
+          z > 0 ? cv::saturate_cast<uchar>(255.0f * (hi - std::clamp(z, lo, hi)) / (hi - lo)) : 0;
     }
   }
   cv::Mat colour;

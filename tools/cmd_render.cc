@@ -106,6 +106,7 @@ void AddRenderCommand(CLI::App& app, int& code) {
     WriteDepthPng((dir / "depth.png").string(), depth);
     WritePng16((dir / "instances.png").string(), frame.instances);
     WriteRgbPng((dir / "overlay.png").string(), MakeOverlay(frame, depth));
+    WriteRgbPng((dir / "triptych.png").string(), MakeTriptych(frame, depth));
     nlohmann::json j = {{"camera", CameraToJson(frame)},
                         {"fruits", nlohmann::json::array()},
                         {"instance_classes",
@@ -119,7 +120,8 @@ void AddRenderCommand(CLI::App& app, int& code) {
     std::printf("rendered %s camera %dx%d on %s in %.1f ms: %zu fruit in view\n",
                 opts->camera.c_str(), k.width, k.height, renderer.gl_renderer().c_str(), render_ms,
                 labels.size());
-    std::printf("wrote    %s/{rgb,depth,instances,overlay}.png, labels.json\n", opts->out.c_str());
+    std::printf("wrote    %s/{rgb,depth,instances,overlay,triptych}.png, labels.json\n",
+                opts->out.c_str());
     code = 0;
   });
 }
