@@ -60,3 +60,7 @@ add_test(NAME cli.render.bad_pose COMMAND ${EXPECT} 2 "--pose 1,2: expected x,y,
 add_test(NAME cli.dataset.bad_split COMMAND ${EXPECT} 2 "fractions must add up to 1"
          ${POMONA} dataset ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml --frames 2
          --split train:0.5 --out ${CMAKE_CURRENT_BINARY_DIR}/cli_bad_split)
+add_test(NAME cli.render.no_egl COMMAND ${CMAKE_COMMAND} -E env
+         __EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent.json ${EXPECT} 1 "renderer: no EGL display"
+         ${POMONA} render ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml
+         --out ${CMAKE_CURRENT_BINARY_DIR}/cli_no_egl)

@@ -88,8 +88,6 @@ void AddRenderCommand(CLI::App& app, int& code) {
       }
       X_WC = WristViewPose(s, orchard.fruits[index].centre, opts->distance);
     }
-    std::filesystem::create_directories(opts->out);
-
     Renderer renderer;
     renderer.SetScene(orchard);
     renderer.SetLighting(MakeLighting(s.render));
@@ -102,6 +100,7 @@ void AddRenderCommand(CLI::App& app, int& code) {
     const std::vector<FruitLabel> labels = LabelFrame(frame, orchard);
 
     const std::filesystem::path dir(opts->out);
+    std::filesystem::create_directories(dir);
     WriteRgbPng((dir / "rgb.png").string(), frame.rgb);
     WriteDepthPng((dir / "depth.png").string(), depth);
     WritePng16((dir / "instances.png").string(), frame.instances);
