@@ -54,7 +54,7 @@ std::vector<std::uint32_t> RleFromString(const std::string& s) {
       x |= static_cast<long long>(c & 0x1f) << (5 * k);
       more = c & 0x20;
       ++k;
-      if (!more && (c & 0x10)) x |= -1LL << (5 * k);  // sign-extend
+      if (!more && (c & 0x10)) x |= static_cast<long long>(~0ULL << (5 * k));  // sign-extend
     }
     if (runs.size() > 2) x += runs[runs.size() - 2];
     if (x < 0) throw std::invalid_argument("RLE string decodes to a negative run");

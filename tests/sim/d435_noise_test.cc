@@ -107,7 +107,9 @@ TEST(D435NoiseTest, RangeLimitsAndQuantisation) {
   for (float v : ApplyD435Noise(near, c, rng).data) ASSERT_EQ(v, 0.0f);
   const Image<float> dut = ApplyD435Noise(Plane(0.7), c, rng);
   for (float v : dut.data) {
-    if (v > 0) ASSERT_NEAR(v * 1000.0, std::round(v * 1000.0), 1e-3);
+    if (v > 0) {
+      ASSERT_NEAR(v * 1000.0, std::round(v * 1000.0), 1e-3);
+    }
   }
 }
 
