@@ -1,4 +1,8 @@
-# Planning layer: kinematics, collision world, OMPL planners, strategies (later issues).
-add_library(pomona_planning INTERFACE)
+add_library(pomona_planning
+  robot_model.cc
+  ur5_ik.cc
+)
 add_library(pomona::planning ALIAS pomona_planning)
-target_link_libraries(pomona_planning INTERFACE pomona::common pomona::perception)
+target_link_libraries(pomona_planning
+  PUBLIC pomona::common pomona::perception
+  PRIVATE urdfdom::urdfdom_model console_bridge::console_bridge)

@@ -64,3 +64,10 @@ add_test(NAME cli.render.no_egl COMMAND ${CMAKE_COMMAND} -E env
          __EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent.json ${EXPECT} 1 "renderer: no EGL display"
          ${POMONA} render ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml
          --out ${CMAKE_CURRENT_BINARY_DIR}/cli_no_egl)
+
+add_executable(pomona_planning_tests
+  planning/robot_model_test.cc
+  planning/ur5_ik_test.cc
+)
+target_link_libraries(pomona_planning_tests PRIVATE pomona::planning GTest::gtest_main)
+gtest_discover_tests(pomona_planning_tests)

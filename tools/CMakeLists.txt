@@ -16,3 +16,6 @@ target_link_libraries(pomona_bench_physics PRIVATE pomona::sim benchmark::benchm
 add_executable(pomona_bench_render bench/render_bench.cc)
 target_compile_definitions(pomona_bench_render PRIVATE POMONA_SOURCE_DIR="${POMONA_SOURCE_DIR}")
 target_link_libraries(pomona_bench_render PRIVATE pomona::sim benchmark::benchmark)
+
+add_executable(pomona_bench_ik bench/ik_bench.cc)
+target_link_libraries(pomona_bench_ik PRIVATE pomona::planning benchmark::benchmark)

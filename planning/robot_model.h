@@ -1,0 +1,84 @@
+#pragma once
+
+// A robot's fixed description loaded from URDF (urdfdom): links with collision shapes and masses,
+// joints with origins, axes and limits, and kinematic chains between two links. State (joint
+// positions) is passed in, never stored: RobotModel is the model, q the data.
+
+#include <Eigen/Geometry>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace pomona {
+
+struct CollisionShape {
+  enum class Type { kBox, kCylinder, kSphere, kMesh } type = Type::kBox;
+  Eigen::Isometry3d X_LS = Eigen::Isometry3d::Identity();  // shape frame in the link frame
+  Eigen::Vector3d size = Eigen::Vector3d::Zero();  // box: full extents; cylinder: radius, length, 0
+                                                   // (along z); sphere: radius, 0, 0
+  std::string mesh;                                // kMesh: resolved file path
+};
+
+struct RobotLink {
+  std::string name;
+  double mass = 0.0;  // kg
+  std::vector<CollisionShape> collisions;
+};
+
+struct RobotJoint {
+  enum class Type { kRevolute, kContinuous, kPrismatic, kFixed } type = Type::kFixed;
+  std::string name, parent, child;
+  Eigen::Isometry3d X_PJ = Eigen::Isometry3d::Identity();  // joint frame in the parent link
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();          // in the joint frame, unit
+  double lower = 0.0, upper = 0.0;   // rad or m
+  double velocity = 0.0;             // rad/s or m/s
+  double effort = 0.0;               // N m or N
+  double damping = 0.0;
+};
+
+// The joints from one link down to another, in order; `moving` indexes the non-fixed ones (the
+// chain's degrees of freedom, in the order of q).
+struct KinematicChain {
+  std::vector<const RobotJoint*> joints;
+  std::vector<int> moving;
+  int dof() const { return static_cast<int>(moving.size()); }
+};
+
+class RobotModel {
+ public:
+  // Parses a URDF file; mesh paths are resolved relative to the file's folder. Throws
+  // std::invalid_argument naming the file and the problem: missing or malformed file, a mesh
+  // that does not exist, a revolute or prismatic joint without limits.
+  static RobotModel FromUrdfFile(const std::string& path);
+  static RobotModel FromUrdfString(const std::string& xml, const std::string& source,
+                                   const std::string& base_dir);
+
+  const std::string& name() const { return name_; }
+  const std::map<std::string, RobotLink>& links() const { return links_; }
+  const std::vector<RobotJoint>& joints() const { return joints_; }
+  const RobotLink& link(const std::string& name) const;
+
+  // The chain from `base` down to `tip`; throws std::invalid_argument if tip is not below base.
+  KinematicChain Chain(const std::string& base, const std::string& tip) const;
+
+  // Pose of the chain's tip in its base link's frame for joint positions q (size chain.dof()).
+  static Eigen::Isometry3d ForwardKinematics(const KinematicChain& chain,
+                                             const Eigen::VectorXd& q);
+  // Poses of every joint frame's child link along the chain, in the base link's frame.
+  static std::vector<Eigen::Isometry3d> LinkPoses(const KinematicChain& chain,
+                                                  const Eigen::VectorXd& q);
+  // Geometric Jacobian (6 x dof: rows linear velocity, then angular) of the tip origin in the
+  // base frame.
+  static Eigen::MatrixXd Jacobian(const KinematicChain& chain, const Eigen::VectorXd& q);
+
+ private:
+  std::string name_;
+  std::map<std::string, RobotLink> links_;
+  std::vector<RobotJoint> joints_;
+};
+
+// The URDF of Pomona's UR5 (assets/robots/ur5/ur5.urdf under the asset folder: POMONA_ASSET_DIR
+// from the environment if set, else the build's).
+std::string Ur5UrdfPath();
+
+}  // namespace pomona
