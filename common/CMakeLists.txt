@@ -1,6 +1,7 @@
 add_library(pomona_common
   atomic_file.cc
   camera.cc
+  robot_model.cc
   config.cc
   rng.cc
   scenario.cc

@@ -1,5 +1,5 @@
 add_library(pomona_planning
-  robot_model.cc
+  urdf_loader.cc
   ur5_ik.cc
 )
 add_library(pomona::planning ALIAS pomona_planning)

@@ -3,7 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "common/rng.h"
-#include "planning/robot_model.h"
+#include "planning/urdf_loader.h"
 
 namespace pomona {
 namespace {
@@ -110,7 +110,7 @@ TEST(Ur5IkTest, JointLimitsAreApplied) {
 }
 
 TEST(Ur5IkTest, UrdfModelAgreesWithTheDhModel) {
-  const RobotModel model = RobotModel::FromUrdfFile(Ur5UrdfPath());
+  const RobotModel model = LoadUrdfFile(Ur5UrdfPath());
   const KinematicChain chain = model.Chain("base_link", "tool0");
   ASSERT_EQ(chain.dof(), 6);
   const Ur5Ik dh;

@@ -1,4 +1,4 @@
-#include "planning/robot_model.h"
+#include "planning/urdf_loader.h"
 
 #include <gtest/gtest.h>
 
@@ -9,7 +9,7 @@ namespace {
 
 std::string ErrorOf(const std::string& xml) {
   try {
-    RobotModel::FromUrdfString(xml, "test.urdf", "/tmp");
+    LoadUrdfString(xml, "test.urdf", "/tmp");
   } catch (const std::invalid_argument& e) {
     return e.what();
   }
@@ -17,7 +17,7 @@ std::string ErrorOf(const std::string& xml) {
 }
 
 TEST(RobotModelTest, JacobianMatchesFiniteDifferences) {
-  const RobotModel model = RobotModel::FromUrdfFile(Ur5UrdfPath());
+  const RobotModel model = LoadUrdfFile(Ur5UrdfPath());
   const KinematicChain chain = model.Chain("base_link", "tool0");
   Rng rng(5);
   for (int n = 0; n < 50; ++n) {
@@ -39,7 +39,7 @@ TEST(RobotModelTest, JacobianMatchesFiniteDifferences) {
 }
 
 TEST(RobotModelTest, CollisionShapesAndChains) {
-  const RobotModel model = RobotModel::FromUrdfFile(Ur5UrdfPath());
+  const RobotModel model = LoadUrdfFile(Ur5UrdfPath());
   EXPECT_EQ(model.name(), "ur5");
   EXPECT_EQ(model.link("link2").collisions.size(), 1u);
   EXPECT_EQ(model.link("link2").collisions[0].type, CollisionShape::Type::kCylinder);
@@ -64,7 +64,7 @@ TEST(RobotModelTest, BadFilesAreNamed) {
       "<robot name='r'><link name='a'><collision><geometry><mesh filename='gone.stl'/>"
       "</geometry></collision></link></robot>";
   EXPECT_NE(ErrorOf(missing_mesh).find("link a: mesh 'gone.stl' not found"), std::string::npos);
-  EXPECT_THROW(RobotModel::FromUrdfFile("/nonexistent/robot.urdf"), std::invalid_argument);
+  EXPECT_THROW(LoadUrdfFile("/nonexistent/robot.urdf"), std::invalid_argument);
 }
 
 }  // namespace

@@ -1,8 +1,9 @@
 #pragma once
 
-// A robot's fixed description loaded from URDF (urdfdom): links with collision shapes and masses,
-// joints with origins, axes and limits, and kinematic chains between two links. State (joint
-// positions) is passed in, never stored: RobotModel is the model, q the data.
+// A robot's fixed description: links with collision shapes and masses, joints with origins, axes
+// and limits, and kinematic chains between two links. State (joint positions) is passed in, never
+// stored: RobotModel is the model, q the data. planning/urdf_loader.h builds one from URDF; sim
+// turns one into a Bullet multibody, so the planner and the simulator share one description.
 
 #include <Eigen/Geometry>
 #include <map>
@@ -21,7 +22,9 @@ struct CollisionShape {
 
 struct RobotLink {
   std::string name;
-  double mass = 0.0;  // kg
+  double mass = 0.0;                                         // kg
+  Eigen::Isometry3d X_LI = Eigen::Isometry3d::Identity();   // inertial (centre of mass) frame
+  Eigen::Vector3d inertia_diagonal = Eigen::Vector3d::Zero();  // kg m^2, in the inertial frame
   std::vector<CollisionShape> collisions;
 };
 
@@ -46,12 +49,10 @@ struct KinematicChain {
 
 class RobotModel {
  public:
-  // Parses a URDF file; mesh paths are resolved relative to the file's folder. Throws
-  // std::invalid_argument naming the file and the problem: missing or malformed file, a mesh
-  // that does not exist, a revolute or prismatic joint without limits.
-  static RobotModel FromUrdfFile(const std::string& path);
-  static RobotModel FromUrdfString(const std::string& xml, const std::string& source,
-                                   const std::string& base_dir);
+  RobotModel() = default;
+  RobotModel(std::string name, std::map<std::string, RobotLink> links,
+             std::vector<RobotJoint> joints)
+      : name_(std::move(name)), links_(std::move(links)), joints_(std::move(joints)) {}
 
   const std::string& name() const { return name_; }
   const std::map<std::string, RobotLink>& links() const { return links_; }
@@ -77,8 +78,9 @@ class RobotModel {
   std::vector<RobotJoint> joints_;
 };
 
-// The URDF of Pomona's UR5 (assets/robots/ur5/ur5.urdf under the asset folder: POMONA_ASSET_DIR
-// from the environment if set, else the build's).
-std::string Ur5UrdfPath();
+// A file under the asset folder: POMONA_ASSET_DIR from the environment if set, else the build's.
+std::string AssetPath(const std::string& relative);
+// Pomona's UR5 with its gripper, assets/robots/ur5/ur5.urdf.
+inline std::string Ur5UrdfPath() { return AssetPath("robots/ur5/ur5.urdf"); }
 
 }  // namespace pomona
