@@ -1,6 +1,7 @@
 add_library(pomona_common
   atomic_file.cc
   camera.cc
+  robot.cc
   robot_model.cc
   config.cc
   rng.cc

@@ -168,6 +168,18 @@ struct RobotConfig {
   }
 };
 
+// The soft gripper (unconfirmed defaults: a silicone pad on apple skin, a small pneumatic grip).
+struct GripperConfig {
+  double pad_friction = 1.0;   // friction coefficient of the finger pads on fruit
+  double grip_force_n = 15.0;  // force each finger pushes with before its motor stalls
+
+  template <class V>
+  void Visit(V& v) {
+    v.Field("pad_friction", pad_friction, Range{0.0, 3.0});
+    v.Field("grip_force_n", grip_force_n, Range{0.1, 200.0});
+  }
+};
+
 struct CameraConfig {
   int width = 640;
   int height = 480;
@@ -322,6 +334,7 @@ struct Scenario {
   int episodes = 1;
   OrchardConfig orchard;
   RobotConfig robot;
+  GripperConfig gripper;
   CamerasConfig cameras;
   SensorConfig sensor;
   RenderConfig render;
@@ -338,6 +351,7 @@ struct Scenario {
     v.Field("episodes", episodes, Range{1, 100000});
     v.Section("orchard", orchard);
     v.Section("robot", robot);
+    v.Section("gripper", gripper);
     v.Section("cameras", cameras);
     v.Section("sensor", sensor);
     v.Section("render", render);

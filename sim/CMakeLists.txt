@@ -10,6 +10,7 @@ add_library(pomona_sim
   orchard_export.cc
   orchard_generator.cc
   renderer.cc
+  sim_robot.cc
   world.cc
 )
 add_library(pomona::sim ALIAS pomona_sim)

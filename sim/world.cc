@@ -1,99 +1,14 @@
 #include "sim/world.h"
 
-#include <btBulletDynamicsCommon.h>
+#include "sim/world_impl.h"
+
+#include "sim/sim_robot.h"
 
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
 namespace pomona {
-namespace {
-
-enum ObjectKind : int { kWood = 1, kPost, kWire, kLeaf, kFruit, kGround };
-
-// Broadphase collision groups. Leaves push nothing, so only robot links (which count leaf
-// contacts) are paired with them; fruit-leaf pairs are filtered out before any narrowphase work.
-constexpr int kGroupFruit = btBroadphaseProxy::DefaultFilter;
-constexpr int kGroupFixed = btBroadphaseProxy::StaticFilter;  // wood, trellis, ground
-constexpr int kGroupLeaf = 1 << 6;
-constexpr int kGroupRobot = 1 << 7;
-constexpr int kMaskFruit = kGroupFruit | kGroupFixed | kGroupRobot;
-constexpr int kMaskFixed = kGroupFruit | kGroupRobot;
-constexpr int kMaskLeaf = kGroupRobot;
-
-btVector3 ToBt(const Eigen::Vector3d& v) { return btVector3(v.x(), v.y(), v.z()); }
-Eigen::Vector3d ToEigen(const btVector3& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); }
-
-// A transform whose z axis runs from p0 to p1, placed at their midpoint.
-btTransform AlongSegment(const Segment& s) {
-  const Eigen::Vector3d d = (s.p1 - s.p0).normalized();
-  const Eigen::Quaterniond q = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), d);
-  btTransform t;
-  t.setOrigin(ToBt(0.5 * (s.p0 + s.p1)));
-  t.setRotation(btQuaternion(q.x(), q.y(), q.z(), q.w()));
-  return t;
-}
-
-}  // namespace
-
-struct World::Impl {
-  struct FruitBody {
-    btRigidBody* body = nullptr;
-    btGeneric6DofSpring2Constraint* stem = nullptr;
-    btJointFeedback feedback;
-    Eigen::Vector3d anchor;
-    Eigen::Vector3d axis;  // unit vector from the fruit centre up to the anchor, at rest
-    double pull_threshold = 0.0;   // N
-    double twist_threshold = 0.0;  // N m
-    double bend_threshold = 0.0;   // N m
-    bool attached = true;
-    StemLoad load;
-    Eigen::Vector3d force = Eigen::Vector3d::Zero();
-    Eigen::Vector3d torque = Eigen::Vector3d::Zero();
-  };
-
-  btDefaultCollisionConfiguration config;
-  btCollisionDispatcher dispatcher{&config};
-  btDbvtBroadphase broadphase;
-  btSequentialImpulseConstraintSolver solver;
-  btDiscreteDynamicsWorld world{&dispatcher, &broadphase, &solver, &config};
-
-  std::vector<std::unique_ptr<btCollisionShape>> shapes;
-  std::vector<std::unique_ptr<btRigidBody>> statics;
-  std::vector<std::unique_ptr<btRigidBody>> fruit_bodies;
-  std::vector<std::unique_ptr<btGeneric6DofSpring2Constraint>> stems;
-  std::vector<FruitBody> fruits;
-
-  ~Impl() {
-    for (auto& c : stems) world.removeConstraint(c.get());
-    for (auto& b : fruit_bodies) world.removeRigidBody(b.get());
-    for (auto& b : statics) world.removeRigidBody(b.get());
-  }
-
-  btCollisionShape* Keep(btCollisionShape* shape) {
-    shapes.emplace_back(shape);
-    return shape;
-  }
-
-  void AddStatic(btCollisionShape* shape, const btTransform& pose, ObjectKind kind, int index) {
-    btRigidBody::btRigidBodyConstructionInfo info(0.0, nullptr, Keep(shape));
-    info.m_startWorldTransform = pose;
-    info.m_friction = 0.8;
-    auto body = std::make_unique<btRigidBody>(info);
-    body->setUserIndex(kind);
-    body->setUserIndex2(index);
-    if (kind == kLeaf) {
-      body->setCollisionFlags(body->getCollisionFlags() | btCollisionObject::CF_NO_CONTACT_RESPONSE);
-    }
-    if (kind == kLeaf) {
-      world.addRigidBody(body.get(), kGroupLeaf, kMaskLeaf);
-    } else {
-      world.addRigidBody(body.get(), kGroupFixed, kMaskFixed);
-    }
-    statics.push_back(std::move(body));
-  }
-};
-
 World::World(const Orchard& orchard, const PhysicsConfig& physics) : impl_(new Impl) {
   if (!(physics.rate_hz > 0.0)) {
     throw std::invalid_argument("World: physics.rate_hz must be positive, got " +
@@ -141,7 +56,7 @@ World::World(const Orchard& orchard, const PhysicsConfig& physics) : impl_(new I
     sphere->calculateLocalInertia(f.mass, inertia);
     btRigidBody::btRigidBodyConstructionInfo info(f.mass, nullptr, sphere, inertia);
     info.m_startWorldTransform = btTransform(btQuaternion::getIdentity(), ToBt(f.centre));
-    info.m_friction = 0.6;
+    info.m_friction = 1.0;  // Bullet multiplies friction coefficients: the finger pads set the grip
     info.m_rollingFriction = 0.001;
     info.m_restitution = 0.1;
     info.m_linearDamping = 0.05;
@@ -190,8 +105,10 @@ void World::Step(int steps) {
       f.body->applyCentralForce(ToBt(f.force));
       f.body->applyTorque(ToBt(f.torque));
     }
+    for (SimRobot* r : m.robots) r->PreStep(time_);
     m.world.stepSimulation(dt_, 0, dt_);
     time_ += dt_;
+    for (SimRobot* r : m.robots) r->PostStep(time_);
     for (size_t i = 0; i < m.fruits.size(); ++i) {
       auto& f = m.fruits[i];
       if (!f.attached || !f.body->isActive()) continue;  // a sleeping fruit's load is unchanged

@@ -86,8 +86,11 @@ class World {
 
   int static_object_count() const;
 
+  struct Impl;  // defined in sim/world_impl.h, shared with SimRobot
+  Impl& impl() { return *impl_; }
+  const Impl& impl() const { return *impl_; }
+
  private:
-  struct Impl;
   std::unique_ptr<Impl> impl_;
   double dt_ = 0.0;
   double time_ = 0.0;

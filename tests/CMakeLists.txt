@@ -15,11 +15,12 @@ add_executable(pomona_sim_tests
   sim/orchard_export_test.cc
   sim/orchard_generator_test.cc
   sim/renderer_test.cc
+  sim/sim_robot_test.cc
   sim/world_test.cc
 )
 target_compile_definitions(pomona_sim_tests PRIVATE POMONA_SOURCE_DIR="${POMONA_SOURCE_DIR}")
-target_link_libraries(pomona_sim_tests PRIVATE pomona::sim assimp::assimp PkgConfig::TINYXML2
-                      GTest::gtest_main)
+target_link_libraries(pomona_sim_tests PRIVATE pomona::sim pomona::planning assimp::assimp
+                      PkgConfig::TINYXML2 GTest::gtest_main)
 gtest_discover_tests(pomona_sim_tests)
 
 # The CLI's contracts: exit codes and messages.

@@ -1,0 +1,53 @@
+#pragma once
+
+// The Robot port: what the harvest loop may ask of a robot, simulated (sim/sim_robot.h) or real.
+// Perception and planning see the robot only through this interface.
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "common/rgbd_frame.h"
+
+namespace pomona {
+
+// Time-stamped joint-space waypoints; positions in rad, velocities in rad/s, times in s from the
+// start (strictly increasing, the first 0).
+struct JointTrajectory {
+  std::vector<double> times;
+  std::vector<Eigen::VectorXd> positions;
+  std::vector<Eigen::VectorXd> velocities;
+
+  double duration() const { return times.empty() ? 0.0 : times.back(); }
+  // Linear interpolation of the positions (velocities interpolated likewise); clamps outside.
+  void Sample(double t, Eigen::VectorXd& q, Eigen::VectorXd& qd) const;
+  // A straight joint-space move from q0 to q1 with a trapezoidal speed profile at `speed_fraction`
+  // of the per-joint speed limits `vmax` and accelerations `amax`, sampled every `dt` s.
+  static JointTrajectory Straight(const Eigen::VectorXd& q0, const Eigen::VectorXd& q1,
+                                  const Eigen::VectorXd& vmax, const Eigen::VectorXd& amax,
+                                  double speed_fraction, double dt);
+};
+
+struct GraspState {
+  int fingers_in_contact = 0;  // fingers touching the fruit held (or any fruit)
+  int fruit = -1;              // index of the fruit in the hand, -1 if none
+  bool holding = false;        // at least two fingers on one fruit with the gripper closed
+  bool slipping = false;       // that fruit moves relative to the palm
+};
+
+class Robot {
+ public:
+  virtual ~Robot() = default;
+  // Joint positions of the arm, rad.
+  virtual Eigen::VectorXd JointPositions() const = 0;
+  // Runs the trajectory to its end (blocking), then holds its last point.
+  virtual void Execute(const JointTrajectory& trajectory) = 0;
+  // Closes the gripper until each finger pushes with its force limit, or opens it; waits
+  // `settle_s` seconds.
+  virtual void SetGripper(bool closed, double settle_s) = 0;
+  virtual GraspState grasp_state() const = 0;
+  // A frame from a named camera ("base", "wrist").
+  virtual RgbdFrame Capture(const std::string& camera) = 0;
+};
+
+}  // namespace pomona

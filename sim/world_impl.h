@@ -1,0 +1,118 @@
+#pragma once
+
+// Internals of World shared with the robot (sim/sim_robot.cc); not part of the public interface.
+
+#include <BulletDynamics/Featherstone/btMultiBody.h>
+#include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
+#include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
+#include <BulletDynamics/Featherstone/btMultiBodyJointMotor.h>
+#include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
+#include <btBulletDynamicsCommon.h>
+
+#include <memory>
+#include <vector>
+
+#include "sim/world.h"
+
+namespace pomona {
+
+class SimRobot;
+
+enum ObjectKind : int { kWood = 1, kPost, kWire, kLeaf, kFruit, kGround, kRobot, kRobotBase };
+
+// Broadphase collision groups. Leaves push nothing, so only robot links (which count leaf
+// contacts) are paired with them; fruit-leaf pairs are filtered out before any narrowphase work.
+constexpr int kGroupFruit = btBroadphaseProxy::DefaultFilter;
+constexpr int kGroupFixed = btBroadphaseProxy::StaticFilter;  // wood, trellis, ground
+constexpr int kGroupLeaf = 1 << 6;
+constexpr int kGroupRobot = 1 << 7;
+constexpr int kMaskFruit = kGroupFruit | kGroupFixed | kGroupRobot;
+constexpr int kMaskFixed = kGroupFruit | kGroupRobot;
+constexpr int kMaskLeaf = kGroupRobot;
+constexpr int kMaskRobot = kGroupFruit | kGroupFixed | kGroupLeaf;
+
+inline btVector3 ToBt(const Eigen::Vector3d& v) { return btVector3(v.x(), v.y(), v.z()); }
+inline Eigen::Vector3d ToEigen(const btVector3& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); }
+inline btTransform ToBt(const Eigen::Isometry3d& X) {
+  const Eigen::Quaterniond q(X.linear());
+  return btTransform(btQuaternion(q.x(), q.y(), q.z(), q.w()), ToBt(Eigen::Vector3d(X.translation())));
+}
+inline Eigen::Isometry3d ToEigen(const btTransform& t) {
+  const btQuaternion q = t.getRotation();
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()).toRotationMatrix();
+  X.translation() = ToEigen(t.getOrigin());
+  return X;
+}
+
+// A transform whose z axis runs from p0 to p1, placed at their midpoint.
+inline btTransform AlongSegment(const Segment& s) {
+  const Eigen::Vector3d d = (s.p1 - s.p0).normalized();
+  const Eigen::Quaterniond q = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), d);
+  btTransform t;
+  t.setOrigin(ToBt(0.5 * (s.p0 + s.p1)));
+  t.setRotation(btQuaternion(q.x(), q.y(), q.z(), q.w()));
+  return t;
+}
+
+struct World::Impl {
+  struct FruitBody {
+    btRigidBody* body = nullptr;
+    btGeneric6DofSpring2Constraint* stem = nullptr;
+    btJointFeedback feedback;
+    Eigen::Vector3d anchor;
+    Eigen::Vector3d axis;  // unit vector from the fruit centre up to the anchor, at rest
+    double pull_threshold = 0.0;   // N
+    double twist_threshold = 0.0;  // N m
+    double bend_threshold = 0.0;   // N m
+    bool attached = true;
+    StemLoad load;
+    Eigen::Vector3d force = Eigen::Vector3d::Zero();
+    Eigen::Vector3d torque = Eigen::Vector3d::Zero();
+  };
+
+  btDefaultCollisionConfiguration config;
+  btCollisionDispatcher dispatcher{&config};
+  btDbvtBroadphase broadphase;
+  btMultiBodyConstraintSolver solver;
+  btMultiBodyDynamicsWorld world{&dispatcher, &broadphase, &solver, &config};
+  std::vector<SimRobot*> robots;  // stepped with the world, owned by their callers
+
+  std::vector<std::unique_ptr<btCollisionShape>> shapes;
+  std::vector<std::unique_ptr<btRigidBody>> statics;
+  std::vector<std::unique_ptr<btRigidBody>> fruit_bodies;
+  std::vector<std::unique_ptr<btGeneric6DofSpring2Constraint>> stems;
+  std::vector<FruitBody> fruits;
+
+  ~Impl() {
+    for (auto& c : stems) world.removeConstraint(c.get());  // a no-op for broken stems
+    for (auto& b : fruit_bodies) world.removeRigidBody(b.get());
+    for (auto& b : statics) world.removeRigidBody(b.get());
+  }
+
+  btCollisionShape* Keep(btCollisionShape* shape) {
+    shapes.emplace_back(shape);
+    return shape;
+  }
+
+  void AddStatic(btCollisionShape* shape, const btTransform& pose, ObjectKind kind, int index) {
+    btRigidBody::btRigidBodyConstructionInfo info(0.0, nullptr, Keep(shape));
+    info.m_startWorldTransform = pose;
+    info.m_friction = 0.8;
+    auto body = std::make_unique<btRigidBody>(info);
+    body->setUserIndex(kind);
+    body->setUserIndex2(index);
+    if (kind == kLeaf) {
+      body->setCollisionFlags(body->getCollisionFlags() | btCollisionObject::CF_NO_CONTACT_RESPONSE);
+    }
+    if (kind == kLeaf) {
+      world.addRigidBody(body.get(), kGroupLeaf, kMaskLeaf);
+    } else {
+      world.addRigidBody(body.get(), kGroupFixed, kMaskFixed);
+    }
+    statics.push_back(std::move(body));
+  }
+};
+
+
+}  // namespace pomona
