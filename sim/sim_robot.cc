@@ -16,7 +16,7 @@ namespace {
 constexpr double kArmKp = 0.3;  // fraction of the position error corrected per step
 constexpr double kArmKd = 1.0;
 constexpr double kFingerKp = 0.2;
-constexpr double kProximalLever = 0.06;  // m, finger joint to the pad's contact
+constexpr double kProximalLever = 0.05;  // m, finger joint to the pad's contact
 constexpr double kSlipSpeed = 0.02;      // m/s of the fruit relative to the palm
 
 // Where a URDF link lives in the multibody: its Bullet link (-1 = base) and its frame relative
@@ -63,7 +63,7 @@ struct SimRobot::Impl {
       const double force = gripper.grip_force_n;
       motors[f.proximal]->setPositionTarget(closed ? 1.2 : -0.3, kFingerKp);
       motors[f.proximal]->setMaxAppliedImpulse(force * kProximalLever * dt);
-      motors[f.distal]->setPositionTarget(closed ? 0.9 : 0.0, kFingerKp);
+      motors[f.distal]->setPositionTarget(closed ? 0.35 : 0.0, kFingerKp);
       motors[f.distal]->setMaxAppliedImpulse(0.5 * force * kProximalLever * dt);
     }
   }

@@ -125,6 +125,10 @@ void World::Step(int steps) {
       const double twist = load.twist_nm / f.twist_threshold;
       const double bend = load.bend_nm / f.bend_threshold;
       load.failure_index = pull * pull + twist * twist + bend * bend;
+      f.peak.tension_n = std::max(f.peak.tension_n, load.tension_n);
+      f.peak.twist_nm = std::max(f.peak.twist_nm, load.twist_nm);
+      f.peak.bend_nm = std::max(f.peak.bend_nm, load.bend_nm);
+      f.peak.failure_index = std::max(f.peak.failure_index, load.failure_index);
       if (load.failure_index >= 1.0) {
         m.world.removeConstraint(f.stem);
         f.attached = false;
@@ -169,6 +173,11 @@ bool World::IsAttached(int i) const {
 const StemLoad& World::stem_load(int i) const {
   CheckIndex(i, impl_->fruits.size());
   return impl_->fruits[i].load;
+}
+
+const StemLoad& World::stem_peak(int i) const {
+  CheckIndex(i, impl_->fruits.size());
+  return impl_->fruits[i].peak;
 }
 
 void World::SetFruitWrench(int i, const Eigen::Vector3d& f, const Eigen::Vector3d& tau) {

@@ -67,6 +67,8 @@ class World {
   Eigen::Vector3d FruitVelocity(int i) const;
   bool IsAttached(int i) const;
   const StemLoad& stem_load(int i) const;
+  // The largest tension, twist and bending moment stem i has carried (each its own maximum).
+  const StemLoad& stem_peak(int i) const;
   const std::vector<Detachment>& detachments() const { return detachments_; }
 
   // Applies force f (N, world frame, through the fruit centre) and torque tau (N m, world frame)

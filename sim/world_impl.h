@@ -67,6 +67,7 @@ struct World::Impl {
     double bend_threshold = 0.0;   // N m
     bool attached = true;
     StemLoad load;
+    StemLoad peak;
     Eigen::Vector3d force = Eigen::Vector3d::Zero();
     Eigen::Vector3d torque = Eigen::Vector3d::Zero();
   };

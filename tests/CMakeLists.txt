@@ -72,3 +72,11 @@ add_executable(pomona_planning_tests
 )
 target_link_libraries(pomona_planning_tests PRIVATE pomona::planning GTest::gtest_main)
 gtest_discover_tests(pomona_planning_tests)
+
+add_executable(pomona_tools_tests tools/oracle_pick_test.cc)
+target_link_libraries(pomona_tools_tests PRIVATE pomona::tools GTest::gtest_main)
+gtest_discover_tests(pomona_tools_tests)
+add_test(NAME cli.pick.json COMMAND ${EXPECT} 0 "\"outcome\":"
+         ${POMONA} pick ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml --fruit 1 --oracle --json)
+add_test(NAME cli.pick.bad_fruit COMMAND ${EXPECT} 2 "--fruit 999"
+         ${POMONA} pick ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml --fruit 999 --oracle)

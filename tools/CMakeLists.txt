@@ -1,13 +1,21 @@
-add_executable(pomona
-  cmd_dataset.cc
-  cmd_orchard.cc
-  cmd_render.cc
-  cmd_validate.cc
-  main.cc
+# What the subcommands share (and the tests exercise).
+add_library(pomona_tools STATIC
+  oracle_pick.cc
   progress.cc
   scenario_args.cc
 )
-target_link_libraries(pomona PRIVATE pomona::sim pomona::planning CLI11::CLI11)
+add_library(pomona::tools ALIAS pomona_tools)
+target_link_libraries(pomona_tools PUBLIC pomona::sim pomona::planning CLI11::CLI11)
+
+add_executable(pomona
+  cmd_dataset.cc
+  cmd_orchard.cc
+  cmd_pick.cc
+  cmd_render.cc
+  cmd_validate.cc
+  main.cc
+)
+target_link_libraries(pomona PRIVATE pomona::tools)
 
 add_executable(pomona_bench_physics bench/physics_bench.cc)
 target_compile_definitions(pomona_bench_physics PRIVATE POMONA_SOURCE_DIR="${POMONA_SOURCE_DIR}")

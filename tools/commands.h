@@ -9,5 +9,6 @@ void AddValidateCommand(CLI::App& app, int& code);
 void AddOrchardCommand(CLI::App& app, int& code);
 void AddRenderCommand(CLI::App& app, int& code);
 void AddDatasetCommand(CLI::App& app, int& code);
+void AddPickCommand(CLI::App& app, int& code);
 
 }  // namespace pomona

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   pomona::AddOrchardCommand(app, code);
   pomona::AddRenderCommand(app, code);
   pomona::AddDatasetCommand(app, code);
+  pomona::AddPickCommand(app, code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -60,39 +60,39 @@
   </link>
   <joint name="gripper_mount" type="fixed"><parent link="tool0"/><child link="gripper_palm"/><origin xyz="0 0 0" rpy="0 0 0"/></joint>
   <link name="finger0_proximal">
-    <inertial><origin xyz="0 0 0.03" rpy="0 0 0"/><mass value="0.03"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="2e-6"/></inertial>
-    <collision><origin xyz="-0.004 0 0.03" rpy="0 0 0"/><geometry><box size="0.008 0.02 0.06"/></geometry></collision>
-    <visual><origin xyz="-0.004 0 0.03" rpy="0 0 0"/><geometry><box size="0.008 0.02 0.06"/></geometry></visual>
+    <inertial><origin xyz="0 0 0.025" rpy="0 0 0"/><mass value="0.03"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="2e-6"/></inertial>
+    <collision><origin xyz="-0.004 0 0.025" rpy="0 0 0"/><geometry><box size="0.008 0.02 0.05"/></geometry></collision>
+    <visual><origin xyz="-0.004 0 0.025" rpy="0 0 0"/><geometry><box size="0.008 0.02 0.05"/></geometry></visual>
   </link>
   <joint name="finger0_proximal_joint" type="revolute"><parent link="gripper_palm"/><child link="finger0_proximal"/><origin xyz="0.040000 0.000000 0.03" rpy="0 0 0.0000000000"/><axis xyz="0 -1 0"/><limit lower="-0.35" upper="1.3" effort="1.0" velocity="3.0"/><dynamics damping="0.02" friction="0"/></joint>
   <link name="finger0_distal">
-    <inertial><origin xyz="0 0 0.022" rpy="0 0 0"/><mass value="0.02"/><inertia ixx="4e-6" ixy="0" ixz="0" iyy="4e-6" iyz="0" izz="1e-6"/></inertial>
-    <collision><origin xyz="-0.004 0 0.0225" rpy="0 0 0"/><geometry><box size="0.008 0.018 0.045"/></geometry></collision>
-    <visual><origin xyz="-0.004 0 0.0225" rpy="0 0 0"/><geometry><box size="0.008 0.018 0.045"/></geometry></visual>
+    <inertial><origin xyz="0 0 0.015" rpy="0 0 0"/><mass value="0.02"/><inertia ixx="4e-6" ixy="0" ixz="0" iyy="4e-6" iyz="0" izz="1e-6"/></inertial>
+    <collision><origin xyz="-0.004 0 0.015" rpy="0 0 0"/><geometry><box size="0.008 0.018 0.03"/></geometry></collision>
+    <visual><origin xyz="-0.004 0 0.015" rpy="0 0 0"/><geometry><box size="0.008 0.018 0.03"/></geometry></visual>
   </link>
-  <joint name="finger0_distal_joint" type="revolute"><parent link="finger0_proximal"/><child link="finger0_distal"/><origin xyz="0 0 0.06" rpy="0 0 0"/><axis xyz="0 -1 0"/><limit lower="-0.3" upper="1.0" effort="0.5" velocity="5.0"/><dynamics damping="0.01" friction="0"/></joint>
+  <joint name="finger0_distal_joint" type="revolute"><parent link="finger0_proximal"/><child link="finger0_distal"/><origin xyz="0 0 0.05" rpy="0 0 0"/><axis xyz="0 -1 0"/><limit lower="-0.3" upper="1.0" effort="0.5" velocity="5.0"/><dynamics damping="0.01" friction="0"/></joint>
   <link name="finger1_proximal">
-    <inertial><origin xyz="0 0 0.03" rpy="0 0 0"/><mass value="0.03"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="2e-6"/></inertial>
-    <collision><origin xyz="-0.004 0 0.03" rpy="0 0 0"/><geometry><box size="0.008 0.02 0.06"/></geometry></collision>
-    <visual><origin xyz="-0.004 0 0.03" rpy="0 0 0"/><geometry><box size="0.008 0.02 0.06"/></geometry></visual>
+    <inertial><origin xyz="0 0 0.025" rpy="0 0 0"/><mass value="0.03"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="2e-6"/></inertial>
+    <collision><origin xyz="-0.004 0 0.025" rpy="0 0 0"/><geometry><box size="0.008 0.02 0.05"/></geometry></collision>
+    <visual><origin xyz="-0.004 0 0.025" rpy="0 0 0"/><geometry><box size="0.008 0.02 0.05"/></geometry></visual>
   </link>
   <joint name="finger1_proximal_joint" type="revolute"><parent link="gripper_palm"/><child link="finger1_proximal"/><origin xyz="-0.020000 0.034641 0.03" rpy="0 0 2.0943951024"/><axis xyz="0 -1 0"/><limit lower="-0.35" upper="1.3" effort="1.0" velocity="3.0"/><dynamics damping="0.02" friction="0"/></joint>
   <link name="finger1_distal">
-    <inertial><origin xyz="0 0 0.022" rpy="0 0 0"/><mass value="0.02"/><inertia ixx="4e-6" ixy="0" ixz="0" iyy="4e-6" iyz="0" izz="1e-6"/></inertial>
-    <collision><origin xyz="-0.004 0 0.0225" rpy="0 0 0"/><geometry><box size="0.008 0.018 0.045"/></geometry></collision>
-    <visual><origin xyz="-0.004 0 0.0225" rpy="0 0 0"/><geometry><box size="0.008 0.018 0.045"/></geometry></visual>
+    <inertial><origin xyz="0 0 0.015" rpy="0 0 0"/><mass value="0.02"/><inertia ixx="4e-6" ixy="0" ixz="0" iyy="4e-6" iyz="0" izz="1e-6"/></inertial>
+    <collision><origin xyz="-0.004 0 0.015" rpy="0 0 0"/><geometry><box size="0.008 0.018 0.03"/></geometry></collision>
+    <visual><origin xyz="-0.004 0 0.015" rpy="0 0 0"/><geometry><box size="0.008 0.018 0.03"/></geometry></visual>
   </link>
-  <joint name="finger1_distal_joint" type="revolute"><parent link="finger1_proximal"/><child link="finger1_distal"/><origin xyz="0 0 0.06" rpy="0 0 0"/><axis xyz="0 -1 0"/><limit lower="-0.3" upper="1.0" effort="0.5" velocity="5.0"/><dynamics damping="0.01" friction="0"/></joint>
+  <joint name="finger1_distal_joint" type="revolute"><parent link="finger1_proximal"/><child link="finger1_distal"/><origin xyz="0 0 0.05" rpy="0 0 0"/><axis xyz="0 -1 0"/><limit lower="-0.3" upper="1.0" effort="0.5" velocity="5.0"/><dynamics damping="0.01" friction="0"/></joint>
   <link name="finger2_proximal">
-    <inertial><origin xyz="0 0 0.03" rpy="0 0 0"/><mass value="0.03"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="2e-6"/></inertial>
-    <collision><origin xyz="-0.004 0 0.03" rpy="0 0 0"/><geometry><box size="0.008 0.02 0.06"/></geometry></collision>
-    <visual><origin xyz="-0.004 0 0.03" rpy="0 0 0"/><geometry><box size="0.008 0.02 0.06"/></geometry></visual>
+    <inertial><origin xyz="0 0 0.025" rpy="0 0 0"/><mass value="0.03"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="2e-6"/></inertial>
+    <collision><origin xyz="-0.004 0 0.025" rpy="0 0 0"/><geometry><box size="0.008 0.02 0.05"/></geometry></collision>
+    <visual><origin xyz="-0.004 0 0.025" rpy="0 0 0"/><geometry><box size="0.008 0.02 0.05"/></geometry></visual>
   </link>
   <joint name="finger2_proximal_joint" type="revolute"><parent link="gripper_palm"/><child link="finger2_proximal"/><origin xyz="-0.020000 -0.034641 0.03" rpy="0 0 4.1887902048"/><axis xyz="0 -1 0"/><limit lower="-0.35" upper="1.3" effort="1.0" velocity="3.0"/><dynamics damping="0.02" friction="0"/></joint>
   <link name="finger2_distal">
-    <inertial><origin xyz="0 0 0.022" rpy="0 0 0"/><mass value="0.02"/><inertia ixx="4e-6" ixy="0" ixz="0" iyy="4e-6" iyz="0" izz="1e-6"/></inertial>
-    <collision><origin xyz="-0.004 0 0.0225" rpy="0 0 0"/><geometry><box size="0.008 0.018 0.045"/></geometry></collision>
-    <visual><origin xyz="-0.004 0 0.0225" rpy="0 0 0"/><geometry><box size="0.008 0.018 0.045"/></geometry></visual>
+    <inertial><origin xyz="0 0 0.015" rpy="0 0 0"/><mass value="0.02"/><inertia ixx="4e-6" ixy="0" ixz="0" iyy="4e-6" iyz="0" izz="1e-6"/></inertial>
+    <collision><origin xyz="-0.004 0 0.015" rpy="0 0 0"/><geometry><box size="0.008 0.018 0.03"/></geometry></collision>
+    <visual><origin xyz="-0.004 0 0.015" rpy="0 0 0"/><geometry><box size="0.008 0.018 0.03"/></geometry></visual>
   </link>
-  <joint name="finger2_distal_joint" type="revolute"><parent link="finger2_proximal"/><child link="finger2_distal"/><origin xyz="0 0 0.06" rpy="0 0 0"/><axis xyz="0 -1 0"/><limit lower="-0.3" upper="1.0" effort="0.5" velocity="5.0"/><dynamics damping="0.01" friction="0"/></joint>
+  <joint name="finger2_distal_joint" type="revolute"><parent link="finger2_proximal"/><child link="finger2_distal"/><origin xyz="0 0 0.05" rpy="0 0 0"/><axis xyz="0 -1 0"/><limit lower="-0.3" upper="1.0" effort="0.5" velocity="5.0"/><dynamics damping="0.01" friction="0"/></joint>
 </robot>

@@ -1,0 +1,188 @@
+#include "tools/oracle_pick.h"
+
+#include <cmath>
+
+#include "sim/camera_rig.h"
+#include "sim/labels.h"
+
+namespace pomona {
+namespace {
+
+constexpr double kPreGrasp = 0.15;       // m from the fruit surface along the approach
+constexpr double kPalmToCentre = 0.035;  // flange to the fruit's surface when grasped
+constexpr double kCartesianSpeed = 0.1;  // m/s on straight-line segments
+constexpr double kTwist = M_PI / 4.0;
+
+Eigen::VectorXd Vec(const Vector6d& v) { return Eigen::VectorXd(v); }
+Vector6d Vec6(const Eigen::VectorXd& v) { return Vector6d(v); }
+
+// Tool pose with its z axis along `approach` and its x axis pointing as far down as it can, so
+// that no finger sits over the stem.
+Eigen::Isometry3d ToolPose(const Eigen::Vector3d& flange, const Eigen::Vector3d& approach) {
+  const Eigen::Vector3d z = approach.normalized();
+  Eigen::Vector3d x = -Eigen::Vector3d::UnitZ() + z.z() * z;
+  if (x.norm() < 1e-6) x = Eigen::Vector3d::UnitX();
+  x.normalize();
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear().col(0) = x;
+  X.linear().col(1) = z.cross(x);
+  X.linear().col(2) = z;
+  X.translation() = flange;
+  return X;
+}
+
+// Joint waypoints evenly spaced in time into a trajectory (velocities by central differences).
+JointTrajectory FromWaypoints(const std::vector<Eigen::VectorXd>& q, double duration) {
+  JointTrajectory t;
+  const double dt = duration / std::max<size_t>(1, q.size() - 1);
+  for (size_t k = 0; k < q.size(); ++k) {
+    t.times.push_back(k * dt);
+    t.positions.push_back(q[k]);
+    const size_t a = k == 0 ? 0 : k - 1, b = std::min(q.size() - 1, k + 1);
+    t.velocities.push_back(b > a ? Eigen::VectorXd((q[b] - q[a]) / ((b - a) * dt))
+                                 : Eigen::VectorXd::Zero(q[k].size()));
+  }
+  t.velocities.back().setZero();
+  return t;
+}
+
+Eigen::VectorXd SpeedLimits(const SimRobot& robot) {
+  Eigen::VectorXd v(6);
+  for (int k = 0; k < 6; ++k) v[k] = robot.arm().joints[robot.arm().moving[k]]->velocity;
+  return v;
+}
+
+bool MoveTo(SimRobot& robot, const Eigen::VectorXd& goal, double dt) {
+  const Eigen::VectorXd v = SpeedLimits(robot);
+  robot.Execute(JointTrajectory::Straight(robot.JointPositions(), goal, v, v, 0.5, dt));
+  return (robot.JointPositions() - goal).cwiseAbs().maxCoeff() < 0.05;
+}
+
+// A straight line of the flange from its current pose to `goal` (world frame), solved by IK
+// with joint continuity; false when a point has no solution or the joints would jump.
+bool LinearMove(SimRobot& robot, const Ur5Ik& ik, const Eigen::Isometry3d& from,
+                const Eigen::Isometry3d& goal) {
+  const double length = (goal.translation() - from.translation()).norm();
+  const int n = std::max(2, static_cast<int>(std::ceil(length / 0.01)));
+  const Eigen::Isometry3d X_BW = robot.base_pose().inverse();
+  const Eigen::Quaterniond q0(from.linear()), q1(goal.linear());
+  std::vector<Eigen::VectorXd> path{robot.JointPositions()};
+  for (int k = 1; k <= n; ++k) {
+    const double s = static_cast<double>(k) / n;
+    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+    X.linear() = q0.slerp(s, q1).toRotationMatrix();
+    X.translation() = from.translation() + s * (goal.translation() - from.translation());
+    const std::vector<Vector6d> sols = ik.Solve(X_BW * X, path.back());
+    if (sols.empty() || (Vec(sols[0]) - path.back()).cwiseAbs().maxCoeff() > 0.3) return false;
+    path.push_back(Vec(sols[0]));
+  }
+  robot.Execute(FromWaypoints(path, std::max(0.5, length / kCartesianSpeed)));
+  return true;
+}
+
+}  // namespace
+
+nlohmann::json PickResult::ToJson() const {
+  return {{"fruit", fruit_id},
+          {"outcome", outcome},
+          {"detached", detached},
+          {"in_bin", in_bin},
+          {"max_branch_impulse", max_branch_impulse},
+          {"sim_time_s", sim_time_s},
+          {"detach_cause", detach_cause},
+          {"fingers_in_contact", fingers_in_contact}};
+}
+
+Eigen::Isometry3d ArmBasePose(const Scenario& s) {
+  Eigen::Isometry3d X = RobotBasePose(s.robot);
+  X.translation().z() = s.robot.arm_height_m;
+  return X;
+}
+
+Eigen::VectorXd HomeConfiguration(const Ur5Ik& ik) {
+  // Flange 0.35 m in front of the arm (towards the row, +y) and 0.3 m up, pointing at the row.
+  const Eigen::Isometry3d X_BT = ToolPose(Eigen::Vector3d(0.0, 0.35, 0.3), Eigen::Vector3d::UnitY());
+  Vector6d seed;
+  seed << M_PI / 2, -M_PI / 2, M_PI / 2, -M_PI / 2, -M_PI / 2, 0.0;
+  const std::vector<Vector6d> sols = ik.Solve(X_BT, seed);
+  if (sols.empty()) throw std::logic_error("no IK solution for the home pose");
+  return Vec(sols[0]);
+}
+
+PickResult OraclePick(World& world, SimRobot& robot, const Ur5Ik& ik, const Orchard& orchard,
+                      const Scenario& s, int index) {
+  const Fruit& f = orchard.fruits.at(index);
+  PickResult r;
+  r.fruit_id = f.id;
+  const double t0 = world.time();
+  const double dt = world.dt();
+  robot.ResetContacts();
+  auto finish = [&](const std::string& outcome) {
+    r.outcome = outcome;
+    r.detached = !world.IsAttached(index);
+    r.in_bin = robot.bin().contains(world.FruitPosition(index));
+    r.max_branch_impulse = robot.contacts().max_wood_impulse;
+    r.sim_time_s = world.time() - t0;
+    for (const Detachment& d : world.detachments()) {
+      if (d.fruit == index) r.detach_cause = d.cause;
+    }
+    return r;
+  };
+  if (!world.IsAttached(index)) return finish("dropped");
+
+  // Ground truth: where the fruit is now and the clearest approach from the base camera's side.
+  const Eigen::Vector3d centre = world.FruitPosition(index);
+  const GraspLabel grasp = GroundTruthGrasp(orchard, centre, f.radius, BaseCameraPose(s));
+  const Eigen::Vector3d a = grasp.approach_world;
+  const Eigen::Isometry3d grasp_pose = ToolPose(centre - a * (f.radius + kPalmToCentre), a);
+  const Eigen::Isometry3d pre_grasp = ToolPose(grasp_pose.translation() - a * kPreGrasp, a);
+  const Eigen::Isometry3d X_BW = robot.base_pose().inverse();
+  const std::vector<Vector6d> pre = ik.Solve(X_BW * pre_grasp, Vec6(robot.JointPositions()));
+  if (pre.empty()) return finish("no_ik");
+
+  // 1. - 2. Pre-grasp, then the straight approach.
+  robot.SetGripper(false, 0.2);
+  if (!MoveTo(robot, Vec(pre[0]), dt)) return finish("collision");
+  if (!LinearMove(robot, ik, robot.LinkPose("tool0"), grasp_pose)) return finish("no_ik");
+  if (robot.contacts().max_wood_impulse > kCollisionImpulse) return finish("collision");
+
+  // 3. Grasp, 4. twist, 5. pull back.
+  robot.SetGripper(true, 0.8);
+  r.fingers_in_contact = robot.grasp_state().fingers_in_contact;
+  Eigen::VectorXd twisted = robot.JointPositions();
+  twisted[5] += kTwist;
+  robot.Execute(FromWaypoints({robot.JointPositions(), twisted}, 1.0));
+  const Eigen::Isometry3d here = robot.LinkPose("tool0");
+  Eigen::Isometry3d back = here;
+  back.translation() -= a * kPreGrasp;
+  LinearMove(robot, ik, here, back);
+
+  if (world.IsAttached(index)) {
+    // Did the gripper deliver what detaches the scenario's weakest stems?
+    const StemLoad& peak = world.stem_peak(index);
+    const StemConfig& st = s.orchard.stem;
+    const double pull = std::max(0.0, peak.tension_n) / st.pull_threshold_n.lo;
+    const double twist = peak.twist_nm / st.twist_threshold_nm.lo;
+    const double bend = peak.bend_nm / st.bend_threshold_nm.lo;
+    robot.SetGripper(false, 0.3);
+    MoveTo(robot, HomeConfiguration(ik), dt);
+    return finish(pull * pull + twist * twist + bend * bend >= 1.0 ? "detach_failed" : "slip");
+  }
+
+  // 6. To the bin: home, then over the bin pointing down, release.
+  MoveTo(robot, HomeConfiguration(ik), dt);
+  const Eigen::Vector3d over_bin = robot.bin().center() + Eigen::Vector3d(0, 0, 0.25);
+  const std::vector<Vector6d> drop =
+      ik.Solve(X_BW * ToolPose(over_bin, -Eigen::Vector3d::UnitZ()), Vec6(robot.JointPositions()));
+  if (!drop.empty()) MoveTo(robot, Vec(drop[0]), dt);
+  // Still in the hand at the release? A fruit that slid out on the way was a slip.
+  const bool in_hand = (robot.LinkPose("gripper_palm").inverse() * world.FruitPosition(index))
+                           .norm() < f.radius + 0.06;
+  robot.SetGripper(false, 1.0);
+  world.Step(static_cast<int>(1.0 / dt));
+  MoveTo(robot, HomeConfiguration(ik), dt);
+  if (robot.bin().contains(world.FruitPosition(index))) return finish("harvested");
+  return finish(!in_hand && r.fingers_in_contact >= 2 ? "slip" : "dropped");
+}
+
+}  // namespace pomona
