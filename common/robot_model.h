@@ -20,8 +20,15 @@ struct CollisionShape {
   std::string mesh;                                // kMesh: resolved file path
 };
 
+// A visual part of a link: the same geometry kinds, plus a colour.
+struct VisualShape {
+  CollisionShape geometry;
+  Eigen::Vector3f colour = Eigen::Vector3f(0.7f, 0.7f, 0.72f);  // linear RGB
+};
+
 struct RobotLink {
   std::string name;
+  std::vector<VisualShape> visuals;
   double mass = 0.0;                                         // kg
   Eigen::Isometry3d X_LI = Eigen::Isometry3d::Identity();   // inertial (centre of mass) frame
   Eigen::Vector3d inertia_diagonal = Eigen::Vector3d::Zero();  // kg m^2, in the inertial frame

@@ -21,6 +21,50 @@ Eigen::Isometry3d ToIsometry(const urdf::Pose& p) {
 }
 
 
+// One geometry of a link; meshes resolved beside the URDF. Throws for a missing mesh.
+CollisionShape Shape(const urdf::Geometry& g, const urdf::Pose& origin, const std::string& source,
+                     const std::string& link, const std::string& base_dir) {
+  CollisionShape s;
+  s.X_LS = ToIsometry(origin);
+  switch (g.type) {
+    case urdf::Geometry::BOX: {
+      const auto& b = static_cast<const urdf::Box&>(g);
+      s.type = CollisionShape::Type::kBox;
+      s.size = Eigen::Vector3d(b.dim.x, b.dim.y, b.dim.z);
+      break;
+    }
+    case urdf::Geometry::CYLINDER: {
+      const auto& y = static_cast<const urdf::Cylinder&>(g);
+      s.type = CollisionShape::Type::kCylinder;
+      s.size = Eigen::Vector3d(y.radius, y.length, 0.0);
+      break;
+    }
+    case urdf::Geometry::SPHERE: {
+      const auto& y = static_cast<const urdf::Sphere&>(g);
+      s.type = CollisionShape::Type::kSphere;
+      s.size = Eigen::Vector3d(y.radius, 0.0, 0.0);
+      break;
+    }
+    case urdf::Geometry::MESH: {
+      const auto& y = static_cast<const urdf::Mesh&>(g);
+      s.type = CollisionShape::Type::kMesh;
+      std::string file = y.filename;
+      if (file.rfind("file://", 0) == 0) file = file.substr(7);
+      const std::filesystem::path p = std::filesystem::path(file).is_absolute()
+                                          ? std::filesystem::path(file)
+                                          : std::filesystem::path(base_dir) / file;
+      if (!std::filesystem::exists(p)) {
+        throw std::invalid_argument(source + ": link " + link + ": mesh '" + y.filename +
+                                    "' not found (looked for " + p.string() + ")");
+      }
+      s.mesh = p.string();
+      s.size = Eigen::Vector3d(y.scale.x, y.scale.y, y.scale.z);
+      break;
+    }
+  }
+  return s;
+}
+
 // Collects urdfdom's error messages (it reports through console_bridge) so they can be named in
 // the exception instead of being printed.
 class ParserMessages : public console_bridge::OutputHandler {
@@ -71,46 +115,16 @@ RobotModel LoadUrdfString(const std::string& xml, const std::string& source,
       link.inertia_diagonal = Eigen::Vector3d(l->inertial->ixx, l->inertial->iyy, l->inertial->izz);
     }
     for (const auto& c : l->collision_array) {
-      if (!c || !c->geometry) continue;
-      CollisionShape s;
-      s.X_LS = ToIsometry(c->origin);
-      switch (c->geometry->type) {
-        case urdf::Geometry::BOX: {
-          const auto& b = static_cast<const urdf::Box&>(*c->geometry);
-          s.type = CollisionShape::Type::kBox;
-          s.size = Eigen::Vector3d(b.dim.x, b.dim.y, b.dim.z);
-          break;
-        }
-        case urdf::Geometry::CYLINDER: {
-          const auto& y = static_cast<const urdf::Cylinder&>(*c->geometry);
-          s.type = CollisionShape::Type::kCylinder;
-          s.size = Eigen::Vector3d(y.radius, y.length, 0.0);
-          break;
-        }
-        case urdf::Geometry::SPHERE: {
-          const auto& y = static_cast<const urdf::Sphere&>(*c->geometry);
-          s.type = CollisionShape::Type::kSphere;
-          s.size = Eigen::Vector3d(y.radius, 0.0, 0.0);
-          break;
-        }
-        case urdf::Geometry::MESH: {
-          const auto& y = static_cast<const urdf::Mesh&>(*c->geometry);
-          s.type = CollisionShape::Type::kMesh;
-          std::string file = y.filename;
-          if (file.rfind("file://", 0) == 0) file = file.substr(7);
-          const std::filesystem::path p = std::filesystem::path(file).is_absolute()
-                                              ? std::filesystem::path(file)
-                                              : std::filesystem::path(base_dir) / file;
-          if (!std::filesystem::exists(p)) {
-            throw std::invalid_argument(source + ": link " + name + ": mesh '" + y.filename +
-                                        "' not found (looked for " + p.string() + ")");
-          }
-          s.mesh = p.string();
-          s.size = Eigen::Vector3d(y.scale.x, y.scale.y, y.scale.z);
-          break;
-        }
+      if (c && c->geometry) link.collisions.push_back(Shape(*c->geometry, c->origin, source, name, base_dir));
+    }
+    for (const auto& v : l->visual_array) {
+      if (!v || !v->geometry) continue;
+      VisualShape vs;
+      vs.geometry = Shape(*v->geometry, v->origin, source, name, base_dir);
+      if (v->material && v->material->color.a > 0.0f) {
+        vs.colour = Eigen::Vector3f(v->material->color.r, v->material->color.g, v->material->color.b);
       }
-      link.collisions.push_back(s);
+      link.visuals.push_back(vs);
     }
     links[name] = link;
   }

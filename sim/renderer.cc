@@ -11,6 +11,10 @@
 #include <cstring>
 #include <stdexcept>
 
+#include <assimp/Importer.hpp>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+
 #include "sim/mesh_builder.h"
 
 namespace pomona {
@@ -31,6 +35,7 @@ layout(location = 3) in float a_id;
 uniform mat4 u_view;
 uniform mat4 u_proj;
 uniform mat4 u_light_vp;
+uniform mat4 u_model;
 out vec3 v_world;
 out vec3 v_normal;
 out vec3 v_albedo;
@@ -41,14 +46,15 @@ flat out uint v_id;
 flat out float v_blush;
 flat out vec3 v_blush_colour;
 void main() {
-  vec4 c = u_view * vec4(a_pos, 1.0);
+  vec4 world = u_model * vec4(a_pos, 1.0);
+  vec4 c = u_view * world;
   gl_Position = u_proj * c;
-  v_world = a_pos;
-  v_normal = a_normal;
+  v_world = world.xyz;
+  v_normal = mat3(u_model) * a_normal;
   v_local_normal = a_normal;
   v_albedo = a_colour;
   v_zcam = c.z;
-  v_light = u_light_vp * vec4(a_pos, 1.0);
+  v_light = u_light_vp * world;
   v_id = uint(a_id + 0.5);
   v_blush = 0.0;
   v_blush_colour = a_colour;
@@ -282,6 +288,14 @@ struct Renderer::Impl {
   GLuint static_vao = 0, static_vbo = 0;
   GLuint fruit_vao = 0, fruit_vbo = 0, fruit_ibo = 0, instance_vbo = 0;
   GLsizei static_vertices = 0, fruit_mesh_indices = 0;
+  GLuint robot_vao = 0, robot_vbo = 0;
+  struct RobotPart {
+    std::string link;
+    GLint first = 0;
+    GLsizei count = 0;
+  };
+  std::vector<RobotPart> robot_parts;
+  std::map<std::string, Eigen::Isometry3d> robot_pose;
   std::vector<FruitInstance> instances;
   std::vector<FruitInstance> base_instances;  // rest poses
   size_t triangles = 0;
@@ -305,7 +319,7 @@ struct Renderer::Impl {
   void CreateContext();
   void EnsureFramebuffer(int w, int h);
   void RenderShadowMap();
-  void DrawScene(GLuint sprog, GLuint fprog, const Mat4& view, const Mat4& proj);
+  void DrawScene(GLuint sprog, GLuint fprog, const Mat4& view, const Mat4& proj, bool with_robot);
   void UploadInstances() {
     glBindBuffer(GL_ARRAY_BUFFER, instance_vbo);
     glBufferData(GL_ARRAY_BUFFER, instances.size() * sizeof(FruitInstance), instances.data(),
@@ -441,6 +455,8 @@ Renderer::Renderer() : impl_(new Impl) {
 
   glGenVertexArrays(1, &m.static_vao);
   glGenBuffers(1, &m.static_vbo);
+  glGenVertexArrays(1, &m.robot_vao);
+  glGenBuffers(1, &m.robot_vbo);
   glBindVertexArray(0);
 }
 
@@ -453,10 +469,10 @@ Renderer::~Renderer() {
   const GLuint textures[] = {m.colour_tex, m.depth_tex, m.id_tex, m.shadow_tex};
   glDeleteTextures(4, textures);
   glDeleteRenderbuffers(1, &m.depth_rb);
-  const GLuint buffers[] = {m.static_vbo, m.fruit_vbo, m.fruit_ibo, m.instance_vbo};
-  glDeleteBuffers(4, buffers);
-  const GLuint vaos[] = {m.static_vao, m.fruit_vao};
-  glDeleteVertexArrays(2, vaos);
+  const GLuint buffers[] = {m.static_vbo, m.fruit_vbo, m.fruit_ibo, m.instance_vbo, m.robot_vbo};
+  glDeleteBuffers(5, buffers);
+  const GLuint vaos[] = {m.static_vao, m.fruit_vao, m.robot_vao};
+  glDeleteVertexArrays(3, vaos);
   for (GLuint p : {m.static_prog, m.fruit_prog, m.static_shadow_prog, m.fruit_shadow_prog}) {
     glDeleteProgram(p);
   }
@@ -514,6 +530,99 @@ void AppendStatic(std::vector<StaticVertex>& out, const TriangleMesh& m, std::ui
 
 }  // namespace
 
+namespace {
+
+void UploadStatic(GLuint vao, GLuint vbo, const std::vector<StaticVertex>& verts) {
+  glBindVertexArray(vao);
+  glBindBuffer(GL_ARRAY_BUFFER, vbo);
+  glBufferData(GL_ARRAY_BUFFER, verts.size() * sizeof(StaticVertex), verts.data(),
+               GL_STATIC_DRAW);
+  glEnableVertexAttribArray(0);
+  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(StaticVertex), (void*)0);
+  glEnableVertexAttribArray(1);
+  glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, sizeof(StaticVertex),
+                        (void*)offsetof(StaticVertex, normal));
+  glEnableVertexAttribArray(2);
+  glVertexAttribPointer(2, 3, GL_FLOAT, GL_FALSE, sizeof(StaticVertex),
+                        (void*)offsetof(StaticVertex, colour));
+  glEnableVertexAttribArray(3);
+  glVertexAttribPointer(3, 1, GL_FLOAT, GL_FALSE, sizeof(StaticVertex),
+                        (void*)offsetof(StaticVertex, id));
+  glBindVertexArray(0);
+}
+
+// A visual shape's triangles in its link's frame.
+TriangleMesh VisualMesh(const VisualShape& v) {
+  const CollisionShape& g = v.geometry;
+  TriangleMesh m;
+  switch (g.type) {
+    case CollisionShape::Type::kBox:
+      AppendBox(m, g.X_LS, 0.5 * g.size, v.colour);
+      return m;
+    case CollisionShape::Type::kSphere:
+      AppendSphere(m, g.X_LS.translation(), g.size.x(), 10, v.colour);
+      return m;
+    case CollisionShape::Type::kCylinder: {
+      const double h = 0.5 * g.size.y();
+      AppendTube(m, Segment{g.X_LS * Eigen::Vector3d(0, 0, -h), g.X_LS * Eigen::Vector3d(0, 0, h),
+                            g.size.x(), g.size.x(), -1},
+                 20, v.colour);
+      return m;
+    }
+    case CollisionShape::Type::kMesh: {
+      Assimp::Importer importer;
+      const aiScene* scene = importer.ReadFile(
+          g.mesh, aiProcess_Triangulate | aiProcess_GenSmoothNormals | aiProcess_PreTransformVertices);
+      if (!scene) {
+        throw std::runtime_error("renderer: cannot read mesh '" + g.mesh + "': " +
+                                 importer.GetErrorString());
+      }
+      for (unsigned i = 0; i < scene->mNumMeshes; ++i) {
+        const aiMesh* am = scene->mMeshes[i];
+        const std::uint32_t first = static_cast<std::uint32_t>(m.positions.size());
+        for (unsigned k = 0; k < am->mNumVertices; ++k) {
+          const Eigen::Vector3d p(am->mVertices[k].x * g.size.x(), am->mVertices[k].y * g.size.y(),
+                                  am->mVertices[k].z * g.size.z());
+          const Eigen::Vector3d n = am->mNormals ? Eigen::Vector3d(am->mNormals[k].x, am->mNormals[k].y,
+                                                                   am->mNormals[k].z)
+                                                 : Eigen::Vector3d::UnitZ();
+          Eigen::Vector3f c = v.colour;
+          if (am->mColors[0]) c = Eigen::Vector3f(am->mColors[0][k].r, am->mColors[0][k].g, am->mColors[0][k].b);
+          m.positions.push_back((g.X_LS * p).cast<float>());
+          m.normals.push_back((g.X_LS.linear() * n).normalized().cast<float>());
+          m.colours.push_back(c);
+        }
+        for (unsigned f = 0; f < am->mNumFaces; ++f) {
+          if (am->mFaces[f].mNumIndices != 3) continue;
+          for (int k = 0; k < 3; ++k) m.indices.push_back(first + am->mFaces[f].mIndices[k]);
+        }
+      }
+      return m;
+    }
+  }
+  return m;
+}
+
+}  // namespace
+
+void Renderer::SetRobot(const RobotModel& model) {
+  Impl& m = *impl_;
+  m.MakeCurrent();
+  std::vector<StaticVertex> verts;
+  m.robot_parts.clear();
+  for (const auto& [name, link] : model.links()) {
+    Impl::RobotPart part{name, static_cast<GLint>(verts.size()), 0};
+    for (const VisualShape& v : link.visuals) AppendStatic(verts, VisualMesh(v), instance::kRobot);
+    part.count = static_cast<GLsizei>(verts.size()) - part.first;
+    if (part.count > 0) m.robot_parts.push_back(part);
+  }
+  UploadStatic(m.robot_vao, m.robot_vbo, verts);
+}
+
+void Renderer::SetRobotPose(const std::map<std::string, Eigen::Isometry3d>& X_WL) {
+  impl_->robot_pose = X_WL;
+}
+
 void Renderer::SetScene(const Orchard& orchard) {
   Impl& m = *impl_;
   m.MakeCurrent();
@@ -530,22 +639,7 @@ void Renderer::SetScene(const Orchard& orchard) {
   AppendStatic(verts, parts.trellis, instance::kTrellis);
   AppendStatic(verts, parts.ground, instance::kGround);
   m.static_vertices = static_cast<GLsizei>(verts.size());
-  glBindVertexArray(m.static_vao);
-  glBindBuffer(GL_ARRAY_BUFFER, m.static_vbo);
-  glBufferData(GL_ARRAY_BUFFER, verts.size() * sizeof(StaticVertex), verts.data(),
-               GL_STATIC_DRAW);
-  glEnableVertexAttribArray(0);
-  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(StaticVertex), (void*)0);
-  glEnableVertexAttribArray(1);
-  glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, sizeof(StaticVertex),
-                        (void*)offsetof(StaticVertex, normal));
-  glEnableVertexAttribArray(2);
-  glVertexAttribPointer(2, 3, GL_FLOAT, GL_FALSE, sizeof(StaticVertex),
-                        (void*)offsetof(StaticVertex, colour));
-  glEnableVertexAttribArray(3);
-  glVertexAttribPointer(3, 1, GL_FLOAT, GL_FALSE, sizeof(StaticVertex),
-                        (void*)offsetof(StaticVertex, id));
-  glBindVertexArray(0);
+  UploadStatic(m.static_vao, m.static_vbo, verts);
 
   m.base_instances.clear();
   for (const Fruit& f : orchard.fruits) m.base_instances.push_back(MakeInstance(f));
@@ -637,13 +731,24 @@ void Renderer::Impl::EnsureFramebuffer(int w, int h) {
   fbo_h = h;
 }
 
-void Renderer::Impl::DrawScene(GLuint sprog, GLuint fprog, const Mat4& view, const Mat4& proj) {
+void Renderer::Impl::DrawScene(GLuint sprog, GLuint fprog, const Mat4& view, const Mat4& proj,
+                               bool with_robot) {
   glUseProgram(sprog);
   SetMat(sprog, "u_view", view);
   SetMat(sprog, "u_proj", proj);
   SetMat(sprog, "u_light_vp", light_vp);
+  SetMat(sprog, "u_model", Mat4::Identity());
   glBindVertexArray(static_vao);
   glDrawArrays(GL_TRIANGLES, 0, static_vertices);
+  if (with_robot && !robot_parts.empty()) {
+    glBindVertexArray(robot_vao);
+    for (const RobotPart& part : robot_parts) {
+      const auto it = robot_pose.find(part.link);
+      if (it == robot_pose.end()) continue;
+      SetMat(sprog, "u_model", it->second.matrix().cast<float>());
+      glDrawArrays(GL_TRIANGLES, part.first, part.count);
+    }
+  }
   if (!instances.empty()) {
     glUseProgram(fprog);
     SetMat(fprog, "u_view", view);
@@ -682,7 +787,7 @@ void Renderer::Impl::RenderShadowMap() {
   glViewport(0, 0, kShadowSize, kShadowSize);
   glClear(GL_DEPTH_BUFFER_BIT);
   glFrontFace(GL_CCW);
-  DrawScene(static_shadow_prog, fruit_shadow_prog, light_vp, Mat4::Identity());
+  DrawScene(static_shadow_prog, fruit_shadow_prog, light_vp, Mat4::Identity(), false);
   shadow_dirty = false;
 }
 
@@ -731,7 +836,7 @@ RgbdFrame Renderer::Render(const CameraIntrinsics& k, const Eigen::Isometry3d& X
   }
   glActiveTexture(GL_TEXTURE0);
   glBindTexture(GL_TEXTURE_2D, m.shadow_tex);
-  m.DrawScene(m.static_prog, m.fruit_prog, view, proj);
+  m.DrawScene(m.static_prog, m.fruit_prog, view, proj, true);
 
   RgbdFrame frame;
   frame.camera = camera_name;

@@ -7,11 +7,13 @@
 // ambient light; leaves are lit on both sides, their undersides paler.
 
 #include <Eigen/Geometry>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "common/rgbd_frame.h"
+#include "common/robot_model.h"
 #include "common/rng.h"
 #include "common/scenario.h"
 #include "sim/orchard.h"
@@ -51,6 +53,12 @@ class Renderer {
   void SetFruitPoses(const std::vector<Eigen::Isometry3d>& X_WF,
                      const std::vector<bool>& hidden = {});
   void SetLighting(const Lighting& lighting);
+  // Draws a robot from its links' visual shapes (boxes, cylinders, spheres, meshes through
+  // assimp), labelled instance::kRobot. It receives shadows but casts none (the shadow map stays
+  // cached while the arm moves). Throws std::runtime_error for a mesh assimp cannot read.
+  void SetRobot(const RobotModel& model);
+  // World poses of the robot's links by name; links without a pose are not drawn.
+  void SetRobotPose(const std::map<std::string, Eigen::Isometry3d>& X_WL);
 
   // Renders the scene from a camera with optical frame X_WC. Throws std::logic_error before
   // SetScene.

@@ -29,6 +29,8 @@ struct LinkRef {
 }  // namespace
 
 struct SimRobot::Impl {
+  RobotModel model;
+  RobotLink static_parts;  // platform, pedestal and bin, for the renderer
   std::unique_ptr<btMultiBody> mb;
   std::vector<std::unique_ptr<btCollisionShape>> shapes;
   std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders;
@@ -75,6 +77,7 @@ SimRobot::SimRobot(World& world, const RobotModel& model, const Eigen::Isometry3
     : impl_(new Impl), world_(world), X_WB_(X_WB) {
   Impl& m = *impl_;
   World::Impl& w = world.impl();
+  m.model = model;
   m.gripper = gripper;
   // The root: the link that is no joint's child.
   std::string root;
@@ -249,13 +252,28 @@ SimRobot::SimRobot(World& world, const RobotModel& model, const Eigen::Isometry3
 
   // The robot's own world: a platform, the arm's pedestal and a bin on a shelf behind the arm.
   const double h = X_WB.translation().z();
+  RobotLink base_parts;  // drawn by the renderer in the arm base frame
+  base_parts.name = "robot_base_static";
+  auto visual = [&](CollisionShape::Type type, const Eigen::Vector3d& centre_B,
+                    const Eigen::Vector3d& size, const Eigen::Vector3f& colour) {
+    VisualShape v;
+    v.geometry.type = type;
+    v.geometry.X_LS = Eigen::Isometry3d(Eigen::Translation3d(centre_B));
+    v.geometry.size = size;
+    v.colour = colour;
+    base_parts.visuals.push_back(v);
+  };
   auto add_box = [&](const Eigen::Vector3d& centre_B, const Eigen::Vector3d& half) {
     w.AddStatic(new btBoxShape(ToBt(half)), ToBt(X_WB * Eigen::Translation3d(centre_B)), kRobotBase,
                 0);
+    visual(CollisionShape::Type::kBox, centre_B, 2.0 * half, Eigen::Vector3f(0.25f, 0.3f, 0.45f));
   };
   add_box(Eigen::Vector3d(0.0, -0.25, 0.2 - h), Eigen::Vector3d(0.5, 0.45, 0.2));
+  const Eigen::Vector3d pedestal(0.0, 0.0, 0.5 * (0.4 - h) - 0.04);
   w.AddStatic(new btCylinderShapeZ(btVector3(0.08, 0.08, 0.5 * (h - 0.48))),
-              ToBt(X_WB * Eigen::Translation3d(0.0, 0.0, 0.5 * (0.4 - h) - 0.04)), kRobotBase, 0);
+              ToBt(X_WB * Eigen::Translation3d(pedestal)), kRobotBase, 0);
+  visual(CollisionShape::Type::kCylinder, pedestal, Eigen::Vector3d(0.08, h - 0.48, 0.0),
+         Eigen::Vector3f(0.5f, 0.5f, 0.52f));
   const Eigen::Vector3d bin_c(0.0, -0.45, -0.5);  // centre of the bin's floor, base frame
   add_box(bin_c + Eigen::Vector3d(0, 0, -0.01), Eigen::Vector3d(0.2, 0.2, 0.01));
   add_box(bin_c + Eigen::Vector3d(0.2, 0, 0.1), Eigen::Vector3d(0.01, 0.2, 0.1));
@@ -264,6 +282,7 @@ SimRobot::SimRobot(World& world, const RobotModel& model, const Eigen::Isometry3
   add_box(bin_c + Eigen::Vector3d(0, -0.2, 0.1), Eigen::Vector3d(0.2, 0.01, 0.1));
   bin_.extend(X_WB * (bin_c + Eigen::Vector3d(-0.19, -0.19, 0.0)));
   bin_.extend(X_WB * (bin_c + Eigen::Vector3d(0.19, 0.19, 0.2)));
+  m.static_parts = base_parts;
   w.robots.push_back(this);
 }
 
@@ -321,6 +340,12 @@ GraspState SimRobot::grasp_state() const { return impl_->grasp; }
 void SimRobot::SetCameras(Renderer* renderer, const CameraIntrinsics& base,
                           const Eigen::Isometry3d& X_WC_base, const CameraIntrinsics& wrist) {
   impl_->renderer = renderer;
+  if (renderer) {
+    // The arm plus the robot's static parts as one more link, posed at the arm base.
+    std::map<std::string, RobotLink> links = impl_->model.links();
+    links[impl_->static_parts.name] = impl_->static_parts;
+    renderer->SetRobot(RobotModel(impl_->model.name(), links, impl_->model.joints()));
+  }
   impl_->base_k = base;
   impl_->X_WC_base = X_WC_base;
   impl_->wrist_k = wrist;
@@ -337,8 +362,18 @@ RgbdFrame SimRobot::Capture(const std::string& camera) {
     poses.push_back(X);
   }
   m.renderer->SetFruitPoses(poses);
+  std::map<std::string, Eigen::Isometry3d> links;
+  for (const auto& [name, ref] : m.links) links[name] = LinkPose(name);
+  links[m.static_parts.name] = X_WB_;
+  m.renderer->SetRobotPose(links);
   if (camera == "base") return m.renderer->Render(m.base_k, m.X_WC_base, camera);
   if (camera == "wrist") return m.renderer->Render(m.wrist_k, LinkPose("wrist_camera"), camera);
+  if (camera == "overview") {
+    // Beside and behind the arm, looking at the tool: a view of the arm at work.
+    const Eigen::Vector3d tool = LinkPose("tool0").translation();
+    const Eigen::Vector3d eye = X_WB_ * Eigen::Vector3d(1.3, -0.9, 0.5);
+    return m.renderer->Render(m.base_k, LookAt(eye, 0.5 * (tool + X_WB_.translation())), camera);
+  }
   throw std::invalid_argument("SimRobot: no camera named '" + camera + "'");
 }
 

@@ -52,7 +52,8 @@ class SimRobot : public Robot {
   // stepping to its end).
   void StartTrajectory(const JointTrajectory& trajectory);
 
-  // Cameras for Capture: a renderer with the scene set, intrinsics and the base camera pose.
+  // Cameras for Capture ("base", "wrist" on the flange, "overview" beside the arm): a renderer
+  // with the scene set (the robot is added to it), intrinsics and the base camera pose.
   void SetCameras(Renderer* renderer, const CameraIntrinsics& base, const Eigen::Isometry3d& X_WC_base,
                   const CameraIntrinsics& wrist);
 

@@ -1,6 +1,12 @@
 #include <cstdio>
 
+#include <filesystem>
+#include <memory>
+
 #include "planning/urdf_loader.h"
+#include "sim/camera_rig.h"
+#include "sim/image_io.h"
+#include "sim/renderer.h"
 #include "sim/orchard_generator.h"
 #include "tools/commands.h"
 #include "tools/oracle_pick.h"
@@ -14,6 +20,7 @@ void AddPickCommand(CLI::App& app, int& code) {
     std::string fruit;
     bool oracle = false;
     bool json = false;
+    std::string render;
   };
   auto opts = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand(
@@ -22,6 +29,9 @@ void AddPickCommand(CLI::App& app, int& code) {
   sub->add_option("--fruit", opts->fruit, "fruit id (as in `pomona orchard`) or 'all'")->required();
   sub->add_flag("--oracle", opts->oracle, "use ground-truth fruit poses and approaches (required)");
   sub->add_flag("--json", opts->json, "print one JSON object per fruit");
+  sub->add_option("--render", opts->render,
+                  "write pictures of the first pick (overview and wrist camera) to this folder")
+      ->type_name("DIR");
   sub->callback([opts, &code] {
     if (!opts->oracle) {
       throw std::invalid_argument("pick: only --oracle is available (perception is not wired yet)");
@@ -45,9 +55,26 @@ void AddPickCommand(CLI::App& app, int& code) {
     const Ur5Ik ik;
     SimRobot robot(world, model, ArmBasePose(s), s.gripper, HomeConfiguration(ik));
     world.Step(static_cast<int>(0.5 * s.physics.rate_hz));
+    std::unique_ptr<Renderer> renderer;
+    if (!opts->render.empty()) {
+      renderer = std::make_unique<Renderer>();
+      renderer->SetScene(orchard);
+      renderer->SetLighting(MakeLighting(s.render));
+      robot.SetCameras(renderer.get(), IntrinsicsOf(s.cameras.base), BaseCameraPose(s),
+                       IntrinsicsOf(s.cameras.wrist));
+      std::filesystem::create_directories(opts->render);
+    }
     int harvested = 0;
     for (int index : targets) {
-      const PickResult r = OraclePick(world, robot, ik, orchard, s, index);
+      auto snapshot = [&](const std::string& phase) {
+        if (!renderer || index != targets.front()) return;
+        for (const char* cam : {"overview", "wrist"}) {
+          const RgbdFrame frame = robot.Capture(cam);
+          WriteRgbPng((std::filesystem::path(opts->render) / (phase + "_" + cam + ".png")).string(),
+                      frame.rgb);
+        }
+      };
+      const PickResult r = OraclePick(world, robot, ik, orchard, s, index, snapshot);
       harvested += r.outcome == "harvested";
       if (opts->json) {
         std::printf("%s\n", r.ToJson().dump().c_str());

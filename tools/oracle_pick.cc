@@ -110,7 +110,11 @@ Eigen::VectorXd HomeConfiguration(const Ur5Ik& ik) {
 }
 
 PickResult OraclePick(World& world, SimRobot& robot, const Ur5Ik& ik, const Orchard& orchard,
-                      const Scenario& s, int index) {
+                      const Scenario& s, int index,
+                      const std::function<void(const std::string&)>& on_phase) {
+  auto phase = [&](const char* name) {
+    if (on_phase) on_phase(name);
+  };
   const Fruit& f = orchard.fruits.at(index);
   PickResult r;
   r.fruit_id = f.id;
@@ -143,12 +147,14 @@ PickResult OraclePick(World& world, SimRobot& robot, const Ur5Ik& ik, const Orch
   // 1. - 2. Pre-grasp, then the straight approach.
   robot.SetGripper(false, 0.2);
   if (!MoveTo(robot, Vec(pre[0]), dt)) return finish("collision");
+  phase("pre_grasp");
   if (!LinearMove(robot, ik, robot.LinkPose("tool0"), grasp_pose)) return finish("no_ik");
   if (robot.contacts().max_wood_impulse > kCollisionImpulse) return finish("collision");
 
   // 3. Grasp, 4. twist, 5. pull back.
   robot.SetGripper(true, 0.8);
   r.fingers_in_contact = robot.grasp_state().fingers_in_contact;
+  phase("grasped");
   Eigen::VectorXd twisted = robot.JointPositions();
   twisted[5] += kTwist;
   robot.Execute(FromWaypoints({robot.JointPositions(), twisted}, 1.0));
@@ -180,6 +186,7 @@ PickResult OraclePick(World& world, SimRobot& robot, const Ur5Ik& ik, const Orch
                            .norm() < f.radius + 0.06;
   robot.SetGripper(false, 1.0);
   world.Step(static_cast<int>(1.0 / dt));
+  phase("released");
   MoveTo(robot, HomeConfiguration(ik), dt);
   if (robot.bin().contains(world.FruitPosition(index))) return finish("harvested");
   return finish(!in_hand && r.fingers_in_contact >= 2 ? "slip" : "dropped");

@@ -15,6 +15,7 @@
 // pick has no IK solution or a straight line cannot be followed); collision (the arm struck wood,
 // posts or wires with more than kCollisionImpulse in one step before the grasp, or was blocked).
 
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -46,7 +47,9 @@ Eigen::Isometry3d ArmBasePose(const Scenario& scenario);
 Eigen::VectorXd HomeConfiguration(const Ur5Ik& ik);
 
 // Picks fruit `index` (Orchard::fruits) with `robot` in `world`; the robot starts where it is.
+// `on_phase` (optional) is called with "pre_grasp", "grasped" and "released".
 PickResult OraclePick(World& world, SimRobot& robot, const Ur5Ik& ik, const Orchard& orchard,
-                      const Scenario& scenario, int index);
+                      const Scenario& scenario, int index,
+                      const std::function<void(const std::string&)>& on_phase = {});
 
 }  // namespace pomona

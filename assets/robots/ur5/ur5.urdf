@@ -46,8 +46,9 @@
   <link name="tool0"/>
   <joint name="flange" type="fixed"><parent link="link6"/><child link="tool0"/><origin xyz="0 0 0.0823" rpy="0 0 0"/></joint>
   <link name="wrist_camera"/>
-  <!-- D435 on a bracket beside the gripper, looking along the tool axis (optical frame: z forward). -->
-  <joint name="wrist_camera_mount" type="fixed"><parent link="tool0"/><child link="wrist_camera"/><origin xyz="0 -0.075 0.03" rpy="0 0 0"/></joint>
+  <!-- D435 on a bracket above the gripper (the gripper works with tool x pointing down), looking
+       along the tool axis; optical frame: z forward, y (image down) along tool x. -->
+  <joint name="wrist_camera_mount" type="fixed"><parent link="tool0"/><child link="wrist_camera"/><origin xyz="-0.075 0 0.03" rpy="0 0 -1.5707963267948966"/></joint>
   <!-- Soft gripper: a palm on the flange and three compliant fingers 120 deg apart. Each finger
        is a driven proximal segment (its torque limit sets the grip force) and a distal segment
        on a spring-loaded joint that wraps around the fruit (a fin-ray-like compliance). Pad
