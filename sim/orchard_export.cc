@@ -115,7 +115,7 @@ aiMaterial* Material(const char* name, const Eigen::Vector3f& c) {
 std::string FormatFor(const std::string& path) {
   const std::string ext = std::filesystem::path(path).extension().string();
   if (ext == ".obj") return "obj";
-  if (ext == ".ply") return "plyb";
+  if (ext == ".ply") return "ply";  // ASCII: assimp 5.2 writes binary PLY colours as floats under a uchar header
   if (ext == ".stl") return "stlb";
   if (ext == ".glb") return "glb2";
   throw std::invalid_argument("mesh file '" + path +
@@ -124,24 +124,14 @@ std::string FormatFor(const std::string& path) {
 
 }  // namespace
 
-void WriteOrchardMesh(const Orchard& orchard, const std::string& path) {
+void WriteMeshes(const std::vector<NamedMesh>& parts, const std::string& path) {
   const std::string format = FormatFor(path);
-  const OrchardMeshes parts = BuildOrchardMeshes(orchard);
-  struct Part {
-    const TriangleMesh* mesh;
-    const char* name;
-    Eigen::Vector3f colour;  // material colour for viewers that ignore vertex colours
-  };
-  std::vector<Part> list;
-  for (const Part& p : {Part{&parts.ground, "ground", {0.28f, 0.36f, 0.16f}},
-                        Part{&parts.wood, "wood", {0.32f, 0.22f, 0.14f}},
-                        Part{&parts.trellis, "trellis", {0.5f, 0.45f, 0.4f}},
-                        Part{&parts.leaves, "leaves", {0.17f, 0.4f, 0.11f}},
-                        Part{&parts.fruit, "fruit", {0.62f, 0.08f, 0.06f}}}) {
+  std::vector<NamedMesh> list;
+  for (const NamedMesh& p : parts) {
     if (!p.mesh->positions.empty()) list.push_back(p);
   }
   aiScene scene;
-  scene.mRootNode = new aiNode("orchard");
+  scene.mRootNode = new aiNode("root");
   scene.mNumMeshes = scene.mNumMaterials = static_cast<unsigned>(list.size());
   scene.mMeshes = new aiMesh*[list.size()];
   scene.mMaterials = new aiMaterial*[list.size()];
@@ -159,6 +149,17 @@ void WriteOrchardMesh(const Orchard& orchard, const std::string& path) {
       throw std::runtime_error("cannot write mesh '" + path + "': " + exporter.GetErrorString());
     }
   });
+}
+
+void WriteOrchardMesh(const Orchard& orchard, const std::string& path) {
+  FormatFor(path);  // reject a bad extension before building anything
+  const OrchardMeshes parts = BuildOrchardMeshes(orchard);
+  WriteMeshes({{&parts.ground, "ground", {0.28f, 0.36f, 0.16f}},
+               {&parts.wood, "wood", {0.32f, 0.22f, 0.14f}},
+               {&parts.trellis, "trellis", {0.5f, 0.45f, 0.4f}},
+               {&parts.leaves, "leaves", {0.17f, 0.4f, 0.11f}},
+               {&parts.fruit, "fruit", {0.62f, 0.08f, 0.06f}}},
+              path);
 }
 
 namespace {

@@ -16,8 +16,18 @@ namespace pomona {
 nlohmann::json OrchardToJson(const Orchard& orchard);
 void WriteOrchardJson(const Orchard& orchard, const std::string& path);
 
+struct TriangleMesh;
+// Named triangle meshes written through assimp, one material each; the format follows the
+// extension (.obj with .mtl, .ply ASCII with vertex colours, .stl binary, .glb). Atomic.
+struct NamedMesh {
+  const TriangleMesh* mesh;
+  const char* name;
+  Eigen::Vector3f colour;  // material colour for viewers that ignore vertex colours
+};
+void WriteMeshes(const std::vector<NamedMesh>& parts, const std::string& path);
+
 // Geometry for mesh viewers through assimp; the format follows the extension:
-// .obj (with .mtl), .ply (binary, vertex colours), .stl (binary), .glb. Throws
+// .obj (with .mtl), .ply (ASCII, vertex colours), .stl (binary), .glb. Throws
 // std::invalid_argument for any other extension.
 void WriteOrchardMesh(const Orchard& orchard, const std::string& path);
 

@@ -12,7 +12,6 @@
 #include <stdexcept>
 
 #include <assimp/Importer.hpp>
-#include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
 #include "sim/mesh_builder.h"
@@ -572,7 +571,7 @@ TriangleMesh VisualMesh(const VisualShape& v) {
     case CollisionShape::Type::kMesh: {
       Assimp::Importer importer;
       const aiScene* scene = importer.ReadFile(
-          g.mesh, aiProcess_Triangulate | aiProcess_GenSmoothNormals | aiProcess_PreTransformVertices);
+          g.mesh, 0);  // our meshes are triangles already; post-processing PLY crashes assimp 5.2
       if (!scene) {
         throw std::runtime_error("renderer: cannot read mesh '" + g.mesh + "': " +
                                  importer.GetErrorString());
@@ -587,7 +586,13 @@ TriangleMesh VisualMesh(const VisualShape& v) {
                                                                    am->mNormals[k].z)
                                                  : Eigen::Vector3d::UnitZ();
           Eigen::Vector3f c = v.colour;
-          if (am->mColors[0]) c = Eigen::Vector3f(am->mColors[0][k].r, am->mColors[0][k].g, am->mColors[0][k].b);
+          aiColor3D diffuse;
+          if (am->mColors[0]) {
+            c = Eigen::Vector3f(am->mColors[0][k].r, am->mColors[0][k].g, am->mColors[0][k].b);
+          } else if (scene->mMaterials[am->mMaterialIndex]->Get(AI_MATKEY_COLOR_DIFFUSE, diffuse) ==
+                     AI_SUCCESS) {
+            c = Eigen::Vector3f(diffuse.r, diffuse.g, diffuse.b);
+          }
           m.positions.push_back((g.X_LS * p).cast<float>());
           m.normals.push_back((g.X_LS.linear() * n).normalized().cast<float>());
           m.colours.push_back(c);

@@ -27,3 +27,7 @@ target_link_libraries(pomona_bench_render PRIVATE pomona::sim benchmark::benchma
 
 add_executable(pomona_bench_ik bench/ik_bench.cc)
 target_link_libraries(pomona_bench_ik PRIVATE pomona::planning benchmark::benchmark)
+
+add_executable(pomona_make_robot_meshes make_robot_meshes.cc)
+target_compile_definitions(pomona_make_robot_meshes PRIVATE POMONA_SOURCE_DIR="${POMONA_SOURCE_DIR}")
+target_link_libraries(pomona_make_robot_meshes PRIVATE pomona::sim)

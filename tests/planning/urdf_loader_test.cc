@@ -44,6 +44,12 @@ TEST(RobotModelTest, CollisionShapesAndChains) {
   EXPECT_EQ(model.link("link2").collisions.size(), 1u);
   EXPECT_EQ(model.link("link2").collisions[0].type, CollisionShape::Type::kCylinder);
   EXPECT_EQ(model.Chain("base_link", "wrist_camera").dof(), 6);
+  // Visual meshes are resolved beside the URDF and exist; the fingers are boxes.
+  ASSERT_EQ(model.link("link3").visuals.size(), 1u);
+  EXPECT_EQ(model.link("link3").visuals[0].geometry.type, CollisionShape::Type::kMesh);
+  EXPECT_NE(model.link("link3").visuals[0].geometry.mesh.find("meshes/link3.obj"), std::string::npos);
+  EXPECT_EQ(model.link("finger0_distal").visuals[0].geometry.type, CollisionShape::Type::kBox);
+  EXPECT_EQ(model.Chain("base_link", "finger2_distal").dof(), 8);
   EXPECT_THROW(model.Chain("tool0", "base_link"), std::invalid_argument);
   EXPECT_THROW(model.link("nope"), std::invalid_argument);
   EXPECT_THROW(RobotModel::ForwardKinematics(model.Chain("base_link", "tool0"),

@@ -53,9 +53,11 @@ TEST_F(OrchardExportTest, JsonHoldsEveryFruitWithItsStem) {
 TEST_F(OrchardExportTest, MeshesReloadWithTheSameGeometry) {
   const OrchardMeshes parts = BuildOrchardMeshes(orchard_);
   size_t triangles = 0;
+  Eigen::AlignedBox3f expected;
   for (const TriangleMesh* m :
        {&parts.ground, &parts.wood, &parts.trellis, &parts.leaves, &parts.fruit}) {
     triangles += m->triangle_count();
+    for (const auto& p : m->positions) expected.extend(p);
   }
   for (const char* name : {"o.obj", "o.ply", "o.glb"}) {
     const std::string path = (dir_ / name).string();
@@ -64,8 +66,17 @@ TEST_F(OrchardExportTest, MeshesReloadWithTheSameGeometry) {
     const aiScene* scene = importer.ReadFile(path, 0);
     ASSERT_NE(scene, nullptr) << name << ": " << importer.GetErrorString();
     size_t faces = 0;
-    for (unsigned i = 0; i < scene->mNumMeshes; ++i) faces += scene->mMeshes[i]->mNumFaces;
+    Eigen::AlignedBox3f box;
+    for (unsigned i = 0; i < scene->mNumMeshes; ++i) {
+      faces += scene->mMeshes[i]->mNumFaces;
+      for (unsigned k = 0; k < scene->mMeshes[i]->mNumVertices; ++k) {
+        const aiVector3D& v = scene->mMeshes[i]->mVertices[k];
+        box.extend(Eigen::Vector3f(v.x, v.y, v.z));
+      }
+    }
     EXPECT_EQ(faces, triangles) << name;
+    EXPECT_LT((box.min() - expected.min()).norm(), 1e-4) << name;
+    EXPECT_LT((box.max() - expected.max()).norm(), 1e-4) << name;
   }
   EXPECT_TRUE(fs::exists(dir_ / "o.mtl"));
   EXPECT_THROW(WriteOrchardMesh(orchard_, (dir_ / "o.xyz").string()), std::invalid_argument);

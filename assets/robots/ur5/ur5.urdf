@@ -1,41 +1,43 @@
 <?xml version="1.0"?>
-<!-- UR5 (CB3) for Pomona, written from the DH table in shared/FACTS.md (UR5 section):
+<!-- UR5 (CB3) for Pomona, written from the DH table in shared/FACTS.md (UR5 section); visual
+     meshes from build/bin/pomona_make_robot_meshes (tools/make_robot_meshes.cc):
      link i frame = DH frame i-1 turned by q_i; joint i+1 origin = Tz(d_i) Tx(a_i) Rx(alpha_i).
      Masses, torques and speeds from the same source; joint range +-360 deg, elbow +-180 deg. -->
 <robot name="ur5">
   <link name="base_link">
     <inertial><mass value="4.0"/><inertia ixx="0.0044" ixy="0" ixz="0" iyy="0.0044" iyz="0" izz="0.0072"/></inertial>
     <collision><origin xyz="0 0 0.02" rpy="0 0 0"/><geometry><cylinder radius="0.075" length="0.04"/></geometry></collision>
+    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><mesh filename="meshes/base.obj"/></geometry></visual>
   </link>
   <link name="link1">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="3.7"/><inertia ixx="0.0102675" ixy="0" ixz="0" iyy="0.0102675" iyz="0" izz="0.00666"/></inertial>
     <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><cylinder radius="0.06" length="0.15"/></geometry></collision>
-    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><cylinder radius="0.06" length="0.15"/></geometry></visual>
+    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><mesh filename="meshes/link1.obj"/></geometry></visual>
   </link>
   <link name="link2">
     <inertial><origin xyz="-0.2125 0 0.136" rpy="0 0 0"/><mass value="8.393"/><inertia ixx="0.132451" ixy="0" ixz="0" iyy="0.132451" iyz="0" izz="0.012237"/></inertial>
     <collision><origin xyz="-0.2125 0 0.136" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.054" length="0.425"/></geometry></collision>
-    <visual><origin xyz="-0.2125 0 0.136" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.054" length="0.425"/></geometry></visual>
+    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><mesh filename="meshes/link2.obj"/></geometry></visual>
   </link>
   <link name="link3">
     <inertial><origin xyz="-0.196 0 0.0165" rpy="0 0 0"/><mass value="2.33"/><inertia ixx="0.031016" ixy="0" ixz="0" iyy="0.031016" iyz="0" izz="0.00235912"/></inertial>
     <collision><origin xyz="-0.196 0 0.0165" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.045" length="0.392"/></geometry></collision>
-    <visual><origin xyz="-0.196 0 0.0165" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.045" length="0.392"/></geometry></visual>
+    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><mesh filename="meshes/link3.obj"/></geometry></visual>
   </link>
   <link name="link4">
     <inertial><origin xyz="0 0 0.10915" rpy="0 0 0"/><mass value="1.219"/><inertia ixx="0.0019504" ixy="0" ixz="0" iyy="0.0019504" iyz="0" izz="0.0009752"/></inertial>
     <collision><origin xyz="0 0 0.10915" rpy="0 0 0"/><geometry><cylinder radius="0.04" length="0.12"/></geometry></collision>
-    <visual><origin xyz="0 0 0.10915" rpy="0 0 0"/><geometry><cylinder radius="0.04" length="0.12"/></geometry></visual>
+    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><mesh filename="meshes/link4.obj"/></geometry></visual>
   </link>
   <link name="link5">
     <inertial><origin xyz="0 0 0.09465" rpy="0 0 0"/><mass value="1.219"/><inertia ixx="0.00171676" ixy="0" ixz="0" iyy="0.00171676" iyz="0" izz="0.0009752"/></inertial>
     <collision><origin xyz="0 0 0.09465" rpy="0 0 0"/><geometry><cylinder radius="0.04" length="0.11"/></geometry></collision>
-    <visual><origin xyz="0 0 0.09465" rpy="0 0 0"/><geometry><cylinder radius="0.04" length="0.11"/></geometry></visual>
+    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><mesh filename="meshes/link5.obj"/></geometry></visual>
   </link>
   <link name="link6">
     <inertial><origin xyz="0 0 0.0623" rpy="0 0 0"/><mass value="0.1879"/><inertia ixx="9.11119e-05" ixy="0" ixz="0" iyy="9.11119e-05" iyz="0" izz="0.000132117"/></inertial>
     <collision><origin xyz="0 0 0.0623" rpy="0 0 0"/><geometry><cylinder radius="0.0375" length="0.04"/></geometry></collision>
-    <visual><origin xyz="0 0 0.0623" rpy="0 0 0"/><geometry><cylinder radius="0.0375" length="0.04"/></geometry></visual>
+    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><mesh filename="meshes/link6.obj"/></geometry></visual>
   </link>
   <joint name="joint1" type="revolute"><parent link="base_link"/><child link="link1"/><origin xyz="0 0 0" rpy="0 0 0"/><axis xyz="0 0 1"/><limit lower="-6.283185307179586" upper="6.283185307179586" effort="150" velocity="3.141592653589793"/><dynamics damping="0.5" friction="0"/></joint>
   <joint name="joint2" type="revolute"><parent link="link1"/><child link="link2"/><origin xyz="0 0 0.089159" rpy="1.5707963267948966 0 0"/><axis xyz="0 0 1"/><limit lower="-6.283185307179586" upper="6.283185307179586" effort="150" velocity="3.141592653589793"/><dynamics damping="0.5" friction="0"/></joint>
