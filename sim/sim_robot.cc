@@ -73,8 +73,8 @@ struct SimRobot::Impl {
 
 SimRobot::SimRobot(World& world, const RobotModel& model, const Eigen::Isometry3d& X_WB,
                    const GripperConfig& gripper, const Eigen::VectorXd& q_home,
-                   const std::string& arm_tip)
-    : impl_(new Impl), world_(world), X_WB_(X_WB) {
+                   const Eigen::Vector3d& camera_mount, const std::string& arm_tip)
+    : impl_(new Impl), world_(world), X_WB_(X_WB), camera_mount_(camera_mount) {
   Impl& m = *impl_;
   World::Impl& w = world.impl();
   m.model = model;
@@ -274,6 +274,19 @@ SimRobot::SimRobot(World& world, const RobotModel& model, const Eigen::Isometry3
               ToBt(X_WB * Eigen::Translation3d(pedestal)), kRobotBase, 0);
   visual(CollisionShape::Type::kCylinder, pedestal, Eigen::Vector3d(0.08, h - 0.48, 0.0),
          Eigen::Vector3f(0.5f, 0.5f, 0.52f));
+  // The base camera's mast, from the platform up to the camera mount (cameras.base.mount_xyz_m,
+  // given in the ground frame under the arm).
+  const Eigen::Vector3d mount = camera_mount_ - Eigen::Vector3d(0, 0, h);
+  const Eigen::Vector3d mast(mount.x(), mount.y(), 0.5 * (0.4 - h + mount.z() - 0.03));
+  const double mast_length = mount.z() - 0.03 - (0.4 - h);
+  if (mast_length > 0.05) {
+    w.AddStatic(new btCylinderShapeZ(btVector3(0.025, 0.025, 0.5 * mast_length)),
+                ToBt(X_WB * Eigen::Translation3d(mast)), kRobotBase, 0);
+    visual(CollisionShape::Type::kCylinder, mast, Eigen::Vector3d(0.025, mast_length, 0.0),
+           Eigen::Vector3f(0.5f, 0.5f, 0.52f));
+    visual(CollisionShape::Type::kBox, mount, Eigen::Vector3d(0.09, 0.025, 0.025),
+           Eigen::Vector3f(0.1f, 0.1f, 0.1f));  // the D435 itself
+  }
   const Eigen::Vector3d bin_c(0.0, -0.45, -0.5);  // centre of the bin's floor, base frame
   add_box(bin_c + Eigen::Vector3d(0, 0, -0.01), Eigen::Vector3d(0.2, 0.2, 0.01));
   add_box(bin_c + Eigen::Vector3d(0.2, 0, 0.1), Eigen::Vector3d(0.01, 0.2, 0.1));

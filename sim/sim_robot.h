@@ -36,8 +36,11 @@ class SimRobot : public Robot {
   // Builds the robot in `world` (which must outlive it) with its arm base at X_WB, the arm's
   // chain from the model's root to `arm_tip` at q_home. Throws std::invalid_argument when the
   // model does not have that chain with 6 joints.
+  // `camera_mount` is the base camera's position in the ground frame under the arm (the
+  // scenario's cameras.base.mount_xyz_m); a mast carries it.
   SimRobot(World& world, const RobotModel& model, const Eigen::Isometry3d& X_WB,
            const GripperConfig& gripper, const Eigen::VectorXd& q_home,
+           const Eigen::Vector3d& camera_mount = Eigen::Vector3d(0.0, -0.3, 1.45),
            const std::string& arm_tip = "tool0");
   ~SimRobot() override;
 
@@ -78,6 +81,7 @@ class SimRobot : public Robot {
   World& world_;
   KinematicChain arm_;
   Eigen::Isometry3d X_WB_;
+  Eigen::Vector3d camera_mount_;
   RobotContacts contacts_;
   Eigen::AlignedBox3d bin_;
 };

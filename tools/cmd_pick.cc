@@ -53,7 +53,7 @@ void AddPickCommand(CLI::App& app, int& code) {
     World world(orchard, s.physics);
     const RobotModel model = LoadUrdfFile(Ur5UrdfPath());
     const Ur5Ik ik;
-    SimRobot robot(world, model, ArmBasePose(s), s.gripper, HomeConfiguration(ik));
+    SimRobot robot(world, model, ArmBasePose(s), s.gripper, HomeConfiguration(ik), MastMount(s));
     world.Step(static_cast<int>(0.5 * s.physics.rate_hz));
     std::unique_ptr<Renderer> renderer;
     if (!opts->render.empty()) {

@@ -99,6 +99,11 @@ Eigen::Isometry3d ArmBasePose(const Scenario& s) {
   return X;
 }
 
+Eigen::Vector3d MastMount(const Scenario& s) {
+  const auto& m = s.cameras.base.mount_xyz_m;
+  return Eigen::Vector3d(m[0], m[1], m[2]);
+}
+
 Eigen::VectorXd HomeConfiguration(const Ur5Ik& ik) {
   // Flange 0.35 m in front of the arm (towards the row, +y) and 0.3 m up, pointing at the row.
   const Eigen::Isometry3d X_BT = ToolPose(Eigen::Vector3d(0.0, 0.35, 0.3), Eigen::Vector3d::UnitY());

@@ -43,6 +43,8 @@ struct PickResult {
 
 // The robot's arm base pose for a scenario: on its pedestal at robot.arm_height_m.
 Eigen::Isometry3d ArmBasePose(const Scenario& scenario);
+// The base camera's mount as SimRobot takes it (cameras.base.mount_xyz_m).
+Eigen::Vector3d MastMount(const Scenario& scenario);
 // A folded pose facing the row, found by IK.
 Eigen::VectorXd HomeConfiguration(const Ur5Ik& ik);
 

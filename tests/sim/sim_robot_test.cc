@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "planning/ur5_ik.h"
 #include "planning/urdf_loader.h"
 
 namespace pomona {
@@ -71,13 +72,87 @@ TEST_F(SimRobotTest, TracksATwoSecondTrajectoryWithinTwoMillimetres) {
   EXPECT_LT((dut.JointPositions() - goal).norm(), 2e-3);
 }
 
-TEST_F(SimRobotTest, GripperClosesAndOpens) {
-  World world(empty_, physics_);
+// Moves the flange 0.25 m straight ahead along its own axis through whatever is there.
+void PushForward(SimRobot& robot, World& world) {
+  const Ur5Ik ik;
+  Eigen::Isometry3d goal = robot.LinkPose("tool0");
+  goal.translation() += 0.25 * goal.linear().col(2);
+  const std::vector<Vector6d> sols =
+      ik.Solve(robot.base_pose().inverse() * goal, Vector6d(robot.JointPositions()));
+  ASSERT_FALSE(sols.empty());
+  Eigen::VectorXd v = Eigen::VectorXd::Constant(6, M_PI);
+  robot.Execute(JointTrajectory::Straight(robot.JointPositions(), Eigen::VectorXd(sols[0]), v, v,
+                                          0.3, world.dt()));
+}
+
+TEST_F(SimRobotTest, RecordsWoodImpulsesAndCountsLeavesSeparately) {
+  Eigen::Isometry3d tool;
+  {
+    World probe(empty_, physics_);
+    SimRobot r(probe, model_, X_WB_, GripperConfig{}, home_);
+    tool = r.LinkPose("tool0");
+  }
+  const Vector3d ahead = tool.translation() + 0.15 * tool.linear().col(2);
+  const Vector3d across = tool.linear().col(1);
+  Orchard with_branch;
+  with_branch.branches.push_back({ahead - 0.3 * across, ahead + 0.3 * across, 0.02, 0.02, 0});
+  Orchard with_leaf;
+  Leaf leaf;
+  leaf.X_WL.linear() = tool.linear();
+  leaf.X_WL.translation() = ahead;
+  leaf.length = leaf.width = 0.1;
+  leaf.thickness = 0.001;
+  with_leaf.leaves.push_back(leaf);
+  {
+    World world(with_branch, physics_);
+    SimRobot dut(world, model_, X_WB_, GripperConfig{}, home_);
+    PushForward(dut, world);
+    EXPECT_GT(dut.contacts().wood_steps, 0);
+    EXPECT_GT(dut.contacts().max_wood_impulse, 0.0);
+  }
+  {
+    World world(with_leaf, physics_);
+    SimRobot dut(world, model_, X_WB_, GripperConfig{}, home_);
+    PushForward(dut, world);
+    EXPECT_GT(dut.contacts().leaf_steps, 0);
+    EXPECT_EQ(dut.contacts().wood_steps, 0);
+    // The leaf pushes nothing: the arm reaches its goal.
+    Eigen::Isometry3d goal = tool;
+    goal.translation() += 0.25 * tool.linear().col(2);
+    EXPECT_LT((dut.LinkPose("tool0").translation() - goal.translation()).norm(), 0.003);
+  }
+}
+
+TEST_F(SimRobotTest, GripperClosesOnAFruitAndHoldsIt) {
+  Eigen::Isometry3d tool;
+  {
+    World probe(empty_, physics_);
+    SimRobot r(probe, model_, X_WB_, GripperConfig{}, home_);
+    tool = r.LinkPose("tool0");
+  }
+  // A fruit hanging where the fingers close (its stem strong enough not to matter here).
+  Orchard o;
+  Fruit f;
+  f.id = 1;
+  f.radius = 0.037;
+  f.mass = 0.18;
+  f.centre = tool.translation() + (0.035 + f.radius) * tool.linear().col(2);
+  f.stem_anchor = f.centre + Vector3d(0, 0, f.radius + 0.02);
+  f.stem_length = 0.02;
+  f.pull_threshold_n = f.twist_threshold_nm = f.bend_threshold_nm = 1e4;
+  o.fruits.push_back(f);
+  World world(o, physics_);
   SimRobot dut(world, model_, X_WB_, GripperConfig{}, home_);
-  dut.SetGripper(true, 0.5);
-  EXPECT_EQ(dut.grasp_state().fingers_in_contact, 0);
+  world.Step(30);
   EXPECT_FALSE(dut.grasp_state().holding);
-  dut.SetGripper(false, 0.5);
+  dut.SetGripper(true, 0.8);
+  EXPECT_EQ(dut.grasp_state().fingers_in_contact, 3);
+  EXPECT_EQ(dut.grasp_state().fruit, 0);
+  EXPECT_TRUE(dut.grasp_state().holding);
+  EXPECT_FALSE(dut.grasp_state().slipping);
+  dut.SetGripper(false, 0.8);
+  EXPECT_FALSE(dut.grasp_state().holding);
+  EXPECT_EQ(dut.grasp_state().fingers_in_contact, 0);
 }
 
 }  // namespace

@@ -42,7 +42,7 @@ class OraclePickTest : public ::testing::Test {
   }
   PickResult Pick(const Orchard& o, const GripperConfig& gripper) {
     World world(o, scenario_.physics);
-    SimRobot robot(world, model_, ArmBasePose(scenario_), gripper, HomeConfiguration(ik_));
+    SimRobot robot(world, model_, ArmBasePose(scenario_), gripper, HomeConfiguration(ik_), MastMount(scenario_));
     world.Step(60);
     return OraclePick(world, robot, ik_, o, scenario_, 0);
   }
