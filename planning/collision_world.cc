@@ -1,0 +1,270 @@
+#include "planning/collision_world.h"
+
+#include <fcl/fcl.h>
+#include <octomap/OcTree.h>
+
+#include <algorithm>
+#include <map>
+#include <set>
+#include <stdexcept>
+
+#include "common/rng.h"
+
+namespace pomona {
+namespace {
+
+using Geometry = std::shared_ptr<fcl::CollisionGeometryd>;
+
+Geometry MakeGeometry(const CollisionShape& s, double pad) {
+  switch (s.type) {
+    case CollisionShape::Type::kBox:
+      return std::make_shared<fcl::Boxd>(s.size.x() + 2 * pad, s.size.y() + 2 * pad,
+                                         s.size.z() + 2 * pad);
+    case CollisionShape::Type::kCylinder:
+      return std::make_shared<fcl::Cylinderd>(s.size.x() + pad, s.size.y() + 2 * pad);
+    case CollisionShape::Type::kSphere:
+      return std::make_shared<fcl::Sphered>(s.size.x() + pad);
+    case CollisionShape::Type::kMesh:
+      return nullptr;  // planning uses the primitive collision shapes only
+  }
+  return nullptr;
+}
+
+double PointSegmentDistance(const Eigen::Vector3d& p, const AllowedRegion& r) {
+  const Eigen::Vector3d d = r.p1 - r.p0;
+  const double len2 = d.squaredNorm();
+  const double t = len2 > 0 ? std::clamp((p - r.p0).dot(d) / len2, 0.0, 1.0) : 0.0;
+  return (r.p0 + t * d - p).norm();
+}
+
+}  // namespace
+
+struct CollisionWorld::Impl {
+  struct Part {
+    std::string link;
+    int pose = -1;  // index into the arm chain's link poses, -1 = the base
+    Eigen::Isometry3d X_PL = Eigen::Isometry3d::Identity();
+    std::vector<std::pair<Geometry, Eigen::Isometry3d>> shapes;  // geometry, pose in the link
+  };
+  KinematicChain arm;
+  std::vector<Part> parts;
+  std::vector<std::pair<int, int>> self_pairs;  // checked
+  std::vector<std::pair<int, int>> excluded;
+  std::shared_ptr<octomap::OcTree> octree;
+  Geometry octree_geometry;
+  std::vector<std::pair<Geometry, Eigen::Isometry3d>> boxes;
+  Part attached;
+  double padding = 0.0;
+
+  // World-frame collision objects of every part at q.
+  std::vector<std::vector<fcl::CollisionObjectd>> Objects(const Vector6d& q) const {
+    const std::vector<Eigen::Isometry3d> poses = RobotModel::LinkPoses(arm, q);
+    std::vector<std::vector<fcl::CollisionObjectd>> out;
+    auto place = [&](const Part& p) {
+      std::vector<fcl::CollisionObjectd> objs;
+      const Eigen::Isometry3d X_BL =
+          (p.pose < 0 ? Eigen::Isometry3d::Identity() : poses[p.pose]) * p.X_PL;
+      for (const auto& [geometry, X_LS] : p.shapes) {
+        objs.emplace_back(geometry, fcl::Transform3d((X_BL * X_LS).matrix()));
+      }
+      return objs;
+    };
+    for (const Part& p : parts) out.push_back(place(p));
+    if (!attached.shapes.empty()) out.push_back(place(attached));
+    return out;
+  }
+
+  bool Collide(const fcl::CollisionObjectd& a, const fcl::CollisionObjectd& b) const {
+    fcl::CollisionRequestd request;
+    fcl::CollisionResultd result;
+    fcl::collide(&a, &b, request, result);
+    return result.isCollision();
+  }
+
+  bool HitsObstacles(const std::vector<fcl::CollisionObjectd>& objs) const {
+    for (const fcl::CollisionObjectd& o : objs) {
+      if (octree_geometry) {
+        fcl::CollisionObjectd tree(octree_geometry, fcl::Transform3d::Identity());
+        if (Collide(o, tree)) return true;
+      }
+      for (const auto& [geometry, X] : boxes) {
+        if (Collide(o, fcl::CollisionObjectd(geometry, fcl::Transform3d(X.matrix())))) return true;
+      }
+    }
+    return false;
+  }
+
+  bool PartsCollide(const std::vector<fcl::CollisionObjectd>& a,
+                    const std::vector<fcl::CollisionObjectd>& b) const {
+    for (const auto& x : a) {
+      for (const auto& y : b) {
+        if (Collide(x, y)) return true;
+      }
+    }
+    return false;
+  }
+};
+
+CollisionWorld::CollisionWorld(const RobotModel& model, double padding,
+                               const std::string& arm_tip, double gripper_open)
+    : impl_(new Impl) {
+  Impl& m = *impl_;
+  m.padding = padding;
+  std::string root;
+  for (const auto& [name, link] : model.links()) {
+    bool child = false;
+    for (const RobotJoint& j : model.joints()) child = child || j.child == name;
+    if (!child) root = name;
+  }
+  m.arm = model.Chain(root, arm_tip);
+  if (m.arm.dof() != 6) throw std::invalid_argument("CollisionWorld: the arm needs 6 joints");
+  for (int k = 0; k < 6; ++k) {
+    lower_[k] = m.arm.joints[m.arm.moving[k]]->lower;
+    upper_[k] = m.arm.joints[m.arm.moving[k]]->upper;
+  }
+  // Which arm-chain entry each link hangs from, and its fixed offset from there (gripper joints
+  // at their open angle).
+  std::map<std::string, int> on_arm;  // link -> index into the arm chain's link poses
+  for (size_t i = 0; i < m.arm.joints.size(); ++i) on_arm[m.arm.joints[i]->child] = static_cast<int>(i);
+  for (const auto& [name, link] : model.links()) {
+    if (link.collisions.empty()) continue;
+    Impl::Part part;
+    part.link = name;
+    if (name != root) {
+      const KinematicChain c = model.Chain(root, name);
+      int from = -1;
+      size_t start = 0;
+      for (size_t i = 0; i < c.joints.size(); ++i) {
+        const auto it = on_arm.find(c.joints[i]->child);
+        if (it != on_arm.end() && c.joints[i] == m.arm.joints[it->second]) {
+          from = it->second;
+          start = i + 1;
+        }
+      }
+      for (size_t i = start; i < c.joints.size(); ++i) {
+        const RobotJoint& j = *c.joints[i];
+        double q = 0.0;
+        if (j.type != RobotJoint::Type::kFixed && j.name.find("proximal") != std::string::npos) {
+          q = gripper_open;
+        }
+        Eigen::Isometry3d motion = Eigen::Isometry3d::Identity();
+        if (j.type != RobotJoint::Type::kFixed) motion.linear() = Eigen::AngleAxisd(q, j.axis).toRotationMatrix();
+        part.X_PL = part.X_PL * j.X_PJ * motion;
+      }
+      part.pose = from;
+    }
+    for (const CollisionShape& s : link.collisions) {
+      if (Geometry g = MakeGeometry(s, padding)) part.shapes.emplace_back(g, s.X_LS);
+    }
+    if (!part.shapes.empty()) m.parts.push_back(part);
+  }
+
+  // Self-collision pairs: skip parts that move together or are joined by a joint, and parts in
+  // contact in every sampled configuration.
+  std::set<std::pair<std::string, std::string>> joined;
+  for (const RobotJoint& j : model.joints()) {
+    joined.insert({j.parent, j.child});
+    joined.insert({j.child, j.parent});
+  }
+  Rng rng(12345, "self_collision");
+  std::vector<Vector6d> samples;
+  for (int n = 0; n < 200; ++n) {
+    Vector6d q;
+    for (int k = 0; k < 6; ++k) q[k] = rng.Uniform(std::max(lower_[k], -M_PI), std::min(upper_[k], M_PI));
+    samples.push_back(q);
+  }
+  std::vector<std::vector<std::vector<fcl::CollisionObjectd>>> placed;
+  for (const Vector6d& q : samples) placed.push_back(m.Objects(q));
+  for (size_t a = 0; a < m.parts.size(); ++a) {
+    for (size_t b = a + 1; b < m.parts.size(); ++b) {
+      const Impl::Part &pa = m.parts[a], &pb = m.parts[b];
+      bool skip = pa.pose == pb.pose || joined.count({pa.link, pb.link}) > 0;
+      if (!skip) {
+        int hits = 0;
+        for (const auto& objs : placed) hits += m.PartsCollide(objs[a], objs[b]);
+        skip = hits == static_cast<int>(placed.size());
+      }
+      (skip ? m.excluded : m.self_pairs).push_back({static_cast<int>(a), static_cast<int>(b)});
+    }
+  }
+}
+
+CollisionWorld::~CollisionWorld() = default;
+
+void CollisionWorld::SetObstaclePoints(const std::vector<Eigen::Vector3d>& points,
+                                       double resolution,
+                                       const std::vector<AllowedRegion>& allowed) {
+  auto tree = std::make_shared<octomap::OcTree>(resolution);
+  for (const Eigen::Vector3d& p : points) {
+    bool skip = false;
+    for (const AllowedRegion& r : allowed) skip = skip || PointSegmentDistance(p, r) <= r.radius;
+    if (!skip) tree->updateNode(octomap::point3d(p.x(), p.y(), p.z()), true, true);
+  }
+  tree->updateInnerOccupancy();
+  impl_->octree = tree;
+  impl_->octree_geometry = tree->size() > 0 ? std::make_shared<fcl::OcTreed>(tree) : nullptr;
+}
+
+void CollisionWorld::AddBox(const Eigen::Isometry3d& X_BO, const Eigen::Vector3d& size) {
+  impl_->boxes.emplace_back(std::make_shared<fcl::Boxd>(size.x(), size.y(), size.z()), X_BO);
+}
+
+void CollisionWorld::AttachSphere(double radius, const Eigen::Vector3d& offset) {
+  Impl& m = *impl_;
+  m.attached = {};
+  if (radius <= 0.0) return;
+  m.attached.link = "attached";
+  m.attached.pose = static_cast<int>(m.arm.joints.size()) - 1;
+  m.attached.shapes.emplace_back(std::make_shared<fcl::Sphered>(radius),
+                                 Eigen::Isometry3d(Eigen::Translation3d(offset)));
+}
+
+bool CollisionWorld::IsValid(const Vector6d& q) const {
+  for (int k = 0; k < 6; ++k) {
+    if (q[k] < lower_[k] || q[k] > upper_[k]) return false;
+  }
+  const Impl& m = *impl_;
+  const auto objs = m.Objects(q);
+  for (const auto& o : objs) {
+    if (m.HitsObstacles(o)) return false;
+  }
+  for (const auto& [a, b] : m.self_pairs) {
+    if (m.PartsCollide(objs[a], objs[b])) return false;
+  }
+  return true;
+}
+
+double CollisionWorld::Clearance(const Vector6d& q) const {
+  const Impl& m = *impl_;
+  double best = 1e9;
+  for (const auto& part : m.Objects(q)) {
+    for (const fcl::CollisionObjectd& o : part) {
+      auto measure = [&](const fcl::CollisionObjectd& other) {
+        fcl::DistanceRequestd request;
+        fcl::DistanceResultd result;
+        fcl::distance(&o, &other, request, result);
+        best = std::min(best, std::max(0.0, result.min_distance));
+      };
+      if (m.octree_geometry) measure(fcl::CollisionObjectd(m.octree_geometry, fcl::Transform3d::Identity()));
+      for (const auto& [geometry, X] : m.boxes) measure(fcl::CollisionObjectd(geometry, fcl::Transform3d(X.matrix())));
+    }
+  }
+  return best;
+}
+
+std::vector<std::pair<std::string, std::string>> CollisionWorld::excluded_pairs() const {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const auto& [a, b] : impl_->excluded) out.push_back({impl_->parts[a].link, impl_->parts[b].link});
+  return out;
+}
+
+size_t CollisionWorld::occupied_voxels() const {
+  if (!impl_->octree) return 0;
+  size_t n = 0;
+  for (auto it = impl_->octree->begin_leafs(); it != impl_->octree->end_leafs(); ++it) {
+    n += impl_->octree->isNodeOccupied(*it);
+  }
+  return n;
+}
+
+}  // namespace pomona

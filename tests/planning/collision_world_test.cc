@@ -1,0 +1,100 @@
+#include "planning/collision_world.h"
+
+#include <gtest/gtest.h>
+
+#include "planning/urdf_loader.h"
+
+namespace pomona {
+namespace {
+
+using Eigen::Vector3d;
+
+Vector6d Home() {
+  Vector6d q;
+  q << 1.5708, -1.3, 1.6, -1.9, -1.5708, 0.0;
+  return q;
+}
+
+// A square wall of points (2 cm apart) normal to `normal` through `centre`.
+std::vector<Vector3d> Wall(const Vector3d& centre, const Vector3d& normal, double half) {
+  const Vector3d u = normal.unitOrthogonal(), v = normal.cross(u).normalized();
+  std::vector<Vector3d> pts;
+  for (double a = -half; a <= half; a += 0.02) {
+    for (double b = -half; b <= half; b += 0.02) pts.push_back(centre + a * u + b * v);
+  }
+  return pts;
+}
+
+class CollisionWorldTest : public ::testing::Test {
+ protected:
+  void SetUp() override { model_ = LoadUrdfFile(Ur5UrdfPath()); }
+  Eigen::Isometry3d Tool(const Vector6d& q) const { return ik_.Forward(q); }
+  RobotModel model_;
+  Ur5Ik ik_;
+};
+
+TEST_F(CollisionWorldTest, SelfCollisionPairsAreComputed) {
+  const CollisionWorld dut(model_);
+  const auto excluded = dut.excluded_pairs();
+  auto has = [&](const std::string& a, const std::string& b) {
+    for (const auto& p : excluded) {
+      if ((p.first == a && p.second == b) || (p.first == b && p.second == a)) return true;
+    }
+    return false;
+  };
+  EXPECT_TRUE(has("base_link", "link1"));  // joined by joint 1
+  EXPECT_TRUE(has("link2", "link3"));
+  EXPECT_FALSE(has("base_link", "link4"));  // far apart in most poses: checked
+  EXPECT_TRUE(dut.IsValid(Home()));
+  Vector6d folded = Home();
+  folded[2] = 3.0;  // elbow folded onto itself: the forearm inside the upper arm's space
+  folded[1] = -0.2;
+  EXPECT_FALSE(dut.IsValid(folded));
+  Vector6d out_of_limits = Home();
+  out_of_limits[2] = 3.5;  // the elbow is limited to +-pi
+  EXPECT_FALSE(dut.IsValid(out_of_limits));
+}
+
+TEST_F(CollisionWorldTest, ObstaclesPaddingAllowedRegionsAndAttachedFruit) {
+  const Vector6d q = Home();
+  const Eigen::Isometry3d X = Tool(q);
+  const Vector3d z = X.linear().col(2);
+  // A wall 3 cm beyond the finger tips (flange + 0.11 m).
+  const std::vector<Vector3d> wall = Wall(X.translation() + z * 0.14, z, 0.2);
+  CollisionWorld tight(model_, 0.0), padded(model_, 0.05);
+  tight.SetObstaclePoints(wall, 0.01);
+  padded.SetObstaclePoints(wall, 0.01);
+  EXPECT_GT(tight.occupied_voxels(), 100u);
+  EXPECT_TRUE(tight.IsValid(q));
+  EXPECT_FALSE(padded.IsValid(q));  // 5 cm of padding reaches the wall
+  EXPECT_GT(tight.Clearance(q), 0.005);
+  EXPECT_LT(tight.Clearance(q), 0.05);
+
+  // Pushing the tool 6 cm into the wall collides, unless that part of the wall is allowed.
+  Eigen::Isometry3d pushed = X;
+  pushed.translation() += 0.06 * z;
+  const std::vector<Vector6d> sols = ik_.Solve(pushed, q);
+  ASSERT_FALSE(sols.empty());
+  EXPECT_FALSE(tight.IsValid(sols[0]));
+  AllowedRegion corridor{X.translation(), X.translation() + 0.3 * z, 0.12};
+  tight.SetObstaclePoints(wall, 0.01, {corridor});
+  EXPECT_TRUE(tight.IsValid(sols[0]));
+
+  // A grasped fruit ahead of the palm is checked with the robot.
+  CollisionWorld holding(model_, 0.0);
+  holding.SetObstaclePoints(wall, 0.01);
+  holding.AttachSphere(0.04, Vector3d(0, 0, 0.11));
+  EXPECT_FALSE(holding.IsValid(q));
+  holding.AttachSphere(0.0, Vector3d::Zero());
+  EXPECT_TRUE(holding.IsValid(q));
+}
+
+TEST_F(CollisionWorldTest, KnownBoxesCollide) {
+  CollisionWorld dut(model_, 0.0);
+  const Eigen::Isometry3d X = Tool(Home());
+  dut.AddBox(Eigen::Isometry3d(Eigen::Translation3d(X.translation())), Vector3d(0.05, 0.05, 0.05));
+  EXPECT_FALSE(dut.IsValid(Home()));
+}
+
+}  // namespace
+}  // namespace pomona
