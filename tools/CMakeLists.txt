@@ -3,6 +3,7 @@ add_library(pomona_tools STATIC
   oracle_pick.cc
   progress.cc
   scenario_args.cc
+  scene_points.cc
 )
 add_library(pomona::tools ALIAS pomona_tools)
 target_link_libraries(pomona_tools PUBLIC pomona::sim pomona::planning CLI11::CLI11)
@@ -31,3 +32,7 @@ target_link_libraries(pomona_bench_ik PRIVATE pomona::planning benchmark::benchm
 add_executable(pomona_make_robot_meshes make_robot_meshes.cc)
 target_compile_definitions(pomona_make_robot_meshes PRIVATE POMONA_SOURCE_DIR="${POMONA_SOURCE_DIR}")
 target_link_libraries(pomona_make_robot_meshes PRIVATE pomona::sim)
+
+add_executable(pomona_bench_collision bench/collision_bench.cc)
+target_compile_definitions(pomona_bench_collision PRIVATE POMONA_SOURCE_DIR="${POMONA_SOURCE_DIR}")
+target_link_libraries(pomona_bench_collision PRIVATE pomona::tools benchmark::benchmark)
