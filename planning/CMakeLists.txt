@@ -1,6 +1,7 @@
 add_library(pomona_planning
   collision_world.cc
   motion_planner.cc
+  trajectory_timing.cc
   urdf_loader.cc
   ur5_ik.cc
 )
