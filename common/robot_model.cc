@@ -93,6 +93,36 @@ Eigen::MatrixXd RobotModel::Jacobian(const KinematicChain& chain, const Eigen::V
   return J;
 }
 
+RobotBase RobotBaseShapes(double h, const Eigen::Vector3d& camera_mount) {
+  RobotBase base;
+  auto add = [&](CollisionShape::Type type, const Eigen::Vector3d& centre, const Eigen::Vector3d& size) {
+    CollisionShape s;
+    s.type = type;
+    s.X_LS = Eigen::Isometry3d(Eigen::Translation3d(centre));
+    s.size = size;
+    base.shapes.push_back(s);
+  };
+  using T = CollisionShape::Type;
+  add(T::kBox, {0.0, -0.25, 0.2 - h}, {1.0, 0.9, 0.4});  // platform, 0.4 m high
+  // The pedestal from the platform to just under the arm's base.
+  add(T::kCylinder, {0.0, 0.0, 0.5 * (0.4 - h) - 0.04}, {0.08, h - 0.48, 0.0});
+  const Eigen::Vector3d bin(0.0, -0.45, -0.5);  // centre of the bin's floor
+  add(T::kBox, bin + Eigen::Vector3d(0, 0, -0.01), {0.4, 0.4, 0.02});
+  add(T::kBox, bin + Eigen::Vector3d(0.2, 0, 0.1), {0.02, 0.4, 0.2});
+  add(T::kBox, bin + Eigen::Vector3d(-0.2, 0, 0.1), {0.02, 0.4, 0.2});
+  add(T::kBox, bin + Eigen::Vector3d(0, 0.2, 0.1), {0.4, 0.02, 0.2});
+  add(T::kBox, bin + Eigen::Vector3d(0, -0.2, 0.1), {0.4, 0.02, 0.2});
+  base.bin_inside.extend(bin + Eigen::Vector3d(-0.19, -0.19, 0.0));
+  base.bin_inside.extend(bin + Eigen::Vector3d(0.19, 0.19, 0.2));
+  const Eigen::Vector3d mount = camera_mount - Eigen::Vector3d(0, 0, h);
+  const double mast = mount.z() - 0.03 - (0.4 - h);
+  if (mast > 0.05) {
+    add(T::kCylinder, {mount.x(), mount.y(), 0.5 * (0.4 - h + mount.z() - 0.03)}, {0.025, mast, 0.0});
+    add(T::kBox, mount, {0.09, 0.025, 0.025});  // the D435
+  }
+  return base;
+}
+
 std::string AssetPath(const std::string& relative) {
   const char* env = std::getenv("POMONA_ASSET_DIR");
   const std::string dir = env && *env ? env : POMONA_ASSET_DIR;

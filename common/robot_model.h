@@ -85,6 +85,17 @@ class RobotModel {
   std::vector<RobotJoint> joints_;
 };
 
+// The robot's static parts around the arm, in the arm base frame (each shape's X_LS is its pose
+// there): a platform on the ground, the pedestal up to the arm, a bin (floor and four walls) on
+// a shelf behind the arm, and the base camera's mast with the camera. `arm_height` is the arm
+// base above the ground; `camera_mount` the base camera's position in the ground frame under the
+// arm (cameras.base.mount_xyz_m).
+struct RobotBase {
+  std::vector<CollisionShape> shapes;
+  Eigen::AlignedBox3d bin_inside;  // arm base frame
+};
+RobotBase RobotBaseShapes(double arm_height, const Eigen::Vector3d& camera_mount);
+
 // A file under the asset folder: POMONA_ASSET_DIR from the environment if set, else the build's.
 std::string AssetPath(const std::string& relative);
 // Pomona's UR5 with its gripper, assets/robots/ur5/ur5.urdf.

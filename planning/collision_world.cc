@@ -205,8 +205,8 @@ void CollisionWorld::SetObstaclePoints(const std::vector<Eigen::Vector3d>& point
   impl_->octree_geometry = tree->size() > 0 ? std::make_shared<fcl::OcTreed>(tree) : nullptr;
 }
 
-void CollisionWorld::AddBox(const Eigen::Isometry3d& X_BO, const Eigen::Vector3d& size) {
-  impl_->boxes.emplace_back(std::make_shared<fcl::Boxd>(size.x(), size.y(), size.z()), X_BO);
+void CollisionWorld::AddShape(const CollisionShape& shape) {
+  if (Geometry g = MakeGeometry(shape, 0.0)) impl_->boxes.emplace_back(g, shape.X_LS);
 }
 
 void CollisionWorld::AttachSphere(double radius, const Eigen::Vector3d& offset) {

@@ -43,8 +43,9 @@ class CollisionWorld {
   // inside `allowed`.
   void SetObstaclePoints(const std::vector<Eigen::Vector3d>& points, double resolution,
                          const std::vector<AllowedRegion>& allowed = {});
-  // A known box of the robot's world (pose of its centre in B, full extents).
-  void AddBox(const Eigen::Isometry3d& X_BO, const Eigen::Vector3d& size);
+  // A known object of the robot's world (a box, cylinder or sphere; its X_LS is its pose in B),
+  // e.g. the parts of RobotBaseShapes or the ground.
+  void AddShape(const CollisionShape& shape);
   // A grasped fruit: a sphere of `radius` at `offset` in the arm tip's frame, checked as part of
   // the robot (against obstacles, not against the gripper). radius 0 detaches it.
   void AttachSphere(double radius, const Eigen::Vector3d& offset);

@@ -74,7 +74,7 @@ struct SimRobot::Impl {
 SimRobot::SimRobot(World& world, const RobotModel& model, const Eigen::Isometry3d& X_WB,
                    const GripperConfig& gripper, const Eigen::VectorXd& q_home,
                    const Eigen::Vector3d& camera_mount, const std::string& arm_tip)
-    : impl_(new Impl), world_(world), X_WB_(X_WB), camera_mount_(camera_mount) {
+    : impl_(new Impl), world_(world), X_WB_(X_WB) {
   Impl& m = *impl_;
   World::Impl& w = world.impl();
   m.model = model;
@@ -250,52 +250,23 @@ SimRobot::SimRobot(World& world, const RobotModel& model, const Eigen::Isometry3
   m.mb->forwardKinematics(scratch_q, scratch_m);
   m.mb->updateCollisionObjectWorldTransforms(scratch_q, scratch_m);
 
-  // The robot's own world: a platform, the arm's pedestal and a bin on a shelf behind the arm.
-  const double h = X_WB.translation().z();
-  RobotLink base_parts;  // drawn by the renderer in the arm base frame
-  base_parts.name = "robot_base_static";
-  auto visual = [&](CollisionShape::Type type, const Eigen::Vector3d& centre_B,
-                    const Eigen::Vector3d& size, const Eigen::Vector3f& colour) {
+  // The robot's own world: platform, pedestal, bin and camera mast (colliders and visuals).
+  const RobotBase base = RobotBaseShapes(X_WB.translation().z(), camera_mount);
+  m.static_parts.name = "robot_base_static";
+  for (const CollisionShape& shape : base.shapes) {
+    btCollisionShape* bt =
+        shape.type == CollisionShape::Type::kBox
+            ? static_cast<btCollisionShape*>(new btBoxShape(ToBt(Eigen::Vector3d(0.5 * shape.size))))
+            : new btCylinderShapeZ(btVector3(shape.size.x(), shape.size.x(), 0.5 * shape.size.y()));
+    w.AddStatic(bt, ToBt(X_WB * shape.X_LS), kRobotBase, 0);
     VisualShape v;
-    v.geometry.type = type;
-    v.geometry.X_LS = Eigen::Isometry3d(Eigen::Translation3d(centre_B));
-    v.geometry.size = size;
-    v.colour = colour;
-    base_parts.visuals.push_back(v);
-  };
-  auto add_box = [&](const Eigen::Vector3d& centre_B, const Eigen::Vector3d& half) {
-    w.AddStatic(new btBoxShape(ToBt(half)), ToBt(X_WB * Eigen::Translation3d(centre_B)), kRobotBase,
-                0);
-    visual(CollisionShape::Type::kBox, centre_B, 2.0 * half, Eigen::Vector3f(0.25f, 0.3f, 0.45f));
-  };
-  add_box(Eigen::Vector3d(0.0, -0.25, 0.2 - h), Eigen::Vector3d(0.5, 0.45, 0.2));
-  const Eigen::Vector3d pedestal(0.0, 0.0, 0.5 * (0.4 - h) - 0.04);
-  w.AddStatic(new btCylinderShapeZ(btVector3(0.08, 0.08, 0.5 * (h - 0.48))),
-              ToBt(X_WB * Eigen::Translation3d(pedestal)), kRobotBase, 0);
-  visual(CollisionShape::Type::kCylinder, pedestal, Eigen::Vector3d(0.08, h - 0.48, 0.0),
-         Eigen::Vector3f(0.5f, 0.5f, 0.52f));
-  // The base camera's mast, from the platform up to the camera mount (cameras.base.mount_xyz_m,
-  // given in the ground frame under the arm).
-  const Eigen::Vector3d mount = camera_mount_ - Eigen::Vector3d(0, 0, h);
-  const Eigen::Vector3d mast(mount.x(), mount.y(), 0.5 * (0.4 - h + mount.z() - 0.03));
-  const double mast_length = mount.z() - 0.03 - (0.4 - h);
-  if (mast_length > 0.05) {
-    w.AddStatic(new btCylinderShapeZ(btVector3(0.025, 0.025, 0.5 * mast_length)),
-                ToBt(X_WB * Eigen::Translation3d(mast)), kRobotBase, 0);
-    visual(CollisionShape::Type::kCylinder, mast, Eigen::Vector3d(0.025, mast_length, 0.0),
-           Eigen::Vector3f(0.5f, 0.5f, 0.52f));
-    visual(CollisionShape::Type::kBox, mount, Eigen::Vector3d(0.09, 0.025, 0.025),
-           Eigen::Vector3f(0.1f, 0.1f, 0.1f));  // the D435 itself
+    v.geometry = shape;
+    v.colour = shape.type == CollisionShape::Type::kBox ? Eigen::Vector3f(0.25f, 0.3f, 0.45f)
+                                                        : Eigen::Vector3f(0.5f, 0.5f, 0.52f);
+    m.static_parts.visuals.push_back(v);
   }
-  const Eigen::Vector3d bin_c(0.0, -0.45, -0.5);  // centre of the bin's floor, base frame
-  add_box(bin_c + Eigen::Vector3d(0, 0, -0.01), Eigen::Vector3d(0.2, 0.2, 0.01));
-  add_box(bin_c + Eigen::Vector3d(0.2, 0, 0.1), Eigen::Vector3d(0.01, 0.2, 0.1));
-  add_box(bin_c + Eigen::Vector3d(-0.2, 0, 0.1), Eigen::Vector3d(0.01, 0.2, 0.1));
-  add_box(bin_c + Eigen::Vector3d(0, 0.2, 0.1), Eigen::Vector3d(0.2, 0.01, 0.1));
-  add_box(bin_c + Eigen::Vector3d(0, -0.2, 0.1), Eigen::Vector3d(0.2, 0.01, 0.1));
-  bin_.extend(X_WB * (bin_c + Eigen::Vector3d(-0.19, -0.19, 0.0)));
-  bin_.extend(X_WB * (bin_c + Eigen::Vector3d(0.19, 0.19, 0.2)));
-  m.static_parts = base_parts;
+  bin_.extend(X_WB * base.bin_inside.min());
+  bin_.extend(X_WB * base.bin_inside.max());
   w.robots.push_back(this);
 }
 

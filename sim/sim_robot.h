@@ -81,7 +81,6 @@ class SimRobot : public Robot {
   World& world_;
   KinematicChain arm_;
   Eigen::Isometry3d X_WB_;
-  Eigen::Vector3d camera_mount_;
   RobotContacts contacts_;
   Eigen::AlignedBox3d bin_;
 };

@@ -92,7 +92,10 @@ TEST_F(CollisionWorldTest, ObstaclesPaddingAllowedRegionsAndAttachedFruit) {
 TEST_F(CollisionWorldTest, KnownBoxesCollide) {
   CollisionWorld dut(model_, 0.0);
   const Eigen::Isometry3d X = Tool(Home());
-  dut.AddBox(Eigen::Isometry3d(Eigen::Translation3d(X.translation())), Vector3d(0.05, 0.05, 0.05));
+  CollisionShape box;
+  box.X_LS = Eigen::Isometry3d(Eigen::Translation3d(X.translation()));
+  box.size = Vector3d(0.05, 0.05, 0.05);
+  dut.AddShape(box);
   EXPECT_FALSE(dut.IsValid(Home()));
 }
 

@@ -84,7 +84,10 @@ TEST_F(MotionPlannerTest, EveryFailureHasItsStatus) {
   CollisionWorld boxed(model_, 0.01);
   boxed.SetObstaclePoints(pillar_, 0.02);
   const Eigen::Isometry3d X_goal = ik_.Forward(goal_);
-  boxed.AddBox(Eigen::Isometry3d(Eigen::Translation3d(X_goal.translation())), Vector3d(0.3, 0.3, 0.3));
+  CollisionShape box;
+  box.X_LS = Eigen::Isometry3d(Eigen::Translation3d(X_goal.translation()));
+  box.size = Vector3d(0.3, 0.3, 0.3);
+  boxed.AddShape(box);
   const MotionPlanner in_box(boxed, ik_);
   EXPECT_EQ(in_box.PlanToPose(Home(), X_goal, Options("RRTConnect")).status,
             PlanStatus::kGoalInCollision);
