@@ -284,6 +284,9 @@ struct PerceptionConfig {
 struct PlannerConfig {
   std::string name = "RRTConnect";
   double time_limit_s = 1.0;
+  double range = 0.0;          // rad, the planner's extension step ("range"); 0 = OMPL's default
+  int max_iterations = 0;      // per query; 0 = only the time limit
+  double padding_m = 0.01;     // safety margin around every robot shape
 
   template <class V>
   void Visit(V& v) {
@@ -291,6 +294,9 @@ struct PlannerConfig {
             {"RRTConnect", "RRT", "RRTstar", "BITstar", "PRM", "PRMstar", "LazyPRMstar", "KPIECE1",
              "BKPIECE1", "LBKPIECE1", "EST", "SBL", "InformedRRTstar"});
     v.Field("time_limit_s", time_limit_s, Range{0.001, 600.0});
+    v.Field("range", range, Range{0.0, 10.0});
+    v.Field("max_iterations", max_iterations, Range{0, 100000000});
+    v.Field("padding_m", padding_m, Range{0.0, 0.2});
   }
 };
 

@@ -234,6 +234,23 @@ bool CollisionWorld::IsValid(const Vector6d& q) const {
   return true;
 }
 
+std::string CollisionWorld::Explain(const Vector6d& q) const {
+  for (int k = 0; k < 6; ++k) {
+    if (q[k] < lower_[k] || q[k] > upper_[k]) return "joint " + std::to_string(k + 1) + " limit";
+  }
+  const Impl& m = *impl_;
+  const auto objs = m.Objects(q);
+  for (size_t i = 0; i < objs.size(); ++i) {
+    if (m.HitsObstacles(objs[i])) {
+      return (i < m.parts.size() ? m.parts[i].link : std::string("attached")) + " - obstacles";
+    }
+  }
+  for (const auto& [a, b] : m.self_pairs) {
+    if (m.PartsCollide(objs[a], objs[b])) return m.parts[a].link + " - " + m.parts[b].link;
+  }
+  return "";
+}
+
 double CollisionWorld::Clearance(const Vector6d& q) const {
   const Impl& m = *impl_;
   double best = 1e9;

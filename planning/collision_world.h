@@ -52,6 +52,8 @@ class CollisionWorld {
 
   // True when q (6 joint angles, rad) is within limits and free of collisions.
   bool IsValid(const Vector6d& q) const;
+  // What makes q invalid ("link3 - link1", "link5 - obstacles", "joint 3 limit"), "" if valid.
+  std::string Explain(const Vector6d& q) const;
   // Smallest distance between the robot and any obstacle at q (m; 0 when in collision).
   double Clearance(const Vector6d& q) const;
   // Names of the link pairs whose self-collision is not checked.

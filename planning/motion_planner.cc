@@ -148,12 +148,17 @@ PlanResult MotionPlanner::PlanToConfigurations(const Vector6d& start,
     r.path = {start, valid.front()};
   } else {
     auto space = std::make_shared<ob::RealVectorStateSpace>(6);
-    // Within pi of the start on each joint (the IK goals are taken nearest the start, and a
-    // +-360 deg joint would otherwise double the space to search).
+    // Within pi of the start on each joint (a +-360 deg joint would otherwise double the space
+    // to search), widened to hold every goal (OMPL ignores goals outside the bounds).
     ob::RealVectorBounds bounds(6);
     for (int k = 0; k < 6; ++k) {
-      bounds.setLow(k, std::max(world_.lower()[k], start[k] - M_PI));
-      bounds.setHigh(k, std::min(world_.upper()[k], start[k] + M_PI));
+      double lo = start[k] - M_PI, hi = start[k] + M_PI;
+      for (const Vector6d& g : valid) {
+        lo = std::min(lo, g[k]);
+        hi = std::max(hi, g[k]);
+      }
+      bounds.setLow(k, std::max(world_.lower()[k], lo));
+      bounds.setHigh(k, std::min(world_.upper()[k], hi));
     }
     space->setBounds(bounds);
     space->setLongestValidSegmentFraction(kCheckStep / space->getMaximumExtent());

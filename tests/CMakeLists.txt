@@ -83,3 +83,9 @@ add_test(NAME cli.pick.json COMMAND ${EXPECT} 0 "\"outcome\":"
          ${POMONA} pick ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml --fruit 1 --oracle --json)
 add_test(NAME cli.pick.bad_fruit COMMAND ${EXPECT} 2 "--fruit 999"
          ${POMONA} pick ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml --fruit 999 --oracle)
+add_test(NAME cli.plan_bench.deterministic
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/plan_bench_determinism.sh ${POMONA}
+         ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml ${CMAKE_CURRENT_BINARY_DIR}/cli_plan_bench)
+add_test(NAME cli.plan_bench.bad_planner COMMAND ${EXPECT} 2 "unknown planner 'Nope'"
+         ${POMONA} plan-bench ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml --planners Nope
+         --out ${CMAKE_CURRENT_BINARY_DIR}/cli_plan_bench_bad)

@@ -12,11 +12,12 @@ add_executable(pomona
   cmd_dataset.cc
   cmd_orchard.cc
   cmd_pick.cc
+  cmd_plan_bench.cc
   cmd_render.cc
   cmd_validate.cc
   main.cc
 )
-target_link_libraries(pomona PRIVATE pomona::tools)
+target_link_libraries(pomona PRIVATE pomona::tools ${OpenCV_LIBS})
 
 add_executable(pomona_bench_physics bench/physics_bench.cc)
 target_compile_definitions(pomona_bench_physics PRIVATE POMONA_SOURCE_DIR="${POMONA_SOURCE_DIR}")

@@ -10,5 +10,6 @@ void AddOrchardCommand(CLI::App& app, int& code);
 void AddRenderCommand(CLI::App& app, int& code);
 void AddDatasetCommand(CLI::App& app, int& code);
 void AddPickCommand(CLI::App& app, int& code);
+void AddPlanBenchCommand(CLI::App& app, int& code);
 
 }  // namespace pomona

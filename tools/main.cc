@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   pomona::AddRenderCommand(app, code);
   pomona::AddDatasetCommand(app, code);
   pomona::AddPickCommand(app, code);
+  pomona::AddPlanBenchCommand(app, code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -8,17 +8,15 @@
 namespace pomona {
 namespace {
 
-constexpr double kPreGrasp = 0.15;       // m from the fruit surface along the approach
-constexpr double kPalmToCentre = 0.035;  // flange to the fruit's surface when grasped
 constexpr double kCartesianSpeed = 0.1;  // m/s on straight-line segments
 constexpr double kTwist = M_PI / 4.0;
 
 Eigen::VectorXd Vec(const Vector6d& v) { return Eigen::VectorXd(v); }
 Vector6d Vec6(const Eigen::VectorXd& v) { return Vector6d(v); }
 
-// Tool pose with its z axis along `approach` and its x axis pointing as far down as it can, so
-// that no finger sits over the stem.
-Eigen::Isometry3d ToolPose(const Eigen::Vector3d& flange, const Eigen::Vector3d& approach) {
+}  // namespace
+
+Eigen::Isometry3d GraspToolPose(const Eigen::Vector3d& flange, const Eigen::Vector3d& approach) {
   const Eigen::Vector3d z = approach.normalized();
   Eigen::Vector3d x = -Eigen::Vector3d::UnitZ() + z.z() * z;
   if (x.norm() < 1e-6) x = Eigen::Vector3d::UnitX();
@@ -30,6 +28,8 @@ Eigen::Isometry3d ToolPose(const Eigen::Vector3d& flange, const Eigen::Vector3d&
   X.translation() = flange;
   return X;
 }
+
+namespace {
 
 // Joint waypoints evenly spaced in time into a trajectory (velocities by central differences).
 JointTrajectory FromWaypoints(const std::vector<Eigen::VectorXd>& q, double duration) {
@@ -105,8 +105,9 @@ Eigen::Vector3d MastMount(const Scenario& s) {
 }
 
 Eigen::VectorXd HomeConfiguration(const Ur5Ik& ik) {
-  // Flange 0.35 m in front of the arm (towards the row, +y) and 0.3 m up, pointing at the row.
-  const Eigen::Isometry3d X_BT = ToolPose(Eigen::Vector3d(0.0, 0.35, 0.3), Eigen::Vector3d::UnitY());
+  // Flange 0.2 m in front of the arm (towards the row, +y), 0.15 m aside and 0.3 m up, pointing
+  // at the row and clear of the canopy (the wrist centre must stay d4 off the base axis).
+  const Eigen::Isometry3d X_BT = GraspToolPose(Eigen::Vector3d(0.15, 0.2, 0.3), Eigen::Vector3d::UnitY());
   Vector6d seed;
   seed << M_PI / 2, -M_PI / 2, M_PI / 2, -M_PI / 2, -M_PI / 2, 0.0;
   const std::vector<Vector6d> sols = ik.Solve(X_BT, seed);
@@ -143,8 +144,8 @@ PickResult OraclePick(World& world, SimRobot& robot, const Ur5Ik& ik, const Orch
   const Eigen::Vector3d centre = world.FruitPosition(index);
   const GraspLabel grasp = GroundTruthGrasp(orchard, centre, f.radius, BaseCameraPose(s));
   const Eigen::Vector3d a = grasp.approach_world;
-  const Eigen::Isometry3d grasp_pose = ToolPose(centre - a * (f.radius + kPalmToCentre), a);
-  const Eigen::Isometry3d pre_grasp = ToolPose(grasp_pose.translation() - a * kPreGrasp, a);
+  const Eigen::Isometry3d grasp_pose = GraspToolPose(centre - a * (f.radius + kPalmToFruit), a);
+  const Eigen::Isometry3d pre_grasp = GraspToolPose(grasp_pose.translation() - a * kPreGraspDistance, a);
   const Eigen::Isometry3d X_BW = robot.base_pose().inverse();
   const std::vector<Vector6d> pre = ik.Solve(X_BW * pre_grasp, Vec6(robot.JointPositions()));
   if (pre.empty()) return finish("no_ik");
@@ -165,7 +166,7 @@ PickResult OraclePick(World& world, SimRobot& robot, const Ur5Ik& ik, const Orch
   robot.Execute(FromWaypoints({robot.JointPositions(), twisted}, 1.0));
   const Eigen::Isometry3d here = robot.LinkPose("tool0");
   Eigen::Isometry3d back = here;
-  back.translation() -= a * kPreGrasp;
+  back.translation() -= a * kPreGraspDistance;
   LinearMove(robot, ik, here, back);
 
   if (world.IsAttached(index)) {
@@ -184,7 +185,7 @@ PickResult OraclePick(World& world, SimRobot& robot, const Ur5Ik& ik, const Orch
   MoveTo(robot, HomeConfiguration(ik), dt);
   const Eigen::Vector3d over_bin = robot.bin().center() + Eigen::Vector3d(0, 0, 0.25);
   const std::vector<Vector6d> drop =
-      ik.Solve(X_BW * ToolPose(over_bin, -Eigen::Vector3d::UnitZ()), Vec6(robot.JointPositions()));
+      ik.Solve(X_BW * GraspToolPose(over_bin, -Eigen::Vector3d::UnitZ()), Vec6(robot.JointPositions()));
   if (!drop.empty()) MoveTo(robot, Vec(drop[0]), dt);
   // Still in the hand at the release? A fruit that slid out on the way was a slip.
   const bool in_hand = (robot.LinkPose("gripper_palm").inverse() * world.FruitPosition(index))

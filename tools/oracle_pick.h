@@ -41,6 +41,12 @@ struct PickResult {
   nlohmann::json ToJson() const;
 };
 
+// Tool (flange) pose with its z axis along `approach` and its x axis as far down as it can
+// point, so that no finger sits over the stem.
+Eigen::Isometry3d GraspToolPose(const Eigen::Vector3d& flange, const Eigen::Vector3d& approach);
+constexpr double kPreGraspDistance = 0.15;  // m from the grasp pose back along the approach
+constexpr double kPalmToFruit = 0.035;      // flange to the fruit's surface when grasped
+
 // The robot's arm base pose for a scenario: on its pedestal at robot.arm_height_m.
 Eigen::Isometry3d ArmBasePose(const Scenario& scenario);
 // The base camera's mount as SimRobot takes it (cameras.base.mount_xyz_m).

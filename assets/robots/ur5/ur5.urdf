@@ -11,22 +11,22 @@
   </link>
   <link name="link1">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="3.7"/><inertia ixx="0.0102675" ixy="0" ixz="0" iyy="0.0102675" iyz="0" izz="0.00666"/></inertial>
-    <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><cylinder radius="0.06" length="0.15"/></geometry></collision>
+    <collision><origin xyz="0 0 0.075" rpy="0 0 0"/><geometry><cylinder radius="0.06" length="0.15"/></geometry></collision>
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><mesh filename="meshes/link1.obj"/></geometry></visual>
   </link>
   <link name="link2">
     <inertial><origin xyz="-0.2125 0 0.136" rpy="0 0 0"/><mass value="8.393"/><inertia ixx="0.132451" ixy="0" ixz="0" iyy="0.132451" iyz="0" izz="0.012237"/></inertial>
-    <collision><origin xyz="-0.2125 0 0.136" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.054" length="0.425"/></geometry></collision>
+    <collision><origin xyz="-0.2125 0 0.136" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.045" length="0.425"/></geometry></collision>
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><mesh filename="meshes/link2.obj"/></geometry></visual>
   </link>
   <link name="link3">
     <inertial><origin xyz="-0.196 0 0.0165" rpy="0 0 0"/><mass value="2.33"/><inertia ixx="0.031016" ixy="0" ixz="0" iyy="0.031016" iyz="0" izz="0.00235912"/></inertial>
-    <collision><origin xyz="-0.196 0 0.0165" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.045" length="0.392"/></geometry></collision>
+    <collision><origin xyz="-0.17 0 0.0165" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.038" length="0.34"/></geometry></collision>
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><mesh filename="meshes/link3.obj"/></geometry></visual>
   </link>
   <link name="link4">
     <inertial><origin xyz="0 0 0.10915" rpy="0 0 0"/><mass value="1.219"/><inertia ixx="0.0019504" ixy="0" ixz="0" iyy="0.0019504" iyz="0" izz="0.0009752"/></inertial>
-    <collision><origin xyz="0 0 0.10915" rpy="0 0 0"/><geometry><cylinder radius="0.04" length="0.12"/></geometry></collision>
+    <collision><origin xyz="0 0 0.045" rpy="0 0 0"/><geometry><cylinder radius="0.04" length="0.09"/></geometry></collision>
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><mesh filename="meshes/link4.obj"/></geometry></visual>
   </link>
   <link name="link5">
