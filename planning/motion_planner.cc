@@ -90,7 +90,7 @@ const std::vector<std::string>& MotionPlanner::PlannerNames() {
 }
 
 void MotionPlanner::Seed(std::uint64_t seed) {
-  ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
+  ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
   ompl::RNG::setSeed(static_cast<std::uint_fast32_t>(seed & 0xffffffffu) | 1u);
 }
 
