@@ -24,6 +24,15 @@ const RobotLink& RobotModel::link(const std::string& name) const {
   return it->second;
 }
 
+std::string RobotModel::root() const {
+  for (const auto& [name, l] : links_) {
+    bool child = false;
+    for (const RobotJoint& j : joints_) child = child || j.child == name;
+    if (!child) return name;
+  }
+  throw std::invalid_argument("robot " + name_ + " has no root link");
+}
+
 KinematicChain RobotModel::Chain(const std::string& base, const std::string& tip) const {
   link(base);
   link(tip);

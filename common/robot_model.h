@@ -65,6 +65,8 @@ class RobotModel {
   const std::map<std::string, RobotLink>& links() const { return links_; }
   const std::vector<RobotJoint>& joints() const { return joints_; }
   const RobotLink& link(const std::string& name) const;
+  // The link that is no joint's child (the URDF's root); throws std::invalid_argument if none.
+  std::string root() const;
 
   // The chain from `base` down to `tip`; throws std::invalid_argument if tip is not below base.
   KinematicChain Chain(const std::string& base, const std::string& tip) const;

@@ -110,12 +110,7 @@ CollisionWorld::CollisionWorld(const RobotModel& model, double padding,
     : impl_(new Impl) {
   Impl& m = *impl_;
   m.padding = padding;
-  std::string root;
-  for (const auto& [name, link] : model.links()) {
-    bool child = false;
-    for (const RobotJoint& j : model.joints()) child = child || j.child == name;
-    if (!child) root = name;
-  }
+  const std::string root = model.root();
   m.arm = model.Chain(root, arm_tip);
   if (m.arm.dof() != 6) throw std::invalid_argument("CollisionWorld: the arm needs 6 joints");
   for (int k = 0; k < 6; ++k) {

@@ -79,13 +79,7 @@ SimRobot::SimRobot(World& world, const RobotModel& model, const Eigen::Isometry3
   World::Impl& w = world.impl();
   m.model = model;
   m.gripper = gripper;
-  // The root: the link that is no joint's child.
-  std::string root;
-  for (const auto& [name, link] : model.links()) {
-    bool child = false;
-    for (const RobotJoint& j : model.joints()) child = child || j.child == name;
-    if (!child) root = name;
-  }
+  const std::string root = model.root();
   arm_ = model.Chain(root, arm_tip);
   if (arm_.dof() != 6 || q_home.size() != 6) {
     throw std::invalid_argument("SimRobot: the chain " + root + " -> " + arm_tip +
