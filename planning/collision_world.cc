@@ -39,6 +39,63 @@ double PointSegmentDistance(const Eigen::Vector3d& p, const AllowedRegion& r) {
 
 }  // namespace
 
+// Occupied voxels as a 3-D summed-area table over their bounding box: whether any voxel falls in
+// an axis-aligned box is answered in constant time, so shapes far from every obstacle skip FCL's
+// octree traversal.
+class VoxelCounts {
+ public:
+  void Build(const std::vector<Eigen::Vector3d>& centres, double resolution) {
+    res_ = resolution;
+    if (centres.empty()) {
+      n_ = Eigen::Vector3i::Zero();
+      return;
+    }
+    Eigen::Vector3d lo = centres.front(), hi = lo;
+    for (const auto& c : centres) {
+      lo = lo.cwiseMin(c);
+      hi = hi.cwiseMax(c);
+    }
+    origin_ = lo - Eigen::Vector3d::Constant(0.5 * res_);
+    n_ = (((hi - lo) / res_).array().round().cast<int>() + 1).matrix();
+    sat_.assign(static_cast<size_t>(n_.x() + 1) * (n_.y() + 1) * (n_.z() + 1), 0);
+    for (const auto& c : centres) {
+      const Eigen::Vector3i k = ((c - origin_) / res_).array().floor().cast<int>().matrix();
+      ++sat_[Index(k.x() + 1, k.y() + 1, k.z() + 1)];
+    }
+    for (int x = 1; x <= n_.x(); ++x)
+      for (int y = 1; y <= n_.y(); ++y)
+        for (int z = 1; z <= n_.z(); ++z) {
+          sat_[Index(x, y, z)] += sat_[Index(x - 1, y, z)] + sat_[Index(x, y - 1, z)] +
+                                  sat_[Index(x, y, z - 1)] - sat_[Index(x - 1, y - 1, z)] -
+                                  sat_[Index(x - 1, y, z - 1)] - sat_[Index(x, y - 1, z - 1)] +
+                                  sat_[Index(x - 1, y - 1, z - 1)];
+        }
+  }
+  // True when an occupied voxel may overlap the box [lo, hi].
+  bool Any(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) const {
+    if (n_.x() == 0) return false;
+    Eigen::Vector3i a = ((lo - origin_) / res_).array().floor().cast<int>().matrix();
+    Eigen::Vector3i b = ((hi - origin_) / res_).array().floor().cast<int>().matrix();
+    a = a.cwiseMax(0);
+    b = b.cwiseMin(n_ - Eigen::Vector3i::Ones());
+    if ((a.array() > b.array()).any()) return false;
+    const int x0 = a.x(), y0 = a.y(), z0 = a.z(), x1 = b.x() + 1, y1 = b.y() + 1, z1 = b.z() + 1;
+    const long long sum = sat_[Index(x1, y1, z1)] - sat_[Index(x0, y1, z1)] - sat_[Index(x1, y0, z1)] -
+                          sat_[Index(x1, y1, z0)] + sat_[Index(x0, y0, z1)] + sat_[Index(x0, y1, z0)] +
+                          sat_[Index(x1, y0, z0)] - sat_[Index(x0, y0, z0)];
+    return sum > 0;
+  }
+
+ private:
+  size_t Index(int x, int y, int z) const {
+    return (static_cast<size_t>(x) * (n_.y() + 1) + y) * (n_.z() + 1) + z;
+  }
+  double res_ = 1.0;
+  Eigen::Vector3d origin_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3i n_ = Eigen::Vector3i::Zero();
+  std::vector<int> sat_;
+};
+
 struct CollisionWorld::Impl {
   struct Part {
     std::string link;
@@ -52,6 +109,7 @@ struct CollisionWorld::Impl {
   std::vector<std::pair<int, int>> excluded;
   std::shared_ptr<octomap::OcTree> octree;
   Geometry octree_geometry;
+  VoxelCounts voxels;
   std::vector<std::pair<Geometry, Eigen::Isometry3d>> boxes;
   Part attached;
   double padding = 0.0;
@@ -84,8 +142,11 @@ struct CollisionWorld::Impl {
   bool HitsObstacles(const std::vector<fcl::CollisionObjectd>& objs) const {
     for (const fcl::CollisionObjectd& o : objs) {
       if (octree_geometry) {
-        fcl::CollisionObjectd tree(octree_geometry, fcl::Transform3d::Identity());
-        if (Collide(o, tree)) return true;
+        const fcl::AABBd& box = o.getAABB();
+        if (voxels.Any(box.min_, box.max_)) {
+          fcl::CollisionObjectd tree(octree_geometry, fcl::Transform3d::Identity());
+          if (Collide(o, tree)) return true;
+        }
       }
       for (const auto& [geometry, X] : boxes) {
         if (Collide(o, fcl::CollisionObjectd(geometry, fcl::Transform3d(X.matrix())))) return true;
@@ -196,6 +257,20 @@ void CollisionWorld::SetObstaclePoints(const std::vector<Eigen::Vector3d>& point
     if (!skip) tree->updateNode(octomap::point3d(p.x(), p.y(), p.z()), true, true);
   }
   tree->updateInnerOccupancy();
+  // Leaf centres at the finest resolution (a pruned leaf stands for a cube of them).
+  std::vector<Eigen::Vector3d> centres;
+  for (auto it = tree->begin_leafs(); it != tree->end_leafs(); ++it) {
+    if (!tree->isNodeOccupied(*it)) continue;
+    const int n = std::max(1, static_cast<int>(std::lround(it.getSize() / resolution)));
+    const Eigen::Vector3d corner =
+        Eigen::Vector3d(it.getX(), it.getY(), it.getZ()) - Eigen::Vector3d::Constant(0.5 * it.getSize());
+    for (int a = 0; a < n; ++a)
+      for (int b = 0; b < n; ++b)
+        for (int c = 0; c < n; ++c) {
+          centres.push_back(corner + resolution * Eigen::Vector3d(a + 0.5, b + 0.5, c + 0.5));
+        }
+  }
+  impl_->voxels.Build(centres, resolution);
   impl_->octree = tree;
   impl_->octree_geometry = tree->size() > 0 ? std::make_shared<fcl::OcTreed>(tree) : nullptr;
 }

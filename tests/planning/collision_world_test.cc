@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "common/rng.h"
 #include "planning/urdf_loader.h"
 
 namespace pomona {
@@ -87,6 +88,36 @@ TEST_F(CollisionWorldTest, ObstaclesPaddingAllowedRegionsAndAttachedFruit) {
   EXPECT_FALSE(holding.IsValid(q));
   holding.AttachSphere(0.0, Vector3d::Zero());
   EXPECT_TRUE(holding.IsValid(q));
+}
+
+TEST_F(CollisionWorldTest, VoxelPrefilterAgreesWithExactDistances) {
+  // A dense block of points (pruned into large octree leaves) and a scattered cloud.
+  std::vector<Vector3d> points;
+  for (double x = -0.2; x <= 0.2; x += 0.01)
+    for (double y = 0.3; y <= 0.6; y += 0.01)
+      for (double z = 0.0; z <= 0.4; z += 0.01) points.push_back(Vector3d(x, y, z));
+  Rng rng(4);
+  for (int scattered = 0; scattered < 150;) {
+    const Vector3d p(rng.Uniform(-0.8, 0.8), rng.Uniform(-0.8, 0.8), rng.Uniform(-0.3, 0.9));
+    if (p.head<2>().norm() < 0.3) continue;  // keep clear of the arm's base
+    points.push_back(p);
+    ++scattered;
+  }
+  CollisionWorld bare(model_, 0.01), dut(model_, 0.01);
+  dut.SetObstaclePoints(points, 0.02);
+  int compared = 0, colliding = 0;
+  for (int n = 0; n < 1500; ++n) {
+    Vector6d q;
+    for (int k = 0; k < 6; ++k) q[k] = rng.Uniform(-M_PI, M_PI);
+    if (!bare.IsValid(q)) continue;  // compare obstacle checks only
+    const bool hit = dut.Clearance(q) <= 1e-9;
+    ASSERT_EQ(dut.IsValid(q), !hit) << q.transpose();
+    ++compared;
+    colliding += hit;
+  }
+  EXPECT_GT(compared, 300);
+  EXPECT_GT(colliding, 50);
+  EXPECT_LT(colliding, compared);
 }
 
 TEST_F(CollisionWorldTest, KnownBoxesCollide) {
