@@ -262,7 +262,7 @@ class Generator {
           s = rng.Uniform(s_min, limb->length);
         }
         const AxisPoint a = At(*limb, s);
-        // Spur: a short stub of wood pointing sideways or down from the branch surface.
+        // Spur: a short piece of wood pointing sideways or down from the branch surface.
         const Vector3d e1 = AnyPerpendicular(a.dir);
         const Vector3d e2 = a.dir.cross(e1);
         const double phi = rng.Uniform(0.0, 2.0 * M_PI);
