@@ -73,7 +73,8 @@ add_executable(pomona_planning_tests
   planning/urdf_loader_test.cc
   planning/ur5_ik_test.cc
 )
-target_link_libraries(pomona_planning_tests PRIVATE pomona::planning GTest::gtest_main)
+find_package(Threads REQUIRED)
+target_link_libraries(pomona_planning_tests PRIVATE pomona::planning GTest::gtest_main Threads::Threads)
 gtest_discover_tests(pomona_planning_tests)
 
 add_executable(pomona_tools_tests tools/oracle_pick_test.cc)

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <thread>
+
 #include "common/rng.h"
 #include "planning/urdf_loader.h"
 
@@ -118,6 +120,31 @@ TEST_F(CollisionWorldTest, VoxelPrefilterAgreesWithExactDistances) {
   EXPECT_GT(compared, 300);
   EXPECT_GT(colliding, 50);
   EXPECT_LT(colliding, compared);
+}
+
+TEST_F(CollisionWorldTest, ChecksFromSeveralThreadsAgree) {
+  CollisionWorld dut(model_, 0.01);
+  std::vector<Vector3d> points;
+  Rng rng(8);
+  for (int i = 0; i < 400; ++i) {
+    const Vector3d p(rng.Uniform(-0.8, 0.8), rng.Uniform(0.3, 0.8), rng.Uniform(-0.2, 0.8));
+    points.push_back(p);
+  }
+  dut.SetObstaclePoints(points, 0.02);
+  std::vector<Vector6d> qs(2000);
+  for (Vector6d& q : qs) {
+    for (int k = 0; k < 6; ++k) q[k] = rng.Uniform(-M_PI, M_PI);
+  }
+  std::vector<char> expected(qs.size()), got(qs.size());
+  for (size_t i = 0; i < qs.size(); ++i) expected[i] = dut.IsValid(qs[i]);
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t) {
+    threads.emplace_back([&, t] {
+      for (size_t i = t; i < qs.size(); i += 4) got[i] = dut.IsValid(qs[i]);
+    });
+  }
+  for (auto& th : threads) th.join();
+  EXPECT_EQ(got, expected);
 }
 
 TEST_F(CollisionWorldTest, KnownBoxesCollide) {
