@@ -273,6 +273,4 @@ std::vector<double> World::Snapshot() const {
   return out;
 }
 
-int World::static_object_count() const { return static_cast<int>(impl_->statics.size()); }
-
 }  // namespace pomona

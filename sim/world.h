@@ -86,8 +86,6 @@ class World {
   // Positions, orientations and velocities of every fruit, flattened, for determinism checks.
   std::vector<double> Snapshot() const;
 
-  int static_object_count() const;
-
   struct Impl;  // defined in sim/world_impl.h, shared with SimRobot
   Impl& impl() { return *impl_; }
   const Impl& impl() const { return *impl_; }
