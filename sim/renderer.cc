@@ -26,24 +26,21 @@ constexpr float kStemRadius = 0.0013f;
 
 // ---- shaders ---------------------------------------------------------------------------------
 
-const char* kStaticVs = R"(#version 330 core
+// What both vertex shaders share: the camera and light transforms and the outputs to kFs.
+#define POMONA_VS_COMMON \
+  "uniform mat4 u_view;\n"                                                                  \
+  "uniform mat4 u_proj;\n"                                                                  \
+  "uniform mat4 u_light_vp;\n"                                                              \
+  "out vec3 v_world;\nout vec3 v_normal;\nout vec3 v_albedo;\nout vec3 v_local_normal;\n"     \
+  "out float v_zcam;\nout vec4 v_light;\nflat out uint v_id;\nflat out float v_blush;\n"      \
+  "flat out vec3 v_blush_colour;\n"
+
+const char* kStaticVs = "#version 330 core\n" POMONA_VS_COMMON R"(
 layout(location = 0) in vec3 a_pos;
 layout(location = 1) in vec3 a_normal;
 layout(location = 2) in vec3 a_colour;
 layout(location = 3) in float a_id;
-uniform mat4 u_view;
-uniform mat4 u_proj;
-uniform mat4 u_light_vp;
 uniform mat4 u_model;
-out vec3 v_world;
-out vec3 v_normal;
-out vec3 v_albedo;
-out vec3 v_local_normal;
-out float v_zcam;
-out vec4 v_light;
-flat out uint v_id;
-flat out float v_blush;
-flat out vec3 v_blush_colour;
 void main() {
   vec4 world = u_model * vec4(a_pos, 1.0);
   vec4 c = u_view * world;
@@ -61,7 +58,7 @@ void main() {
 )";
 
 // Fruit are instances of a unit sphere plus a stem; part 1 vertices form the stem.
-const char* kFruitVs = R"(#version 330 core
+const char* kFruitVs = "#version 330 core\n" POMONA_VS_COMMON R"(
 layout(location = 0) in vec3 a_pos;
 layout(location = 1) in vec3 a_normal;
 layout(location = 2) in float a_part;
@@ -71,19 +68,7 @@ layout(location = 5) in vec2 i_size;      // radius, centre-to-anchor distance
 layout(location = 6) in vec3 i_colour;
 layout(location = 7) in vec4 i_blush;     // blush colour, amount
 layout(location = 8) in float i_id;
-uniform mat4 u_view;
-uniform mat4 u_proj;
-uniform mat4 u_light_vp;
 uniform float u_stem_radius;
-out vec3 v_world;
-out vec3 v_normal;
-out vec3 v_albedo;
-out vec3 v_local_normal;
-out float v_zcam;
-out vec4 v_light;
-flat out uint v_id;
-flat out float v_blush;
-flat out vec3 v_blush_colour;
 vec3 rotate(vec4 q, vec3 v) { return v + 2.0 * cross(q.xyz, cross(q.xyz, v) + q.w * v); }
 void main() {
   float r = i_size.x;
