@@ -6,17 +6,13 @@
 
 #include "common/rng.h"
 #include "planning/urdf_loader.h"
+#include "tests/planning/test_poses.h"
 
 namespace pomona {
 namespace {
 
 using Eigen::Vector3d;
 
-Vector6d Home() {
-  Vector6d q;
-  q << 1.5708, -1.3, 1.6, -1.9, -1.5708, 0.0;
-  return q;
-}
 
 // A square wall of points (2 cm apart) normal to `normal` through `centre`.
 std::vector<Vector3d> Wall(const Vector3d& centre, const Vector3d& normal, double half) {

@@ -5,17 +5,13 @@
 #include <unistd.h>
 
 #include "planning/urdf_loader.h"
+#include "tests/planning/test_poses.h"
 
 namespace pomona {
 namespace {
 
 using Eigen::Vector3d;
 
-Vector6d Home() {
-  Vector6d q;
-  q << 1.5708, -1.3, 1.6, -1.9, -1.5708, 0.0;
-  return q;
-}
 
 class MotionPlannerTest : public ::testing::Test {
  protected:
