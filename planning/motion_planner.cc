@@ -231,31 +231,19 @@ PlanResult MotionPlanner::CartesianSegment(const Vector6d& start, const Eigen::I
   const Eigen::Isometry3d from = ik_.Forward(start);
   const double length = (X_BT.translation() - from.translation()).norm();
   const int n = std::max(1, static_cast<int>(std::ceil(length / step_m)));
-  const Eigen::Quaterniond q0(from.linear()), q1(X_BT.linear());
-  r.path = {start};
-  for (int k = 1; k <= n; ++k) {
-    const double s = static_cast<double>(k) / n;
-    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-    X.linear() = q0.slerp(s, q1).toRotationMatrix();
-    X.translation() = from.translation() + s * (X_BT.translation() - from.translation());
-    const std::vector<Vector6d> sols = ik_.Solve(X, r.path.back());
-    const std::string where = " at " + std::to_string(s * length) + " m of " + std::to_string(length);
-    if (sols.empty()) {
-      r.status = PlanStatus::kCartesianBlocked;
-      r.detail = "no IK solution" + where;
-      return r;
-    }
-    if ((sols[0] - r.path.back()).cwiseAbs().maxCoeff() > kMaxJump) {
-      r.status = PlanStatus::kCartesianBlocked;
-      r.detail = "a joint would jump" + where;
-      return r;
-    }
-    if (!SegmentValid(r.path.back(), sols[0])) {
-      r.status = PlanStatus::kCartesianBlocked;
-      r.detail = "collision" + where;
-      return r;
-    }
-    r.path.push_back(sols[0]);
+  const StraightLineIk line = SolveStraightLine(
+      ik_, start, from, X_BT, n, kMaxJump,
+      [this](const Vector6d& a, const Vector6d& b) { return SegmentValid(a, b); });
+  r.path = line.path;
+  if (line.failure != StraightLineIk::Failure::kNone) {
+    const std::string where =
+        " at " + std::to_string(line.failed_at_m) + " m of " + std::to_string(length);
+    r.status = PlanStatus::kCartesianBlocked;
+    r.detail = (line.failure == StraightLineIk::Failure::kNoIk   ? "no IK solution"
+                : line.failure == StraightLineIk::Failure::kJump ? "a joint would jump"
+                                                                  : "collision") +
+               where;
+    return r;
   }
   r.status = PlanStatus::kPlanned;
   r.planning_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

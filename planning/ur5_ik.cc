@@ -115,4 +115,37 @@ std::vector<Vector6d> Ur5Ik::Solve(const Eigen::Isometry3d& X_BT, const Vector6d
   return out;
 }
 
+StraightLineIk SolveStraightLine(const Ur5Ik& ik, const Vector6d& start,
+                                 const Eigen::Isometry3d& X_from, const Eigen::Isometry3d& X_to,
+                                 int steps, double max_jump,
+                                 const std::function<bool(const Vector6d&, const Vector6d&)>& accept) {
+  StraightLineIk out;
+  out.path = {start};
+  const double length = (X_to.translation() - X_from.translation()).norm();
+  const Eigen::Quaterniond q0(X_from.linear()), q1(X_to.linear());
+  for (int k = 1; k <= steps; ++k) {
+    const double s = static_cast<double>(k) / steps;
+    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+    X.linear() = q0.slerp(s, q1).toRotationMatrix();
+    X.translation() = X_from.translation() + s * (X_to.translation() - X_from.translation());
+    const std::vector<Vector6d> sols = ik.Solve(X, out.path.back());
+    out.failed_at_m = s * length;
+    if (sols.empty()) {
+      out.failure = StraightLineIk::Failure::kNoIk;
+      return out;
+    }
+    if ((sols[0] - out.path.back()).cwiseAbs().maxCoeff() > max_jump) {
+      out.failure = StraightLineIk::Failure::kJump;
+      return out;
+    }
+    if (accept && !accept(out.path.back(), sols[0])) {
+      out.failure = StraightLineIk::Failure::kRejected;
+      return out;
+    }
+    out.path.push_back(sols[0]);
+  }
+  out.failed_at_m = 0.0;
+  return out;
+}
+
 }  // namespace pomona

@@ -10,6 +10,7 @@
 
 #include <Eigen/Geometry>
 #include <array>
+#include <functional>
 #include <vector>
 
 namespace pomona {
@@ -42,5 +43,20 @@ class Ur5Ik {
   Ur5Dh dh_;
   Vector6d lower_, upper_;
 };
+
+// Joint waypoints for the flange moving in a straight line from X_from to X_to (base frame,
+// orientation slerped) in `steps` equal steps, each the IK solution nearest the previous one.
+// It stops at the first point without a solution, where a joint would move more than
+// `max_jump` rad, or whose step `accept(previous, next)` (if given) rejects.
+struct StraightLineIk {
+  enum class Failure { kNone, kNoIk, kJump, kRejected };
+  std::vector<Vector6d> path;      // from `start` up to the last point reached
+  Failure failure = Failure::kNone;
+  double failed_at_m = 0.0;        // distance along the line of the failing point
+};
+StraightLineIk SolveStraightLine(
+    const Ur5Ik& ik, const Vector6d& start, const Eigen::Isometry3d& X_from,
+    const Eigen::Isometry3d& X_to, int steps, double max_jump,
+    const std::function<bool(const Vector6d&, const Vector6d&)>& accept = {});
 
 }  // namespace pomona

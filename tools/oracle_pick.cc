@@ -65,17 +65,10 @@ bool LinearMove(SimRobot& robot, const Ur5Ik& ik, const Eigen::Isometry3d& from,
   const double length = (goal.translation() - from.translation()).norm();
   const int n = std::max(2, static_cast<int>(std::ceil(length / 0.01)));
   const Eigen::Isometry3d X_BW = robot.base_pose().inverse();
-  const Eigen::Quaterniond q0(from.linear()), q1(goal.linear());
-  std::vector<Eigen::VectorXd> path{robot.JointPositions()};
-  for (int k = 1; k <= n; ++k) {
-    const double s = static_cast<double>(k) / n;
-    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-    X.linear() = q0.slerp(s, q1).toRotationMatrix();
-    X.translation() = from.translation() + s * (goal.translation() - from.translation());
-    const std::vector<Vector6d> sols = ik.Solve(X_BW * X, path.back());
-    if (sols.empty() || (Vec(sols[0]) - path.back()).cwiseAbs().maxCoeff() > 0.3) return false;
-    path.push_back(Vec(sols[0]));
-  }
+  const StraightLineIk line =
+      SolveStraightLine(ik, Vec6(robot.JointPositions()), X_BW * from, X_BW * goal, n, 0.3);
+  if (line.failure != StraightLineIk::Failure::kNone) return false;
+  std::vector<Eigen::VectorXd> path(line.path.begin(), line.path.end());
   robot.Execute(FromWaypoints(path, std::max(0.5, length / kCartesianSpeed)));
   return true;
 }
