@@ -41,7 +41,14 @@ ob::PlannerPtr MakePlanner(const std::string& name, const ob::SpaceInformationPt
           {"RRT", [](auto si) { return std::make_shared<og::RRT>(si); }},
           {"RRTstar", [](auto si) { return std::make_shared<og::RRTstar>(si); }},
           {"InformedRRTstar", [](auto si) { return std::make_shared<og::InformedRRTstar>(si); }},
-          {"BITstar", [](auto si) { return std::make_shared<og::BITstar>(si); }},
+          {"BITstar",
+           [](auto si) {
+             // OMPL 1.6's BIT* may prune a goal of its best solution when there are several
+             // goals and then crashes publishing it (OMPL issue 949, fixed after 1.6): no pruning.
+             auto p = std::make_shared<og::BITstar>(si);
+             p->setPruning(false);
+             return p;
+           }},
           {"PRM", [](auto si) { return std::make_shared<og::PRM>(si); }},
           {"PRMstar", [](auto si) { return std::make_shared<og::PRMstar>(si); }},
           {"LazyPRMstar", [](auto si) { return std::make_shared<og::LazyPRMstar>(si); }},
@@ -133,7 +140,20 @@ PlanResult MotionPlanner::PlanToConfigurations(const Vector6d& start,
       const double w = start[k] + std::remainder(g[k] - start[k], 2.0 * M_PI);
       if (w >= world_.lower()[k] && w <= world_.upper()[k]) g[k] = w;
     }
-    if (world_.IsValid(g)) valid.push_back(g);
+    if (!world_.IsValid(g)) continue;
+    valid.push_back(g);
+    // A joint with more than one turn of range can also reach its goal the other way round.
+    // Search bounds are cut at start +- pi otherwise, and an obstacle in the way on the short
+    // side then hides the long one; the other winding of each joint within 3 pi / 2 of the
+    // start is an extra goal (the search space grows only as far as that).
+    for (int k = 0; k < 6; ++k) {
+      Vector6d h = g;
+      h[k] += h[k] > start[k] ? -2.0 * M_PI : 2.0 * M_PI;
+      if (std::abs(h[k] - start[k]) <= 1.5 * M_PI && h[k] >= world_.lower()[k] &&
+          h[k] <= world_.upper()[k]) {
+        valid.push_back(h);
+      }
+    }
   }
   r.goal_candidates = static_cast<int>(valid.size());
   if (valid.empty()) {

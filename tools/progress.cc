@@ -13,10 +13,7 @@ ProgressBar::ProgressBar(std::string label, std::string unit)
       tty_(isatty(STDERR_FILENO)) {}
 
 void ProgressBar::Update(int done, int total) {
-  if (first_done_ < 0) {
-    first_done_ = done - 1;
-    start_ = std::chrono::steady_clock::now();
-  }
+  if (first_done_ < 0) first_done_ = done - 1;  // the clock runs from construction
   const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   const int fresh = done - first_done_;
   const double rate = t > 0 ? fresh / t : 0.0;

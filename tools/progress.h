@@ -18,7 +18,7 @@ class ProgressBar {
   std::chrono::steady_clock::time_point start_;
   bool tty_;
   int last_decile_ = -1;
-  int first_done_ = -1;  // frames already done when the run started (resume)
+  int first_done_ = -1;  // items already done before this run (resume)
 };
 
 }  // namespace pomona

@@ -110,6 +110,32 @@ TEST_F(MotionPlannerTest, EveryFailureHasItsStatus) {
   EXPECT_THROW(dut.PlanToPose(Home(), X_goal, bad), std::invalid_argument);
 }
 
+TEST_F(MotionPlannerTest, GoesTheLongWayRoundWhenTheShortWayIsWalled) {
+  SeedOnce();
+  // A wall from 1.2 m below the base to 1.5 m above, out to 1.2 m from the base axis, where a 2.75 rad swing of the
+  // base would pass: the goal is reachable only by turning 2 pi - 2.75 rad the other way.
+  Vector6d goal = Home();
+  goal[0] -= 2.75;
+  // (The UR5's arm points along -x of its base at q1 = 0.)
+  const Vector3d dir(-std::cos(Home()[0] - 0.75), -std::sin(Home()[0] - 0.75), 0.0);
+  std::vector<Vector3d> wall;
+  for (double r = 0.1; r <= 1.2; r += 0.02) {
+    for (double z = -1.2; z <= 1.5; z += 0.02) {
+      if (z > 0.3 || r > 0.25) wall.push_back(r * dir + Vector3d(0, 0, z));  // round the shoulder
+    }
+  }
+  CollisionWorld walled(model_, 0.01);
+  walled.SetObstaclePoints(wall, 0.02);
+  ASSERT_TRUE(walled.IsValid(Home())) << walled.Explain(Home());
+  ASSERT_TRUE(walled.IsValid(goal)) << walled.Explain(goal);
+  const MotionPlanner dut(walled, ik_);
+  const PlanResult r = dut.PlanToConfigurations(Home(), {goal}, Options("RRTConnect"));
+  ASSERT_EQ(r.status, PlanStatus::kPlanned) << r.detail;
+  EXPECT_EQ(r.goal_candidates, 2);  // the goal, and the goal with the base turned the other way
+  EXPECT_NEAR(r.path.back()[0], goal[0] + 2 * M_PI, 1e-9);
+  for (size_t i = 1; i < r.path.size(); ++i) ASSERT_TRUE(dut.SegmentValid(r.path[i - 1], r.path[i]));
+}
+
 // Plans in a fresh child process seeded with `seed`; returns the path flattened.
 std::vector<double> PlanInChild(const CollisionWorld& world, const Ur5Ik& ik, const Vector6d& goal,
                                 std::uint64_t seed) {
