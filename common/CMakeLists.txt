@@ -1,6 +1,7 @@
 add_library(pomona_common
   atomic_file.cc
   camera.cc
+  grasp_geometry.cc
   robot.cc
   robot_model.cc
   config.cc

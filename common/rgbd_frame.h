@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "common/camera.h"
 #include "common/image.h"
@@ -20,8 +21,16 @@ constexpr std::uint16_t kGround = 60004;
 constexpr std::uint16_t kRobot = 60005;
 }  // namespace instance
 
+// The simulator's ground truth of one fruit seen in a frame (oracle perception only).
+struct FruitTruth {
+  int id = 0;                                           // instance id
+  Eigen::Vector3d centre_W = Eigen::Vector3d::Zero();   // m, world
+  double radius = 0.0;                                  // m
+  Eigen::Vector3d approach_W = Eigen::Vector3d::UnitY();  // ground-truth grasp approach (unit)
+};
+
 // One aligned RGB-D capture. Perception must use only rgb, depth, the intrinsics and the pose;
-// `instances` are the simulator's ground-truth labels (for datasets and oracle perception).
+// `instances` and `truth` are the simulator's ground truth (for datasets and oracle perception).
 struct RgbdFrame {
   std::string camera;                 // "base" or "wrist"
   CameraIntrinsics intrinsics;
@@ -29,6 +38,7 @@ struct RgbdFrame {
   Image<std::uint8_t> rgb;            // 3 channels, sRGB
   Image<float> depth;                 // metres along the optical axis, 0 = no depth
   Image<std::uint16_t> instances;     // ids as in `instance` above
+  std::vector<FruitTruth> truth;      // filled only where a simulator labels the frame
 };
 
 }  // namespace pomona

@@ -274,10 +274,16 @@ struct RenderConfig {
 
 struct PerceptionConfig {
   std::string kind = "classical";        // oracle | classical | a3n
+  int min_pixels = 40;                   // smallest fruit blob that counts as a detection
+  double oracle_centre_noise_m = 0.0;    // oracle: std dev added to each centre coordinate
+  double oracle_angle_noise_deg = 0.0;   // oracle: std dev of the approach's tilt
 
   template <class V>
   void Visit(V& v) {
     v.Field("kind", kind, {"oracle", "classical", "a3n"});
+    v.Field("min_pixels", min_pixels, Range{1, 100000});
+    v.Field("oracle_centre_noise_m", oracle_centre_noise_m, Range{0.0, 0.5});
+    v.Field("oracle_angle_noise_deg", oracle_angle_noise_deg, Range{0.0, 90.0});
   }
 };
 
@@ -302,19 +308,30 @@ struct PlannerConfig {
 
 struct StrategyConfig {
   std::string kind = "global_to_local";  // global | local | global_to_local
+  double view_distance_m = 0.4;          // global_to_local: wrist camera to target (0.3 - 0.5)
+  int max_attempts = 2;                  // planning tries per target before it is given up
+  double episode_time_limit_s = 600.0;   // simulated; targets not tried by then time out
 
   template <class V>
   void Visit(V& v) {
     v.Field("kind", kind, {"global", "local", "global_to_local"});
+    v.Field("view_distance_m", view_distance_m, Range{0.2, 1.0});
+    v.Field("max_attempts", max_attempts, Range{1, 10});
+    v.Field("episode_time_limit_s", episode_time_limit_s, Range{1.0, 36000.0});
   }
 };
 
 struct MapConfig {
   double resolution = 0.05;              // OctoMap leaf size; the paper used 5 cm
+  double max_range_m = 2.0;              // rays longer than this only clear free space
+  // Foliage (leaves give way to the arm) is left out of the obstacle map, as fruit are.
+  bool ignore_foliage = true;
 
   template <class V>
   void Visit(V& v) {
     v.Field("resolution", resolution, Range{0.005, 0.5});
+    v.Field("max_range_m", max_range_m, Range{0.1, 20.0});
+    v.Field("ignore_foliage", ignore_foliage);
   }
 };
 

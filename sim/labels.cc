@@ -4,35 +4,9 @@
 #include <cmath>
 #include <map>
 
+#include "common/grasp_geometry.h"
+
 namespace pomona {
-namespace {
-
-constexpr double kGripperRadius = 0.045;
-constexpr double kGripperNear = 0.02;  // beyond the fruit surface
-constexpr double kGripperFar = 0.30;   // from the fruit centre
-constexpr double kConeHalfAngle = M_PI / 4.0;
-constexpr double kSafeClearance = 0.03;  // more clearance than this buys nothing
-constexpr int kConeSamples = 240;
-
-double Clamp45(double x) { return std::clamp(x, -M_PI / 4.0, M_PI / 4.0); }
-
-// Directions within the cone around `axis`: the axis itself, then a Fibonacci spiral.
-std::vector<Eigen::Vector3d> ConeDirections(const Eigen::Vector3d& axis) {
-  const Eigen::Vector3d helper =
-      std::abs(axis.z()) < 0.9 ? Eigen::Vector3d::UnitZ() : Eigen::Vector3d::UnitX();
-  const Eigen::Vector3d e1 = axis.cross(helper).normalized(), e2 = axis.cross(e1);
-  std::vector<Eigen::Vector3d> out{axis};
-  const double cos_min = std::cos(kConeHalfAngle);
-  for (int k = 0; k < kConeSamples; ++k) {
-    const double cos_t = 1.0 - (k + 0.5) / kConeSamples * (1.0 - cos_min);
-    const double sin_t = std::sqrt(1.0 - cos_t * cos_t);
-    const double phi = k * M_PI * (3.0 - std::sqrt(5.0));
-    out.push_back(cos_t * axis + sin_t * (std::cos(phi) * e1 + std::sin(phi) * e2));
-  }
-  return out;
-}
-
-}  // namespace
 
 GraspLabel GroundTruthGrasp(const Orchard& o, const Eigen::Vector3d& p_WF, double radius,
                             const Eigen::Isometry3d& X_WC) {
@@ -45,7 +19,7 @@ GraspLabel GroundTruthGrasp(const Orchard& o, const Eigen::Vector3d& p_WF, doubl
     }
   }
   const Eigen::Vector3d sight = (p_WF - X_WC.translation()).normalized();
-  const std::vector<Eigen::Vector3d> dirs = ConeDirections(sight);
+  const std::vector<Eigen::Vector3d> dirs = ApproachCandidates(sight);
   std::vector<double> clearance(dirs.size(), 1e3);
   for (size_t i = 0; i < dirs.size(); ++i) {
     const Eigen::Vector3d q0 = p_WF - dirs[i] * (radius + kGripperNear);
@@ -55,18 +29,12 @@ GraspLabel GroundTruthGrasp(const Orchard& o, const Eigen::Vector3d& p_WF, doubl
                                                 s->max_radius() - kGripperRadius);
     }
   }
-  // The most clearance, counting anything beyond a safe margin as equal; within 1 mm of it, the
-  // direction closest to the line of sight (the directions are ordered by their angle to it).
-  const double wanted = std::min(*std::max_element(clearance.begin(), clearance.end()), kSafeClearance);
-  size_t pick = 0;
-  while (clearance[pick] < wanted - 1e-3) ++pick;
+  const size_t pick = ChooseApproach(clearance);
   GraspLabel best;
   best.approach_world = dirs[pick];
   best.clearance_m = clearance[pick];
   best.approach_camera = X_WC.linear().transpose() * best.approach_world;
-  const Eigen::Vector3d& ac = best.approach_camera;
-  best.euler = {Clamp45(std::atan2(-ac.y(), ac.z())), Clamp45(std::asin(std::clamp(ac.x(), -1.0, 1.0))),
-                0.0};
+  best.euler = ApproachEuler(best.approach_camera);
   return best;
 }
 

@@ -1,0 +1,31 @@
+#pragma once
+
+// What the ground-truth grasp (sim/labels.h) and the perception's grasp estimators share: the
+// approach directions tried, the gripper's swept cylinder, the rule that picks a direction from
+// their clearances, and the paper's Euler angles of an approach.
+
+#include <Eigen/Core>
+#include <array>
+#include <vector>
+
+namespace pomona {
+
+constexpr double kGripperRadius = 0.045;     // m, the swept cylinder of the open gripper
+constexpr double kGripperNear = 0.02;        // m beyond the fruit surface, where it starts
+constexpr double kGripperFar = 0.30;         // m from the fruit centre, where it ends
+constexpr double kApproachCone = M_PI / 4.0; // rad, largest angle to the line of sight
+constexpr double kSafeClearance = 0.03;      // m; more clearance than this buys nothing
+
+// Unit directions within kApproachCone of the unit `sight` (camera to fruit): `sight` itself,
+// then 240 on a Fibonacci spiral, ordered by their angle to it.
+std::vector<Eigen::Vector3d> ApproachCandidates(const Eigen::Vector3d& sight);
+
+// Index of the chosen candidate given each one's clearance (m): the best clearance, capped at
+// kSafeClearance, and among those within 1 mm of it the first (closest to the line of sight).
+size_t ChooseApproach(const std::vector<double>& clearance);
+
+// The paper's Euler angles of an approach a_C in the camera frame: a_C = Rx(alpha) Ry(beta) z,
+// beta = asin(a_x), alpha = atan2(-a_y, a_z), gamma = 0, each clamped to [-pi/4, pi/4]. Rad.
+std::array<double, 3> ApproachEuler(const Eigen::Vector3d& a_C);
+
+}  // namespace pomona

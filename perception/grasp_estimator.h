@@ -1,0 +1,53 @@
+#pragma once
+
+// Grasp estimators: a fruit's points and the obstacle points near it -> its centre and the
+// gripper's approach direction.
+//   OracleGraspEstimator: the simulator's ground truth for the detection's instance (RgbdFrame::
+//     truth), with optional Gaussian noise on the centre and the approach's tilt.
+//   ClassicalGraspEstimator: a RANSAC sphere fit to the fruit's points (radius within apple
+//     sizes, centre behind the visible surface), refined by least squares on the inliers; the
+//     approach is the one of ApproachCandidates (within 45 deg of the line of sight) whose
+//     gripper cylinder keeps the most clearance from the obstacle points, by the same rule as
+//     the ground truth (common/grasp_geometry.h).
+
+#include <Eigen/Core>
+
+#include "common/rgbd_frame.h"
+#include "common/rng.h"
+#include "perception/point_cloud.h"
+#include "perception/types.h"
+
+namespace pomona {
+
+struct GraspInput {
+  const RgbdFrame* frame = nullptr;
+  const Detection* detection = nullptr;
+  Points fruit_W;      // the detection's points, m, world
+  Points obstacles_W;  // obstacle points within 0.3 m of the fruit, m, world
+};
+
+class GraspEstimator {
+ public:
+  virtual ~GraspEstimator() = default;
+  virtual GraspEstimate Estimate(const GraspInput& input) = 0;
+};
+
+class OracleGraspEstimator : public GraspEstimator {
+ public:
+  OracleGraspEstimator(double centre_noise_m, double angle_noise_deg, std::uint64_t seed);
+  GraspEstimate Estimate(const GraspInput& input) override;
+
+ private:
+  double centre_noise_m_, angle_noise_rad_;
+  Rng rng_;
+};
+
+class ClassicalGraspEstimator : public GraspEstimator {
+ public:
+  GraspEstimate Estimate(const GraspInput& input) override;
+};
+
+// Fills `euler`, `view_distance_m`, `camera` and `camera_W` of an estimate from its frame.
+void DescribeView(const RgbdFrame& frame, GraspEstimate& estimate);
+
+}  // namespace pomona

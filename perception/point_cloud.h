@@ -1,0 +1,26 @@
+#pragma once
+
+// Point-cloud steps shared by every detector and grasp estimator: back-projection of depth
+// pixels with the camera model, the neighbourhood of a fruit, voxel resampling.
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "common/rgbd_frame.h"
+
+namespace pomona {
+
+using Points = std::vector<Eigen::Vector3d>;
+
+// World points (m) of the given pixel indices (y * width + x) that have depth; pixels without
+// depth are skipped.
+Points BackProject(const RgbdFrame& frame, const std::vector<int>& pixels);
+
+// The points within `radius` (m) of `centre`.
+Points Neighbourhood(const Points& points, const Eigen::Vector3d& centre, double radius);
+
+// One point per occupied voxel of size `voxel` (m): the mean of the points in it, in the order
+// the voxels are first met (deterministic).
+Points VoxelDownsample(const Points& points, double voxel);
+
+}  // namespace pomona

@@ -1,0 +1,62 @@
+#include "perception/workspace_map.h"
+
+#include <cmath>
+#include <octomap/OcTree.h>
+#include <sstream>
+
+#include "common/atomic_file.h"
+
+namespace pomona {
+
+WorkspaceMap::WorkspaceMap(double resolution, double max_range_m)
+    : resolution_(resolution), max_range_(max_range_m), tree_(std::make_unique<octomap::OcTree>(resolution)) {}
+
+WorkspaceMap::~WorkspaceMap() = default;
+
+void WorkspaceMap::Insert(const Points& points_W, const Eigen::Vector3d& origin_W) {
+  octomap::Pointcloud cloud;
+  cloud.reserve(points_W.size());
+  for (const Eigen::Vector3d& p : points_W) cloud.push_back(p.x(), p.y(), p.z());
+  tree_->insertPointCloud(cloud, octomap::point3d(origin_W.x(), origin_W.y(), origin_W.z()), max_range_,
+                          /*lazy_eval=*/false, /*discretize=*/true);
+}
+
+void WorkspaceMap::ClearSphere(const Eigen::Vector3d& c, double radius) {
+  const double r = radius + 0.5 * resolution_;
+  for (double x = -r; x <= r; x += resolution_) {
+    for (double y = -r; y <= r; y += resolution_) {
+      for (double z = -r; z <= r; z += resolution_) {
+        if (x * x + y * y + z * z > r * r) continue;
+        const octomap::point3d p(c.x() + x, c.y() + y, c.z() + z);
+        if (tree_->search(p)) tree_->setNodeValue(p, tree_->getClampingThresMinLog());
+      }
+    }
+  }
+}
+
+Points WorkspaceMap::OccupiedCentres() const {
+  Points out;
+  for (auto it = tree_->begin_leafs(), end = tree_->end_leafs(); it != end; ++it) {
+    if (!tree_->isNodeOccupied(*it)) continue;
+    const double size = it.getSize();
+    const octomap::point3d c = it.getCoordinate();
+    const int n = std::max(1, static_cast<int>(std::lround(size / resolution_)));
+    const double lo = -0.5 * size + 0.5 * resolution_;
+    for (int i = 0; i < n; ++i) {
+      for (int j = 0; j < n; ++j) {
+        for (int k = 0; k < n; ++k) {
+          out.emplace_back(c.x() + lo + i * resolution_, c.y() + lo + j * resolution_, c.z() + lo + k * resolution_);
+        }
+      }
+    }
+  }
+  return out;
+}
+
+void WorkspaceMap::Write(const std::string& path) const {
+  std::ostringstream s;
+  if (!tree_->writeBinaryConst(s)) throw std::runtime_error("cannot encode the workspace map for " + path);
+  WriteFileAtomic(path, s.str());
+}
+
+}  // namespace pomona

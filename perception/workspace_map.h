@@ -1,0 +1,41 @@
+#pragma once
+
+// The obstacle map the planner plans against: an OctoMap of the non-fruit (and, by default,
+// non-foliage) points, world frame. Each frame's points are inserted from the camera's origin,
+// so rays also clear the free space they cross.
+
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+
+#include "perception/point_cloud.h"
+
+namespace octomap {
+class OcTree;
+}
+
+namespace pomona {
+
+class WorkspaceMap {
+ public:
+  // resolution: leaf size, m; rays longer than max_range_m only clear free space.
+  WorkspaceMap(double resolution, double max_range_m);
+  ~WorkspaceMap();
+  WorkspaceMap(const WorkspaceMap&) = delete;
+  WorkspaceMap& operator=(const WorkspaceMap&) = delete;
+
+  void Insert(const Points& points_W, const Eigen::Vector3d& origin_W);
+  // Marks everything within `radius` of `centre` free (a picked fruit's place).
+  void ClearSphere(const Eigen::Vector3d& centre, double radius);
+  // Centres of the occupied leaves at the map's resolution (pruned nodes expanded), m, world.
+  Points OccupiedCentres() const;
+  double resolution() const { return resolution_; }
+  // Writes the OctoMap binary format (.bt) atomically; throws std::runtime_error on failure.
+  void Write(const std::string& path) const;
+
+ private:
+  double resolution_, max_range_;
+  std::unique_ptr<octomap::OcTree> tree_;
+};
+
+}  // namespace pomona
