@@ -1,6 +1,8 @@
 add_library(pomona_planning
   collision_world.cc
   motion_planner.cc
+  harvest_loop.cc
+  pick_geometry.cc
   trajectory_timing.cc
   urdf_loader.cc
   ur5_ik.cc

@@ -339,6 +339,36 @@ double CollisionWorld::Clearance(const Vector6d& q) const {
   return best;
 }
 
+std::vector<Eigen::Vector3d> CollisionWorld::RemoveRobotPoints(const Vector6d& q,
+                                                              const std::vector<Eigen::Vector3d>& points,
+                                                              double margin) const {
+  const Impl& m = *impl_;
+  std::vector<fcl::CollisionObjectd> shapes;
+  for (auto& part : m.Objects(q)) {
+    for (fcl::CollisionObjectd& o : part) {
+      o.computeAABB();
+      shapes.push_back(std::move(o));
+    }
+  }
+  const Geometry probe = std::make_shared<fcl::Sphered>(margin);
+  std::vector<Eigen::Vector3d> out;
+  for (const Eigen::Vector3d& p : points) {
+    bool inside = false;
+    for (const fcl::CollisionObjectd& o : shapes) {
+      const fcl::AABBd& box = o.getAABB();
+      if ((p.array() < box.min_.array() - margin).any() || (p.array() > box.max_.array() + margin).any()) continue;
+      fcl::Transform3d X = fcl::Transform3d::Identity();
+      X.translation() = p;
+      if (m.Collide(fcl::CollisionObjectd(probe, X), o)) {
+        inside = true;
+        break;
+      }
+    }
+    if (!inside) out.push_back(p);
+  }
+  return out;
+}
+
 std::vector<std::pair<std::string, std::string>> CollisionWorld::excluded_pairs() const {
   std::vector<std::pair<std::string, std::string>> out;
   for (const auto& [a, b] : impl_->excluded) out.push_back({impl_->parts[a].link, impl_->parts[b].link});

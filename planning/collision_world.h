@@ -56,6 +56,10 @@ class CollisionWorld {
   std::string Explain(const Vector6d& q) const;
   // Smallest distance between the robot and any obstacle at q (m; 0 when in collision).
   double Clearance(const Vector6d& q) const;
+  // The points (B) farther than `margin` (m) from every robot shape at q: removes the robot's
+  // own arm and gripper from depth points before they go into the obstacle map.
+  std::vector<Eigen::Vector3d> RemoveRobotPoints(const Vector6d& q, const std::vector<Eigen::Vector3d>& points,
+                                                 double margin) const;
   // Names of the link pairs whose self-collision is not checked.
   std::vector<std::pair<std::string, std::string>> excluded_pairs() const;
   size_t occupied_voxels() const;

@@ -251,9 +251,13 @@ PlanResult MotionPlanner::CartesianSegment(const Vector6d& start, const Eigen::I
   const Eigen::Isometry3d from = ik_.Forward(start);
   const double length = (X_BT.translation() - from.translation()).norm();
   const int n = std::max(1, static_cast<int>(std::ceil(length / step_m)));
+  std::string blocked;  // what the first colliding configuration touches
   const StraightLineIk line = SolveStraightLine(
-      ik_, start, from, X_BT, n, kMaxJump,
-      [this](const Vector6d& a, const Vector6d& b) { return SegmentValid(a, b); });
+      ik_, start, from, X_BT, n, kMaxJump, [this, &blocked](const Vector6d& a, const Vector6d& b) {
+        if (SegmentValid(a, b)) return true;
+        blocked = world_.Explain(world_.IsValid(b) ? Vector6d(0.5 * (a + b)) : b);
+        return false;
+      });
   r.path = line.path;
   if (line.failure != StraightLineIk::Failure::kNone) {
     const std::string where =
@@ -261,7 +265,7 @@ PlanResult MotionPlanner::CartesianSegment(const Vector6d& start, const Eigen::I
     r.status = PlanStatus::kCartesianBlocked;
     r.detail = (line.failure == StraightLineIk::Failure::kNoIk   ? "no IK solution"
                 : line.failure == StraightLineIk::Failure::kJump ? "a joint would jump"
-                                                                  : "collision") +
+                                                                  : "collision (" + blocked + ")") +
                where;
     return r;
   }

@@ -137,6 +137,7 @@ void World::Step(int steps) {
         detachments_.push_back({static_cast<int>(i), time_, load, cause});
       }
     }
+    if (observer_) observer_(time_);
   }
 }
 

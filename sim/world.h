@@ -14,6 +14,7 @@
 // (bending) and twisting share the budget, so a lift-and-twist pick detaches with less force.
 
 #include <Eigen/Geometry>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -57,6 +58,8 @@ class World {
 
   // Advances `steps` fixed steps of 1 / rate_hz seconds, breaking stems as loads require.
   void Step(int steps = 1);
+  // Called after every step with the time (recording); an empty function removes it.
+  void SetStepObserver(std::function<void(double)> observer) { observer_ = std::move(observer); }
   double time() const { return time_; }
   double dt() const { return dt_; }
   int fruit_count() const;
@@ -95,6 +98,7 @@ class World {
   double dt_ = 0.0;
   double time_ = 0.0;
   std::vector<Detachment> detachments_;
+  std::function<void(double)> observer_;
 };
 
 }  // namespace pomona

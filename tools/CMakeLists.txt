@@ -1,12 +1,14 @@
 # What the subcommands share (and the tests exercise).
 add_library(pomona_tools STATIC
+  harvest_episode.cc
+  harvest_report.cc
   oracle_pick.cc
   progress.cc
   scenario_args.cc
   scene_points.cc
 )
 add_library(pomona::tools ALIAS pomona_tools)
-target_link_libraries(pomona_tools PUBLIC pomona::sim pomona::planning CLI11::CLI11)
+target_link_libraries(pomona_tools PUBLIC pomona::sim pomona::planning CLI11::CLI11 PRIVATE ${OpenCV_LIBS})
 
 add_executable(pomona
   cmd_dataset.cc
@@ -14,6 +16,7 @@ add_executable(pomona
   cmd_pick.cc
   cmd_plan_bench.cc
   cmd_render.cc
+  cmd_run.cc
   cmd_validate.cc
   main.cc
 )

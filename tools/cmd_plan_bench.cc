@@ -161,12 +161,12 @@ void AddPlanBenchCommand(CLI::App& app, int& code) {
     for (int q = 0; q < opts->queries; ++q) {
       const Fruit& f = orchard.fruits[candidates[rng.UniformInt(0, static_cast<int>(candidates.size()) - 1)]];
       const GraspLabel g = GroundTruthGrasp(orchard, f.centre, f.radius, BaseCameraPose(s));
-      const Eigen::Vector3d grasp = f.centre - g.approach_world * (f.radius + kPalmToFruit);
-      const Eigen::Vector3d pre = grasp - g.approach_world * kPreGraspDistance;
+      const PickPoses poses = PickPosesFor(X_BW * f.centre, X_BW.linear() * g.approach_world, f.radius,
+                                           CorridorMargin(s.map.resolution, s.planner.padding_m));
       Query query;
       query.fruit = f.id;
-      query.X_BT = X_BW * GraspToolPose(pre, g.approach_world);
-      query.allowed = {X_BW * (f.centre + g.approach_world * f.radius), X_BW * pre, f.radius + 0.06};
+      query.X_BT = poses.pre_grasp;
+      query.allowed = poses.corridor;
       queries.push_back(query);
     }
 

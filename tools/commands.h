@@ -11,5 +11,6 @@ void AddRenderCommand(CLI::App& app, int& code);
 void AddDatasetCommand(CLI::App& app, int& code);
 void AddPickCommand(CLI::App& app, int& code);
 void AddPlanBenchCommand(CLI::App& app, int& code);
+void AddRunCommand(CLI::App& app, int& code);
 
 }  // namespace pomona

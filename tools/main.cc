@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   CLI::App app{"Pomona: a physics-based orchard harvesting simulator"};
   app.require_subcommand(1);
   int code = 0;
+  pomona::AddRunCommand(app, code);
   pomona::AddValidateCommand(app, code);
   pomona::AddOrchardCommand(app, code);
   pomona::AddRenderCommand(app, code);

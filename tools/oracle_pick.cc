@@ -9,25 +9,11 @@ namespace pomona {
 namespace {
 
 constexpr double kCartesianSpeed = 0.1;  // m/s on straight-line segments
-constexpr double kTwist = M_PI / 4.0;
 
 Eigen::VectorXd Vec(const Vector6d& v) { return Eigen::VectorXd(v); }
 Vector6d Vec6(const Eigen::VectorXd& v) { return Vector6d(v); }
 
 }  // namespace
-
-Eigen::Isometry3d GraspToolPose(const Eigen::Vector3d& flange, const Eigen::Vector3d& approach) {
-  const Eigen::Vector3d z = approach.normalized();
-  Eigen::Vector3d x = -Eigen::Vector3d::UnitZ() + z.z() * z;
-  if (x.norm() < 1e-6) x = Eigen::Vector3d::UnitX();
-  x.normalize();
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear().col(0) = x;
-  X.linear().col(1) = z.cross(x);
-  X.linear().col(2) = z;
-  X.translation() = flange;
-  return X;
-}
 
 namespace {
 
@@ -97,17 +83,6 @@ Eigen::Vector3d MastMount(const Scenario& s) {
   return Eigen::Vector3d(m[0], m[1], m[2]);
 }
 
-Eigen::VectorXd HomeConfiguration(const Ur5Ik& ik) {
-  // Flange 0.2 m in front of the arm (towards the row, +y), 0.15 m aside and 0.3 m up, pointing
-  // at the row and clear of the canopy (the wrist centre must stay d4 off the base axis).
-  const Eigen::Isometry3d X_BT = GraspToolPose(Eigen::Vector3d(0.15, 0.2, 0.3), Eigen::Vector3d::UnitY());
-  Vector6d seed;
-  seed << M_PI / 2, -M_PI / 2, M_PI / 2, -M_PI / 2, -M_PI / 2, 0.0;
-  const std::vector<Vector6d> sols = ik.Solve(X_BT, seed);
-  if (sols.empty()) throw std::logic_error("no IK solution for the home pose");
-  return Vec(sols[0]);
-}
-
 PickResult OraclePick(World& world, SimRobot& robot, const Ur5Ik& ik, const Orchard& orchard,
                       const Scenario& s, int index,
                       const std::function<void(const std::string&)>& on_phase) {
@@ -155,7 +130,7 @@ PickResult OraclePick(World& world, SimRobot& robot, const Ur5Ik& ik, const Orch
   r.fingers_in_contact = robot.grasp_state().fingers_in_contact;
   phase("grasped");
   Eigen::VectorXd twisted = robot.JointPositions();
-  twisted[5] += kTwist;
+  twisted[5] += kTwistAngle;
   robot.Execute(FromWaypoints({robot.JointPositions(), twisted}, 1.0));
   const Eigen::Isometry3d here = robot.LinkPose("tool0");
   Eigen::Isometry3d back = here;
@@ -170,12 +145,12 @@ PickResult OraclePick(World& world, SimRobot& robot, const Ur5Ik& ik, const Orch
     const double twist = peak.twist_nm / st.twist_threshold_nm.lo;
     const double bend = peak.bend_nm / st.bend_threshold_nm.lo;
     robot.SetGripper(false, 0.3);
-    MoveTo(robot, HomeConfiguration(ik), dt);
+    MoveTo(robot, Vec(HomeConfiguration(ik)), dt);
     return finish(pull * pull + twist * twist + bend * bend >= 1.0 ? "detach_failed" : "slip");
   }
 
   // 6. To the bin: home, then over the bin pointing down, release.
-  MoveTo(robot, HomeConfiguration(ik), dt);
+  MoveTo(robot, Vec(HomeConfiguration(ik)), dt);
   const Eigen::Vector3d over_bin = robot.bin().center() + Eigen::Vector3d(0, 0, 0.25);
   const std::vector<Vector6d> drop =
       ik.Solve(X_BW * GraspToolPose(over_bin, -Eigen::Vector3d::UnitZ()), Vec6(robot.JointPositions()));
@@ -186,7 +161,7 @@ PickResult OraclePick(World& world, SimRobot& robot, const Ur5Ik& ik, const Orch
   robot.SetGripper(false, 1.0);
   world.Step(static_cast<int>(1.0 / dt));
   phase("released");
-  MoveTo(robot, HomeConfiguration(ik), dt);
+  MoveTo(robot, Vec(HomeConfiguration(ik)), dt);
   if (robot.bin().contains(world.FruitPosition(index))) return finish("harvested");
   return finish(!in_hand && r.fingers_in_contact >= 2 ? "slip" : "dropped");
 }

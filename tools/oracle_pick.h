@@ -20,6 +20,7 @@
 #include <string>
 
 #include "common/scenario.h"
+#include "planning/pick_geometry.h"
 #include "planning/ur5_ik.h"
 #include "sim/orchard.h"
 #include "sim/sim_robot.h"
@@ -41,18 +42,11 @@ struct PickResult {
   nlohmann::json ToJson() const;
 };
 
-// Tool (flange) pose with its z axis along `approach` and its x axis as far down as it can
-// point, so that no finger sits over the stem.
-Eigen::Isometry3d GraspToolPose(const Eigen::Vector3d& flange, const Eigen::Vector3d& approach);
-constexpr double kPreGraspDistance = 0.15;  // m from the grasp pose back along the approach
-constexpr double kPalmToFruit = 0.035;      // flange to the fruit's surface when grasped
 
 // The robot's arm base pose for a scenario: on its pedestal at robot.arm_height_m.
 Eigen::Isometry3d ArmBasePose(const Scenario& scenario);
 // The base camera's mount as SimRobot takes it (cameras.base.mount_xyz_m).
 Eigen::Vector3d MastMount(const Scenario& scenario);
-// A folded pose facing the row, found by IK.
-Eigen::VectorXd HomeConfiguration(const Ur5Ik& ik);
 
 // Picks fruit `index` (Orchard::fruits) with `robot` in `world`; the robot starts where it is.
 // `on_phase` (optional) is called with "pre_grasp", "grasped" and "released".

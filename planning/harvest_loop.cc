@@ -1,0 +1,248 @@
+#include "planning/harvest_loop.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "perception/point_cloud.h"
+#include "planning/pick_geometry.h"
+#include "planning/trajectory_timing.h"
+
+namespace pomona {
+namespace {
+
+constexpr double kNeighbourhood = 0.3;   // m, obstacle points handed to the grasp estimator
+constexpr double kMapMargin = 0.35;      // m beyond the reach that the map keeps
+constexpr double kApproachSpeed = 0.25;  // fraction of the joint limits on the straight moves
+constexpr double kShoulderHeight = 0.089159;  // m, UR5 d1 (FACTS: UR5)
+
+}  // namespace
+
+HarvestLoop::HarvestLoop(Robot& robot, Detector& detector, GraspEstimator& estimator, const RobotModel& model,
+                         const Ur5Ik& ik, const Scenario& s, const HarvestSetup& setup)
+    : robot_(robot),
+      detector_(detector),
+      estimator_(estimator),
+      ik_(ik),
+      s_(s),
+      setup_(setup),
+      world_(model, s.planner.padding_m),
+      planner_(world_, ik),
+      map_(s.map.resolution, s.map.max_range_m),
+      vmax_(6),
+      amax_(6) {
+  for (const CollisionShape& shape : setup_.base.shapes) world_.AddShape(shape);
+  CollisionShape ground;
+  ground.X_LS = Eigen::Isometry3d(Eigen::Translation3d(0, 0, -setup_.X_WB.translation().z() - 0.05));
+  ground.size = Eigen::Vector3d(20, 20, 0.1);
+  world_.AddShape(ground);
+  const KinematicChain arm = model.Chain(model.root(), "tool0");
+  for (int k = 0; k < 6; ++k) {
+    vmax_[k] = arm.joints[arm.moving[k]]->velocity;
+    amax_[k] = M_PI;  // UR5: 180 deg/s^2 (FACTS: UR5)
+  }
+}
+
+bool HarvestLoop::InReach(const Eigen::Vector3d& p_W) const {
+  const Eigen::Vector3d shoulder = setup_.X_WB * Eigen::Vector3d(0, 0, kShoulderHeight);
+  return (p_W - shoulder).norm() <= s_.robot.reach_m;
+}
+
+std::vector<Eigen::Vector3d> HarvestLoop::ObstaclesInBase() const {
+  const Eigen::Isometry3d X_BW = setup_.X_WB.inverse();
+  std::vector<Eigen::Vector3d> out = map_.OccupiedCentres();
+  for (Eigen::Vector3d& p : out) p = X_BW * p;
+  // Where the robot is now is free, whatever noise or a swinging branch left in the map.
+  return world_.RemoveRobotPoints(robot_.JointPositions(), out,
+                                  s_.planner.padding_m + 0.87 * s_.map.resolution);
+}
+
+void HarvestLoop::Observe(const RgbdFrame& frame, const Vector6d& q) {
+  if (cb_.frame) cb_.frame(frame);
+  const std::vector<Detection> fruit = detector_.Detect(frame);
+  // Obstacles: 1 cm points within the map's reach, without the robot's own shapes.
+  const Eigen::Vector3d shoulder = setup_.X_WB * Eigen::Vector3d(0, 0, kShoulderHeight);
+  Points obstacles = Neighbourhood(
+      VoxelDownsample(BackProject(frame, detector_.ObstaclePixels(frame, fruit, s_.map.ignore_foliage)), 0.01),
+      shoulder, s_.robot.reach_m + kMapMargin);
+  const Eigen::Isometry3d X_BW = setup_.X_WB.inverse();
+  for (Eigen::Vector3d& p : obstacles) p = X_BW * p;
+  obstacles = world_.RemoveRobotPoints(q, obstacles, 0.03);
+  for (Eigen::Vector3d& p : obstacles) p = setup_.X_WB * p;
+  map_.Insert(obstacles, frame.X_WC.translation());
+
+  for (const Detection& d : fruit) {
+    GraspInput in;
+    in.frame = &frame;
+    in.detection = &d;
+    in.fruit_W = BackProject(frame, d.pixels);
+    if (in.fruit_W.size() < 8) continue;
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (const Eigen::Vector3d& p : in.fruit_W) mean += p;
+    mean /= static_cast<double>(in.fruit_W.size());
+    in.obstacles_W = Neighbourhood(obstacles, mean, kNeighbourhood);
+    const GraspEstimate e = estimator_.Estimate(in);
+    if (!e.ok || !InReach(e.centre_W)) continue;
+    const int id = tracker_.Update(e);
+    seen_[id] = tracker_.Find(id)->best;
+  }
+}
+
+void HarvestLoop::Execute(const std::vector<Vector6d>& path, double speed) {
+  std::vector<Eigen::VectorXd> waypoints(path.begin(), path.end());
+  TimingOptions timing;
+  timing.dt = 1.0 / s_.physics.rate_hz;
+  robot_.Execute(TimeOptimalTrajectory(waypoints, speed * vmax_, speed * amax_, timing));
+}
+
+PlannerOptions HarvestLoop::Options() const {
+  PlannerOptions o;
+  o.name = s_.planner.name;
+  o.time_limit_s = s_.planner.time_limit_s;
+  o.max_iterations = s_.planner.max_iterations;
+  if (s_.planner.range > 0.0) o.params["range"] = std::to_string(s_.planner.range);
+  return o;
+}
+
+std::string HarvestLoop::MoveToPose(const Eigen::Isometry3d& X_BT, const std::vector<AllowedRegion>& allowed) {
+  world_.SetObstaclePoints(ObstaclesInBase(), s_.map.resolution, allowed);
+  const PlanResult r = planner_.PlanToPose(Vector6d(robot_.JointPositions()), X_BT, Options());
+  if (!r.ok()) return std::string(ToString(r.status)) + ": " + r.detail;
+  Execute(r.path, 1.0);
+  return "";
+}
+
+std::string HarvestLoop::MoveTo(const Vector6d& q) {
+  world_.SetObstaclePoints(ObstaclesInBase(), s_.map.resolution);
+  const PlanResult r = planner_.PlanToConfigurations(Vector6d(robot_.JointPositions()), {q}, Options());
+  if (!r.ok()) return std::string(ToString(r.status)) + ": " + r.detail;
+  Execute(r.path, 1.0);
+  return "";
+}
+
+PickAttempt HarvestLoop::Pick(const TrackedFruit& target) {
+  PickAttempt out;
+  out.track = target.id;
+  out.estimate = target.best;
+  const Eigen::Isometry3d X_BW = setup_.X_WB.inverse();
+  const GraspEstimate& e = target.best;
+  const Eigen::Vector3d a = X_BW.linear() * e.approach_W;
+  const Eigen::Vector3d c = X_BW * e.centre_W;
+  const PickPoses poses = PickPosesFor(c, a, e.radius, CorridorMargin(s_.map.resolution, s_.planner.padding_m));
+  const Eigen::Isometry3d& grasp = poses.grasp;
+  const Eigen::Isometry3d& pre = poses.pre_grasp;
+  world_.SetObstaclePoints(ObstaclesInBase(), s_.map.resolution, {poses.corridor});
+
+  const Vector6d q0 = robot_.JointPositions();
+  // Near the approach line (after a local view along it): straight in, else plan.
+  PlanResult transit;
+  if ((ik_.Forward(q0).translation() - pre.translation()).norm() < 0.4) transit = planner_.CartesianSegment(q0, pre);
+  if (!transit.ok()) transit = planner_.PlanToPose(q0, pre, Options());
+  if (!transit.ok()) {
+    out.status = transit.status == PlanStatus::kNoIk || transit.status == PlanStatus::kGoalInCollision
+                     ? "no_ik"
+                     : "no_path";
+    out.detail = std::string(ToString(transit.status)) + ": " + transit.detail;
+    return out;
+  }
+  const PlanResult approach = planner_.CartesianSegment(transit.path.back(), grasp);
+  if (!approach.ok()) {
+    out.status = "no_path";
+    out.detail = std::string("approach ") + ToString(approach.status) + ": " + approach.detail;
+    return out;
+  }
+  out.path = transit.path;
+  if (cb_.pick_start) cb_.pick_start(out);
+  robot_.SetGripper(false, 0.0);
+  Execute(transit.path, 1.0);
+  Execute(approach.path, kApproachSpeed);
+  robot_.SetGripper(true, 0.6);
+  // Twist, then pull back along the approach line with the wrist turned.
+  Vector6d twisted = robot_.JointPositions();
+  twisted[5] += kTwistAngle;
+  Execute({Vector6d(robot_.JointPositions()), twisted}, 0.5);
+  std::vector<Vector6d> back(approach.path.rbegin(), approach.path.rend());
+  for (Vector6d& q : back) q[5] += kTwistAngle;
+  back.insert(back.begin(), robot_.JointPositions());
+  Execute(back, kApproachSpeed);
+
+  if (!robot_.grasp_state().holding) {
+    robot_.SetGripper(false, 0.3);
+    out.status = "not_held";
+    return out;
+  }
+  // To the bin with the fruit as part of the robot.
+  world_.AttachSphere(e.radius, Eigen::Vector3d(0, 0, kPalmToFruit + e.radius));
+  // Over the bin, pointing down, beside the camera mast that stands in front of its middle.
+  const Eigen::AlignedBox3d& bin = setup_.base.bin_inside;
+  std::string to_bin;
+  for (double side : {0.6, -0.6}) {
+    const Eigen::Vector3d over(bin.center().x() + side * 0.5 * bin.sizes().x(), bin.center().y(), bin.max().z() + 0.12);
+    to_bin = MoveToPose(GraspToolPose(over, -Eigen::Vector3d::UnitZ()), {poses.corridor});
+    if (to_bin.empty()) break;
+  }
+  if (!to_bin.empty()) out.detail = "no path to the bin (" + to_bin + "); released where it was";
+  world_.AttachSphere(0.0, Eigen::Vector3d::Zero());
+  robot_.SetGripper(false, 0.5);
+  out.status = "picked";
+  return out;
+}
+
+void HarvestLoop::Run(const Callbacks& cb) {
+  cb_ = cb;
+  const std::string& kind = s_.strategy.kind;
+  if (kind == "local") {
+    // A 3 x 3 grid of views facing the row, 0.2 m in front of the arm.
+    for (double z : {-0.35, 0.1, 0.55}) {
+      for (double x : {-0.35, 0.0, 0.35}) {
+        if (MoveToPose(GraspToolPose(Eigen::Vector3d(x, 0.2, z), Eigen::Vector3d::UnitY())).empty()) {
+          Observe(robot_.Capture("wrist"), robot_.JointPositions());
+        }
+      }
+    }
+  } else {
+    MoveTo(ScanConfiguration());
+    Observe(robot_.Capture("base"), robot_.JointPositions());
+  }
+
+  const Eigen::Vector3d shoulder = setup_.X_WB * Eigen::Vector3d(0, 0, kShoulderHeight);
+  std::map<int, int> tries;
+  while (!tracker_.tracks().empty()) {
+    if (cb_.clock && cb_.clock() > s_.strategy.episode_time_limit_s) {
+      for (const TrackedFruit& t : tracker_.tracks()) timed_out_.push_back(t.best);
+      break;
+    }
+    auto key = [&](const TrackedFruit& t) {
+      const Eigen::Vector3d d = t.best.centre_W - shoulder;
+      return d.z() + 0.3 * std::hypot(d.x(), d.y());
+    };
+    const TrackedFruit* next = &*std::min_element(
+        tracker_.tracks().begin(), tracker_.tracks().end(),
+        [&](const TrackedFruit& a, const TrackedFruit& b) { return key(a) < key(b); });
+    int id = next->id;
+    if (kind == "global_to_local" && tries[id] == 0) {
+      // A close look along the estimated approach; the view's estimate replaces the global one
+      // when it is the same fruit.
+      const GraspEstimate g = next->best;
+      const Eigen::Isometry3d X_BW = setup_.X_WB.inverse();
+      const Eigen::Vector3d a = X_BW.linear() * g.approach_W;
+      const Eigen::Vector3d view = X_BW * g.centre_W - a * s_.strategy.view_distance_m;
+      if (MoveToPose(GraspToolPose(view, a)).empty()) Observe(robot_.Capture("wrist"), robot_.JointPositions());
+      const TrackedFruit* refined = tracker_.Find(id);
+      if (!refined) refined = tracker_.Match(g.centre_W);
+      if (!refined) continue;  // cannot happen: the track stays unless removed
+      id = refined->id;
+    }
+    const TrackedFruit target = *tracker_.Find(id);
+    PickAttempt attempt = Pick(target);
+    attempt.attempt = ++tries[id];
+    attempts_.push_back(attempt);
+    if (cb_.pick_end) cb_.pick_end(attempt);
+    const bool planning_failed = attempt.status == "no_ik" || attempt.status == "no_path";
+    if (!planning_failed || tries[id] >= s_.strategy.max_attempts) {
+      tracker_.Remove(id);
+      if (!planning_failed) map_.ClearSphere(target.best.centre_W, target.best.radius + 0.02);
+    }
+  }
+}
+
+}  // namespace pomona

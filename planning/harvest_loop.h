@@ -1,0 +1,109 @@
+#pragma once
+
+// The harvest loop over the Robot port: scan, map, track, plan and pick until every target is
+// picked or given up. It sees the world only through Robot (joint states, trajectories, gripper,
+// camera frames), so the same loop can drive a real arm.
+//
+// Strategies (strategy.kind):
+//   global           one base-camera frame; every fruit is picked from those estimates.
+//   local            a sweep of nine wrist-camera views over the workspace (a 3 x 3 grid facing
+//                    the row); picks from their fused estimates.
+//   global_to_local  the base-camera frame gives the targets and the first map; before each pick
+//                    the wrist camera is moved to view_distance_m from the target along its
+//                    estimated approach, and that frame refines the estimate and the map.
+// Each frame: the detector's fruit, the grasp estimator on each fruit's points and the obstacle
+// points within 0.3 m of it, the tracker (nearest view wins); the obstacle points, cut to the
+// arm's reach + 0.35 m and cleared of the robot's own shapes at the capture's joint state, go
+// into the OctoMap from the camera's origin.
+// Target order: lowest and nearest first, z + 0.3 * (horizontal distance to the shoulder)
+// ascending. A pick: plan to the pre-grasp pose (every
+// collision-free IK solution a goal, the target and its approach corridor allowed), straight
+// approach, close, twist the wrist 45 deg, pull back along the approach, then with the fruit
+// attached plan to a pose over the bin and open. A target whose planning fails is tried again
+// (strategy.max_attempts in all); one that was grasped at, or has run out of tries, is removed.
+
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "common/robot.h"
+#include "common/robot_model.h"
+#include "common/scenario.h"
+#include "perception/detector.h"
+#include "perception/fruit_tracker.h"
+#include "perception/grasp_estimator.h"
+#include "perception/workspace_map.h"
+#include "planning/collision_world.h"
+#include "planning/motion_planner.h"
+
+namespace pomona {
+
+struct HarvestSetup {
+  Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();  // the arm base in the world
+  RobotBase base;                                           // its static parts, arm base frame
+};
+
+struct PickAttempt {
+  int track = 0;
+  int attempt = 1;          // 1 for the first try of this target
+  GraspEstimate estimate;   // what was aimed at
+  // picked: held after the pull and released over the bin; not_held: the gripper closed and
+  // pulled but did not hold the fruit; no_ik: the pre-grasp pose has no collision-free IK
+  // solution; no_path: no path to it, or the straight approach is blocked.
+  std::string status;
+  std::string detail;
+  std::vector<Vector6d> path;  // the planned transit to the pre-grasp pose (for drawing)
+};
+
+class HarvestLoop {
+ public:
+  struct Callbacks {
+    std::function<double()> clock;                        // simulated s, for the time limit
+    std::function<void(const RgbdFrame&)> frame;          // each frame captured
+    std::function<void(const PickAttempt&)> pick_start;   // planned, before its motion
+    std::function<void(const PickAttempt&)> pick_end;     // after it
+  };
+
+  // The robot, model and IK must outlive the loop; the robot starts where it is.
+  HarvestLoop(Robot& robot, Detector& detector, GraspEstimator& estimator, const RobotModel& model,
+              const Ur5Ik& ik, const Scenario& scenario, const HarvestSetup& setup);
+
+  void Run(const Callbacks& callbacks);
+
+  const WorkspaceMap& map() const { return map_; }
+  // Every fruit seen, by track id: its best estimate (picked and given-up ones included).
+  const std::map<int, GraspEstimate>& seen() const { return seen_; }
+  const std::vector<PickAttempt>& attempts() const { return attempts_; }
+  // Targets never tried because the episode's time limit was reached.
+  const std::vector<GraspEstimate>& timed_out() const { return timed_out_; }
+
+ private:
+  void Observe(const RgbdFrame& frame, const Vector6d& q_capture);
+  PlannerOptions Options() const;
+  // Plans and moves; returns "" or what stopped it.
+  std::string MoveToPose(const Eigen::Isometry3d& X_BT, const std::vector<AllowedRegion>& allowed = {});
+  std::string MoveTo(const Vector6d& q);
+  void Execute(const std::vector<Vector6d>& path, double speed);
+  PickAttempt Pick(const TrackedFruit& target);
+  bool InReach(const Eigen::Vector3d& p_W) const;
+  std::vector<Eigen::Vector3d> ObstaclesInBase() const;
+
+  Robot& robot_;
+  Detector& detector_;
+  GraspEstimator& estimator_;
+  const Ur5Ik& ik_;
+  const Scenario& s_;
+  HarvestSetup setup_;
+  CollisionWorld world_;
+  MotionPlanner planner_;
+  WorkspaceMap map_;
+  FruitTracker tracker_;
+  Eigen::VectorXd vmax_, amax_;
+  Callbacks cb_;
+  std::map<int, GraspEstimate> seen_;
+  std::vector<PickAttempt> attempts_;
+  std::vector<GraspEstimate> timed_out_;
+};
+
+}  // namespace pomona

@@ -1,0 +1,45 @@
+#include "planning/pick_geometry.h"
+
+#include <stdexcept>
+
+namespace pomona {
+
+Eigen::Isometry3d GraspToolPose(const Eigen::Vector3d& flange, const Eigen::Vector3d& approach) {
+  const Eigen::Vector3d z = approach.normalized();
+  Eigen::Vector3d x = -Eigen::Vector3d::UnitZ() + z.z() * z;
+  if (x.norm() < 1e-6) x = Eigen::Vector3d::UnitX();
+  x.normalize();
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear().col(0) = x;
+  X.linear().col(1) = z.cross(x);
+  X.linear().col(2) = z;
+  X.translation() = flange;
+  return X;
+}
+
+PickPoses PickPosesFor(const Eigen::Vector3d& c, const Eigen::Vector3d& a, double r, double margin) {
+  PickPoses p;
+  p.grasp = GraspToolPose(c - a * (r + kPalmToFruit), a);
+  p.pre_grasp = GraspToolPose(p.grasp.translation() - a * kPreGraspDistance, a);
+  p.corridor = {c + a * r, p.pre_grasp.translation(), 0.075 + margin};
+  return p;
+}
+
+Vector6d HomeConfiguration(const Ur5Ik& ik) {
+  // Flange 0.2 m in front of the arm (towards the row, +y), 0.15 m aside and 0.3 m up, pointing
+  // at the row and clear of the canopy (the wrist centre must stay d4 off the base axis).
+  const Eigen::Isometry3d X_BT = GraspToolPose(Eigen::Vector3d(0.15, 0.2, 0.3), Eigen::Vector3d::UnitY());
+  Vector6d seed;
+  seed << M_PI / 2, -M_PI / 2, M_PI / 2, -M_PI / 2, -M_PI / 2, 0.0;
+  const std::vector<Vector6d> sols = ik.Solve(X_BT, seed);
+  if (sols.empty()) throw std::logic_error("no IK solution for the home pose");
+  return sols[0];
+}
+
+Vector6d ScanConfiguration() {
+  Vector6d q;
+  q << M_PI, 0.35, 0.9, -1.25, -M_PI / 2, 0.0;
+  return q;
+}
+
+}  // namespace pomona

@@ -1,0 +1,41 @@
+#pragma once
+
+// Poses of a pick shared by the harvest loop and the oracle pick: the tool pose along an
+// approach, the distances of the grasp and pre-grasp poses, and the arm's home configuration.
+
+#include <Eigen/Geometry>
+
+#include "planning/collision_world.h"
+#include "planning/ur5_ik.h"
+
+namespace pomona {
+
+constexpr double kPreGraspDistance = 0.15;  // m from the grasp pose back along the approach
+constexpr double kPalmToFruit = 0.035;      // m, flange to the fruit's surface when grasped
+constexpr double kTwistAngle = M_PI / 4.0;  // rad the wrist turns before the pull
+
+// Tool (flange) pose with its z axis along `approach` and its x axis as far down as it can
+// point, so that no finger sits over the stem.
+Eigen::Isometry3d GraspToolPose(const Eigen::Vector3d& flange, const Eigen::Vector3d& approach);
+
+// The tool poses of a pick of a fruit of radius r at centre c along approach a (unit, from the
+// gripper to the fruit), all in one frame.
+struct PickPoses {
+  Eigen::Isometry3d grasp, pre_grasp;
+  // Obstacles the gripper may touch: the fruit and the corridor of the straight approach, a
+  // capsule from the fruit's far side to the pre-grasp pose, as wide as the open fingers (75 mm
+  // from the axis) plus `margin` (the robot's padding and half a voxel's diagonal).
+  AllowedRegion corridor;
+};
+PickPoses PickPosesFor(const Eigen::Vector3d& c, const Eigen::Vector3d& a, double r, double margin);
+// The margin for a map of leaves `resolution` m and robot shapes padded by `padding` m.
+inline double CorridorMargin(double resolution, double padding) { return padding + 0.87 * resolution; }
+
+// A folded pose facing the row (+y of the arm base), found by IK.
+Vector6d HomeConfiguration(const Ur5Ik& ik);
+
+// Where the arm parks while the base camera scans: reaching out sideways (+x of the arm base)
+// and down, below the camera's view of the row.
+Vector6d ScanConfiguration();
+
+}  // namespace pomona

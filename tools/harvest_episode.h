@@ -1,0 +1,79 @@
+#pragma once
+
+// One seeded harvest episode in the simulator, judged from what the simulation did: a new
+// orchard section (seed derived from the scenario's seed and the episode index), the robot,
+// the cameras with D435 noise, the perception named by perception.kind, the harvest loop
+// (planning/harvest_loop.h), and an outcome for every fruit in the arm's workspace.
+//
+// Fruit counted (fruits_total): every fruit whose centre is within robot.reach_m of the arm's
+// shoulder. Outcomes, one per such fruit:
+//   harvested      detached, in the bin at the end, and no branch, post or wire impulse above
+//                  kCollisionImpulse during its pick;
+//   collision      its pick struck wood above that impulse (whether or not it reached the bin);
+//   slip           the gripper closed on it but it slid out (detached and not delivered, or still
+//                  on the tree though the grip never transmitted what detaches the weakest stems);
+//   detach_failed  still on the tree though the stem carried at least that much;
+//   dropped        detached but not delivered otherwise (knocked off by another pick, or lost
+//                  on the way to the bin);
+//   no_ik / no_path  detected, but its last try failed planning (see PickAttempt);
+//   timeout        detected but never tried before strategy.episode_time_limit_s;
+//   not_detected   no estimate within 5 cm of its centre.
+// Detected fruit carry the centre error of their best estimate and the angle between its
+// approach and the ground-truth approach seen from the same camera position.
+
+#include <functional>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "common/scenario.h"
+
+namespace pomona {
+
+class Renderer;
+
+struct FruitRecord {
+  int id = 0;
+  int episode = 0;
+  std::string outcome;
+  bool reachable = false;           // a collision-free IK solution of its true pre-grasp pose
+  bool detected = false;
+  double centre_error_cm = -1.0;    // -1 when not detected
+  double orientation_error_deg = -1.0;
+  double distance_m = 0.0;          // base camera to fruit centre
+  double occlusion = 1.0;           // hidden fraction in the base camera's view (1: not seen)
+  double cycle_time_s = 0.0;        // harvested: simulated time of its cycle
+  nlohmann::json ToJson() const;
+};
+
+struct EpisodeResult {
+  int episode = 0;
+  std::uint64_t seed = 0;           // the orchard's seed
+  std::vector<FruitRecord> fruits;  // the fruit within reach
+  int false_positives = 0;          // estimates matching no fruit
+  int branch_collisions = 0;        // picks or moves that struck wood above kCollisionImpulse
+  int leaf_contacts = 0;            // physics steps with any robot-leaf contact
+  double sim_time_s = 0.0;
+  double wall_time_s = 0.0;
+  bool hit_time_limit = false;
+  nlohmann::json attempts = nlohmann::json::array();  // each try: fruit, status, detail, time
+  nlohmann::json ToJson() const;
+};
+
+struct EpisodeOptions {
+  std::string record_dir;  // non-empty: overview video, wrist views, octree of the episode here
+  // Called with a short line of what is happening (progress output).
+  std::function<void(const std::string&)> status;
+};
+
+// Runs episode `index` of scenario `s` (the OMPL seed must have been set once before). The
+// renderer is created on first use and reused by later episodes.
+EpisodeResult RunEpisode(const Scenario& s, int index, std::unique_ptr<Renderer>& renderer,
+                         const EpisodeOptions& options = {});
+
+// The orchard seed of episode `index`.
+std::uint64_t EpisodeSeed(std::uint64_t seed, int index);
+
+}  // namespace pomona

@@ -1,0 +1,160 @@
+#include "tools/harvest_report.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+#include <stdexcept>
+
+namespace pomona {
+namespace {
+
+const char* const kOutcomes[] = {"harvested", "not_detected", "no_ik",   "no_path", "collision",
+                                 "slip",      "detach_failed", "dropped", "timeout"};
+
+double Ratio(int a, int b) { return b > 0 ? static_cast<double>(a) / b : 0.0; }
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+}  // namespace
+
+nlohmann::json HarvestReport(const Scenario& s, const std::vector<EpisodeResult>& episodes, double wall_time_s) {
+  int total = 0, reachable = 0, detected = 0, harvested = 0, harvested_reachable = 0, harvested_detected = 0;
+  int false_positives = 0, branch_collisions = 0, leaf_contacts = 0;
+  double sim_time = 0.0, sq_centre = 0.0, sq_angle = 0.0;
+  std::vector<double> cycles;
+  nlohmann::json outcomes = nlohmann::json::object();
+  for (const char* o : kOutcomes) outcomes[o] = 0;
+  nlohmann::json fruits = nlohmann::json::array();
+  for (const EpisodeResult& e : episodes) {
+    for (const FruitRecord& f : e.fruits) {
+      ++total;
+      reachable += f.reachable;
+      const bool h = f.outcome == "harvested";
+      harvested += h;
+      harvested_reachable += h && f.reachable;
+      if (f.detected) {
+        ++detected;
+        harvested_detected += h;
+        sq_centre += f.centre_error_cm * f.centre_error_cm;
+        sq_angle += f.orientation_error_deg * f.orientation_error_deg;
+      }
+      if (h) cycles.push_back(f.cycle_time_s);
+      outcomes[f.outcome] = outcomes.value(f.outcome, 0) + 1;
+      fruits.push_back(f.ToJson());
+    }
+    false_positives += e.false_positives;
+    branch_collisions += e.branch_collisions;
+    leaf_contacts += e.leaf_contacts;
+    sim_time += e.sim_time_s;
+  }
+  double mean_cycle = 0.0;
+  for (double c : cycles) mean_cycle += c / cycles.size();
+  return {{"scenario", s.name},
+          {"seed", s.seed},
+          {"episodes", episodes.size()},
+          {"strategy", s.strategy.kind},
+          {"perception", s.perception.kind},
+          {"planner", s.planner.name},
+          {"map_resolution_m", s.map.resolution},
+          {"fruits_total", total},
+          {"fruits_reachable", reachable},
+          {"fruits_detected", detected},
+          {"fruits_harvested", harvested},
+          {"success_rate", Ratio(harvested, total)},
+          {"success_rate_reachable", Ratio(harvested_reachable, reachable)},
+          {"success_rate_detected", Ratio(harvested_detected, detected)},
+          {"false_positives", false_positives},
+          {"outcomes", outcomes},
+          {"rmse_centre_cm", detected ? std::sqrt(sq_centre / detected) : 0.0},
+          {"rmse_orientation_deg", detected ? std::sqrt(sq_angle / detected) : 0.0},
+          {"cycle_time_s", {{"mean", mean_cycle}, {"median", Median(cycles)}}},
+          {"sim_time_s", sim_time},
+          {"wall_time_s", wall_time_s},
+          {"branch_collisions", branch_collisions},
+          {"leaf_contacts", leaf_contacts},
+          {"fruits", fruits}};
+}
+
+std::string SummaryTable(const nlohmann::json& r) {
+  std::ostringstream o;
+  char line[256];
+  std::snprintf(line, sizeof(line), "Harvest of %s: %d episode(s), strategy %s, perception %s, planner %s\n",
+                r["scenario"].get<std::string>().c_str(), r["episodes"].get<int>(),
+                r["strategy"].get<std::string>().c_str(), r["perception"].get<std::string>().c_str(),
+                r["planner"].get<std::string>().c_str());
+  o << line;
+  auto row = [&](const char* name, const std::string& value) {
+    std::snprintf(line, sizeof(line), "  %-26s %s\n", name, value.c_str());
+    o << line;
+  };
+  auto num = [](double v, const char* fmt) {
+    char b[64];
+    std::snprintf(b, sizeof(b), fmt, v);
+    return std::string(b);
+  };
+  row("fruit in reach", std::to_string(r["fruits_total"].get<int>()));
+  row("reachable (true grasp)", std::to_string(r["fruits_reachable"].get<int>()));
+  row("detected", std::to_string(r["fruits_detected"].get<int>()));
+  row("harvested", std::to_string(r["fruits_harvested"].get<int>()));
+  row("success rate", num(100.0 * r["success_rate"].get<double>(), "%.1f %%") + " of all, " +
+                          num(100.0 * r["success_rate_reachable"].get<double>(), "%.1f %%") + " of reachable, " +
+                          num(100.0 * r["success_rate_detected"].get<double>(), "%.1f %%") + " of detected");
+  std::string outcomes;
+  for (const char* k : kOutcomes) {
+    const int n = r["outcomes"].value(k, 0);
+    if (n > 0) outcomes += std::string(outcomes.empty() ? "" : ", ") + k + " " + std::to_string(n);
+  }
+  row("outcomes", outcomes);
+  row("centre error (RMSE)", num(r["rmse_centre_cm"].get<double>(), "%.2f cm"));
+  row("orientation error (RMSE)", num(r["rmse_orientation_deg"].get<double>(), "%.1f deg"));
+  row("cycle time per fruit", "mean " + num(r["cycle_time_s"]["mean"].get<double>(), "%.1f s") + ", median " +
+                                  num(r["cycle_time_s"]["median"].get<double>(), "%.1f s") + " (simulated)");
+  row("branch collisions", std::to_string(r["branch_collisions"].get<int>()));
+  row("leaf contact steps", std::to_string(r["leaf_contacts"].get<int>()));
+  row("time", num(r["sim_time_s"].get<double>(), "%.0f s simulated, ") +
+                  num(r["wall_time_s"].get<double>(), "%.0f s wall"));
+  return o.str();
+}
+
+Expectation ParseExpectation(const std::string& text) {
+  Expectation e;
+  e.text = text;
+  size_t at = text.find(">=");
+  if (at == std::string::npos) {
+    at = text.find("<=");
+    e.at_least = false;
+  }
+  if (at == std::string::npos || at == 0) {
+    throw std::invalid_argument("--expect '" + text + "': expected KEY>=VALUE or KEY<=VALUE");
+  }
+  e.key = text.substr(0, at);
+  const std::string value = text.substr(at + 2);
+  char* end = nullptr;
+  e.value = std::strtod(value.c_str(), &end);
+  if (value.empty() || *end != '\0' || !std::isfinite(e.value)) {
+    throw std::invalid_argument("--expect '" + text + "': '" + value + "' is not a number");
+  }
+  return e;
+}
+
+double ReportValue(const nlohmann::json& report, const std::string& key) {
+  const nlohmann::json* node = &report;
+  std::stringstream path(key);
+  std::string part;
+  while (std::getline(path, part, '.')) {
+    if (!node->is_object() || !node->contains(part)) {
+      throw std::invalid_argument("--expect: the report has no key '" + key + "'");
+    }
+    node = &(*node)[part];
+  }
+  if (!node->is_number()) throw std::invalid_argument("--expect: report key '" + key + "' is not a number");
+  return node->get<double>();
+}
+
+}  // namespace pomona
