@@ -115,7 +115,7 @@ RobotBase RobotBaseShapes(double h, const Eigen::Vector3d& camera_mount) {
   add(T::kBox, {0.0, -0.25, 0.2 - h}, {1.0, 0.9, 0.4});  // platform, 0.4 m high
   // The pedestal from the platform to just under the arm's base.
   add(T::kCylinder, {0.0, 0.0, 0.5 * (0.4 - h) - 0.04}, {0.08, h - 0.48, 0.0});
-  const Eigen::Vector3d bin(0.0, -0.45, -0.5);  // centre of the bin's floor
+  const Eigen::Vector3d bin(-0.4, -0.05, -0.5);  // centre of the bin's floor, left of the arm
   add(T::kBox, bin + Eigen::Vector3d(0, 0, -0.01), {0.4, 0.4, 0.02});
   add(T::kBox, bin + Eigen::Vector3d(0.2, 0, 0.1), {0.02, 0.4, 0.2});
   add(T::kBox, bin + Eigen::Vector3d(-0.2, 0, 0.1), {0.02, 0.4, 0.2});

@@ -89,7 +89,7 @@ class RobotModel {
 
 // The robot's static parts around the arm, in the arm base frame (each shape's X_LS is its pose
 // there): a platform on the ground, the pedestal up to the arm, a bin (floor and four walls) on
-// a shelf behind the arm, and the base camera's mast with the camera. `arm_height` is the arm
+// a shelf beside the arm (-x), and the base camera's mast with the camera. `arm_height` is the arm
 // base above the ground; `camera_mount` the base camera's position in the ground frame under the
 // arm (cameras.base.mount_xyz_m).
 struct RobotBase {

@@ -1,7 +1,5 @@
 #include "perception/fruit_tracker.h"
 
-#include <algorithm>
-
 namespace pomona {
 
 const TrackedFruit* FruitTracker::Match(const Eigen::Vector3d& centre) const {
@@ -29,6 +27,7 @@ int FruitTracker::Update(const GraspEstimate& e) {
   if (const TrackedFruit* m = Match(e.centre_W)) {
     TrackedFruit& t = tracks_[m - tracks_.data()];
     ++t.observations;
+    if (t.closed) return t.id;
     if (e.view_distance_m <= t.best.view_distance_m) t.best = e;
     return t.id;
   }
@@ -36,9 +35,18 @@ int FruitTracker::Update(const GraspEstimate& e) {
   return tracks_.back().id;
 }
 
-void FruitTracker::Remove(int id) {
-  tracks_.erase(std::remove_if(tracks_.begin(), tracks_.end(), [id](const TrackedFruit& t) { return t.id == id; }),
-                tracks_.end());
+void FruitTracker::Close(int id) {
+  for (TrackedFruit& t : tracks_) {
+    if (t.id == id) t.closed = true;
+  }
+}
+
+std::vector<const TrackedFruit*> FruitTracker::open() const {
+  std::vector<const TrackedFruit*> out;
+  for (const TrackedFruit& t : tracks_) {
+    if (!t.closed) out.push_back(&t);
+  }
+  return out;
 }
 
 }  // namespace pomona

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "common/grasp_geometry.h"
 #include "perception/point_cloud.h"
 #include "planning/pick_geometry.h"
 #include "planning/trajectory_timing.h"
@@ -12,7 +13,8 @@ namespace {
 
 constexpr double kNeighbourhood = 0.3;   // m, obstacle points handed to the grasp estimator
 constexpr double kMapMargin = 0.35;      // m beyond the reach that the map keeps
-constexpr double kApproachSpeed = 0.25;  // fraction of the joint limits on the straight moves
+constexpr double kApproachSpeed = 0.5;   // fraction of the joint limits on the final approach
+constexpr double kPullSpeed = 1.0;       // and on the pull
 constexpr double kShoulderHeight = 0.089159;  // m, UR5 d1 (FACTS: UR5)
 
 }  // namespace
@@ -119,14 +121,25 @@ std::string HarvestLoop::MoveTo(const Vector6d& q) {
   return "";
 }
 
-PickAttempt HarvestLoop::Pick(const TrackedFruit& target) {
+PickAttempt HarvestLoop::Pick(const TrackedFruit& target, int attempt) {
   PickAttempt out;
   out.track = target.id;
+  out.attempt = attempt;
   out.estimate = target.best;
   const Eigen::Isometry3d X_BW = setup_.X_WB.inverse();
   const GraspEstimate& e = target.best;
-  const Eigen::Vector3d a = X_BW.linear() * e.approach_W;
   const Eigen::Vector3d c = X_BW * e.centre_W;
+  Eigen::Vector3d a = X_BW.linear() * e.approach_W;
+  if (attempt > 1) {
+    // A retry comes from the arm's side: the approach turned towards the line from the
+    // shoulder to the fruit, by at most kApproachCone, which keeps the wrist out of the canopy.
+    const Eigen::Vector3d from_arm = (c - Eigen::Vector3d(0, 0, kShoulderHeight)).normalized();
+    const double angle = std::acos(std::clamp(a.dot(from_arm), -1.0, 1.0));
+    if (angle > 1e-6) {
+      const Eigen::Vector3d axis = a.cross(from_arm).normalized();
+      a = Eigen::AngleAxisd(std::min(angle, kApproachCone), axis) * a;
+    }
+  }
   const PickPoses poses = PickPosesFor(c, a, e.radius, CorridorMargin(s_.map.resolution, s_.planner.padding_m));
   const Eigen::Isometry3d& grasp = poses.grasp;
   const Eigen::Isometry3d& pre = poses.pre_grasp;
@@ -155,15 +168,12 @@ PickAttempt HarvestLoop::Pick(const TrackedFruit& target) {
   robot_.SetGripper(false, 0.0);
   Execute(transit.path, 1.0);
   Execute(approach.path, kApproachSpeed);
-  robot_.SetGripper(true, 0.6);
-  // Twist, then pull back along the approach line with the wrist turned.
-  Vector6d twisted = robot_.JointPositions();
-  twisted[5] += kTwistAngle;
-  Execute({Vector6d(robot_.JointPositions()), twisted}, 0.5);
+  robot_.SetGripper(true, 0.4);
+  // Pull back along the approach line, the wrist turning by kTwistAngle on the way.
   std::vector<Vector6d> back(approach.path.rbegin(), approach.path.rend());
-  for (Vector6d& q : back) q[5] += kTwistAngle;
-  back.insert(back.begin(), robot_.JointPositions());
-  Execute(back, kApproachSpeed);
+  for (size_t k = 0; k < back.size(); ++k) back[k][5] += kTwistAngle * k / std::max<size_t>(1, back.size() - 1);
+  back.front() = robot_.JointPositions();
+  Execute(back, kPullSpeed);
 
   if (!robot_.grasp_state().holding) {
     robot_.SetGripper(false, 0.3);
@@ -172,17 +182,17 @@ PickAttempt HarvestLoop::Pick(const TrackedFruit& target) {
   }
   // To the bin with the fruit as part of the robot.
   world_.AttachSphere(e.radius, Eigen::Vector3d(0, 0, kPalmToFruit + e.radius));
-  // Over the bin, pointing down, beside the camera mast that stands in front of its middle.
+  // Over the bin, pointing down: its middle, else nearer one of its sides.
   const Eigen::AlignedBox3d& bin = setup_.base.bin_inside;
   std::string to_bin;
-  for (double side : {0.6, -0.6}) {
+  for (double side : {0.0, 0.5, -0.5}) {
     const Eigen::Vector3d over(bin.center().x() + side * 0.5 * bin.sizes().x(), bin.center().y(), bin.max().z() + 0.12);
     to_bin = MoveToPose(GraspToolPose(over, -Eigen::Vector3d::UnitZ()), {poses.corridor});
     if (to_bin.empty()) break;
   }
   if (!to_bin.empty()) out.detail = "no path to the bin (" + to_bin + "); released where it was";
   world_.AttachSphere(0.0, Eigen::Vector3d::Zero());
-  robot_.SetGripper(false, 0.5);
+  robot_.SetGripper(false, 0.3);
   out.status = "picked";
   return out;
 }
@@ -206,18 +216,17 @@ void HarvestLoop::Run(const Callbacks& cb) {
 
   const Eigen::Vector3d shoulder = setup_.X_WB * Eigen::Vector3d(0, 0, kShoulderHeight);
   std::map<int, int> tries;
-  while (!tracker_.tracks().empty()) {
+  for (std::vector<const TrackedFruit*> open = tracker_.open(); !open.empty(); open = tracker_.open()) {
     if (cb_.clock && cb_.clock() > s_.strategy.episode_time_limit_s) {
-      for (const TrackedFruit& t : tracker_.tracks()) timed_out_.push_back(t.best);
+      for (const TrackedFruit* t : open) timed_out_.push_back(t->best);
       break;
     }
-    auto key = [&](const TrackedFruit& t) {
-      const Eigen::Vector3d d = t.best.centre_W - shoulder;
+    auto key = [&](const TrackedFruit* t) {
+      const Eigen::Vector3d d = t->best.centre_W - shoulder;
       return d.z() + 0.3 * std::hypot(d.x(), d.y());
     };
-    const TrackedFruit* next = &*std::min_element(
-        tracker_.tracks().begin(), tracker_.tracks().end(),
-        [&](const TrackedFruit& a, const TrackedFruit& b) { return key(a) < key(b); });
+    const TrackedFruit* next = *std::min_element(
+        open.begin(), open.end(), [&](const TrackedFruit* a, const TrackedFruit* b) { return key(a) < key(b); });
     int id = next->id;
     if (kind == "global_to_local" && tries[id] == 0) {
       // A close look along the estimated approach; the view's estimate replaces the global one
@@ -233,13 +242,12 @@ void HarvestLoop::Run(const Callbacks& cb) {
       id = refined->id;
     }
     const TrackedFruit target = *tracker_.Find(id);
-    PickAttempt attempt = Pick(target);
-    attempt.attempt = ++tries[id];
+    PickAttempt attempt = Pick(target, ++tries[id]);
     attempts_.push_back(attempt);
     if (cb_.pick_end) cb_.pick_end(attempt);
     const bool planning_failed = attempt.status == "no_ik" || attempt.status == "no_path";
     if (!planning_failed || tries[id] >= s_.strategy.max_attempts) {
-      tracker_.Remove(id);
+      tracker_.Close(id);
       if (!planning_failed) map_.ClearSphere(target.best.centre_W, target.best.radius + 0.02);
     }
   }

@@ -18,9 +18,11 @@
 // Target order: lowest and nearest first, z + 0.3 * (horizontal distance to the shoulder)
 // ascending. A pick: plan to the pre-grasp pose (every
 // collision-free IK solution a goal, the target and its approach corridor allowed), straight
-// approach, close, twist the wrist 45 deg, pull back along the approach, then with the fruit
+// approach, close, pull back along the approach twisting the wrist by 45 deg on the way, then with the fruit
 // attached plan to a pose over the bin and open. A target whose planning fails is tried again
-// (strategy.max_attempts in all); one that was grasped at, or has run out of tries, is removed.
+// (strategy.max_attempts in all), from the arm's side: the approach turned by up to 45 deg
+// towards the line from the shoulder to the fruit; one that was grasped at, or has run out of
+// tries, is closed in the tracker.
 
 #include <functional>
 #include <map>
@@ -85,7 +87,7 @@ class HarvestLoop {
   std::string MoveToPose(const Eigen::Isometry3d& X_BT, const std::vector<AllowedRegion>& allowed = {});
   std::string MoveTo(const Vector6d& q);
   void Execute(const std::vector<Vector6d>& path, double speed);
-  PickAttempt Pick(const TrackedFruit& target);
+  PickAttempt Pick(const TrackedFruit& target, int attempt);
   bool InReach(const Eigen::Vector3d& p_W) const;
   std::vector<Eigen::Vector3d> ObstaclesInBase() const;
 
