@@ -32,11 +32,39 @@ std::vector<bool> Taken(const RgbdFrame& frame, const std::vector<Detection>& fr
   return taken;
 }
 
-// Colour classes from chromaticity (shading scales all channels alike).
-bool FruitColoured(const std::uint8_t* p) {
-  return p[0] > 50 && p[0] > 1.5 * p[1] && p[0] > 1.5 * p[2];
+// Hue (deg), saturation and value (0 - 1) of an sRGB pixel.
+void Hsv(const std::uint8_t* p, double& h, double& s, double& v) {
+  const double r = p[0] / 255.0, g = p[1] / 255.0, b = p[2] / 255.0;
+  const double hi = std::max({r, g, b}), lo = std::min({r, g, b}), d = hi - lo;
+  v = hi;
+  s = hi > 0.0 ? d / hi : 0.0;
+  if (d <= 0.0) {
+    h = 0.0;
+  } else if (hi == r) {
+    h = 60.0 * std::fmod((g - b) / d + 6.0, 6.0);
+  } else if (hi == g) {
+    h = 60.0 * ((b - r) / d + 2.0);
+  } else {
+    h = 60.0 * ((r - g) / d + 4.0);
+  }
 }
-bool FoliageColoured(const std::uint8_t* p) { return p[1] > 1.1 * p[0] && p[1] > 1.2 * p[2]; }
+
+// Apple skin: saturated red to orange, or the bright yellow ground colour of bicoloured apples
+// (bark is orange-brown too, but far less saturated and darker).
+bool FruitColoured(const std::uint8_t* p) {
+  double h, s, v;
+  Hsv(p, h, s, v);
+  if (v < 0.2) return false;
+  if ((h <= 20.0 || h >= 330.0) && s >= 0.35) return true;  // red
+  if (h > 20.0 && h <= 40.0 && s >= 0.5) return true;        // orange blush
+  return h > 40.0 && h <= 62.0 && s >= 0.3 && v >= 0.7;      // yellow ground colour
+}
+// Leaves (and grass): green hues.
+bool FoliageColoured(const std::uint8_t* p) {
+  double h, s, v;
+  Hsv(p, h, s, v);
+  return h > 62.0 && h < 180.0 && s >= 0.15;
+}
 
 }  // namespace
 
@@ -81,7 +109,9 @@ std::vector<Detection> ClassicalDetector::Detect(const RgbdFrame& frame) const {
   for (int i = 0; i < w * h; ++i) {
     if (FruitColoured(&frame.rgb.data[3 * static_cast<size_t>(i)])) mask.data[i] = 255;
   }
+  // Speckle out, then the gaps between a bicoloured apple's blush and ground colour closed.
   cv::morphologyEx(mask, mask, cv::MORPH_OPEN, cv::getStructuringElement(cv::MORPH_ELLIPSE, {3, 3}));
+  cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_ELLIPSE, {5, 5}));
   cv::Mat labels;
   const int n = cv::connectedComponents(mask, labels, 8, CV_32S);
   std::vector<std::vector<int>> blobs(n);
@@ -109,9 +139,10 @@ std::vector<Detection> ClassicalDetector::Detect(const RgbdFrame& frame) const {
       if (d > 0.0f && std::abs(d - median) < 2.5 * kAppleRadius) kept.push_back(i);
     }
     if (static_cast<int>(kept.size()) < min_pixels_) continue;
-    // Apples touching in the image: as many clusters as apple discs fill the blob.
+    // Apples touching in the image: one more cluster for every 1.4 typical apple discs (a large
+    // apple covers up to 1.3, two partly hidden ones together about 1.4).
     const double disc = M_PI * std::pow(kAppleRadius * k.fx / median, 2);
-    const int clusters = std::clamp(static_cast<int>(std::lround(kept.size() / (0.8 * disc))), 1, 8);
+    const int clusters = std::clamp(1 + static_cast<int>(kept.size() / (1.4 * disc)), 1, 8);
     std::vector<std::vector<int>> parts(clusters);
     if (clusters == 1) {
       parts[0] = kept;

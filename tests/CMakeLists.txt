@@ -90,3 +90,15 @@ add_test(NAME cli.plan_bench.deterministic
 add_test(NAME cli.plan_bench.bad_planner COMMAND ${EXPECT} 2 "unknown planner 'Nope'"
          ${POMONA} plan-bench ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml --planners Nope
          --out ${CMAKE_CURRENT_BINARY_DIR}/cli_plan_bench_bad)
+
+add_executable(pomona_perception_tests
+  perception/detector_test.cc
+  perception/fruit_tracker_test.cc
+  perception/grasp_estimator_test.cc
+  perception/point_cloud_test.cc
+  perception/workspace_map_test.cc
+)
+target_compile_definitions(pomona_perception_tests PRIVATE POMONA_SOURCE_DIR="${POMONA_SOURCE_DIR}")
+target_link_libraries(pomona_perception_tests PRIVATE pomona::perception pomona::sim octomap octomath
+                      GTest::gtest_main)
+gtest_discover_tests(pomona_perception_tests)

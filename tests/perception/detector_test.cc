@@ -1,0 +1,108 @@
+#include "perception/detector.h"
+
+#include <gtest/gtest.h>
+
+#include <set>
+
+#include "sim/camera_rig.h"
+#include "sim/orchard_generator.h"
+#include "sim/renderer.h"
+
+namespace pomona {
+namespace {
+
+double IoU(const std::vector<int>& a, const std::vector<int>& b) {
+  const std::set<int> sa(a.begin(), a.end());
+  int inter = 0;
+  for (int i : b) inter += sa.count(i);
+  return static_cast<double>(inter) / (a.size() + b.size() - inter);
+}
+
+// The base camera's view of the quickstart tree (no robot in it).
+class DetectorTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    const Scenario s = LoadScenario(std::string(POMONA_SOURCE_DIR) + "/scenarios/quickstart.yaml");
+    orchard_ = new Orchard(GenerateOrchard(s.orchard, s.seed));
+    Renderer renderer;
+    renderer.SetScene(*orchard_);
+    renderer.SetLighting(MakeLighting(s.render));
+    frame_ = new RgbdFrame(renderer.Render(IntrinsicsOf(s.cameras.base), BaseCameraPose(s), "base"));
+  }
+  static void TearDownTestSuite() {
+    delete frame_;
+    delete orchard_;
+  }
+  static Orchard* orchard_;
+  static RgbdFrame* frame_;
+};
+Orchard* DetectorTest::orchard_ = nullptr;
+RgbdFrame* DetectorTest::frame_ = nullptr;
+
+TEST_F(DetectorTest, OracleMasksAreTheInstancePixels) {
+  const std::vector<Detection> d = OracleDetector(40).Detect(*frame_);
+  ASSERT_GE(d.size(), 5u);
+  for (const Detection& x : d) {
+    EXPECT_GE(x.pixels.size(), 40u);
+    for (int i : x.pixels) ASSERT_EQ(frame_->instances.data[i], x.label);
+    EXPECT_DOUBLE_EQ(x.score, 1.0);
+  }
+  for (int i : OracleDetector(40).ObstaclePixels(*frame_, d, true)) {
+    const std::uint16_t id = frame_->instances.data[i];
+    ASSERT_TRUE(id == instance::kWood || id == instance::kTrellis || id == instance::kGround) << id;
+  }
+}
+
+TEST_F(DetectorTest, ClassicalFindsTheRedAndBicolourFruitFromColourAndDepth) {
+  const std::vector<Detection> truth = OracleDetector(40).Detect(*frame_);
+  const std::vector<Detection> found = ClassicalDetector(40).Detect(*frame_);
+  int red_truth = 0, matched = 0, true_positives = 0;
+  double iou_sum = 0.0;
+  for (const Detection& t : truth) {
+    const bool green = orchard_->fruits[t.label - 1].colour_class == FruitColour::kGreen;
+    double best = 0.0;
+    for (const Detection& f : found) best = std::max(best, IoU(t.pixels, f.pixels));
+    if (!green) {
+      ++red_truth;
+      matched += best >= 0.5;
+      if (best >= 0.5) iou_sum += best;
+    }
+  }
+  for (const Detection& f : found) {
+    double best = 0.0;
+    for (const Detection& t : truth) best = std::max(best, IoU(t.pixels, f.pixels));
+    true_positives += best >= 0.5;
+  }
+  const double recall = static_cast<double>(matched) / red_truth;
+  const double precision = static_cast<double>(true_positives) / found.size();
+  std::printf("classical: %zu found, recall %.2f of %d red/bicolour, precision %.2f, mean IoU %.2f\n",
+              found.size(), recall, red_truth, precision, matched ? iou_sum / matched : 0.0);
+  // Measured 0.92, 0.79 and 0.84 (its misses are apples split in two by a leaf or a blush).
+  EXPECT_GE(recall, 0.8);
+  EXPECT_GE(precision, 0.7);
+  EXPECT_GE(iou_sum / matched, 0.75);
+}
+
+TEST_F(DetectorTest, ClassicalObstaclesAreMostlyWoodAndGround) {
+  const ClassicalDetector dut(40);
+  const std::vector<int> obstacles = dut.ObstaclePixels(*frame_, dut.Detect(*frame_), true);
+  int solid = 0, wood_seen = 0, wood = 0;
+  const std::set<int> set(obstacles.begin(), obstacles.end());
+  for (int i : obstacles) {
+    const std::uint16_t id = frame_->instances.data[i];
+    solid += id == instance::kWood || id == instance::kTrellis || id == instance::kGround;
+  }
+  for (size_t i = 0; i < frame_->instances.data.size(); ++i) {
+    if (frame_->instances.data[i] != instance::kWood || !(frame_->depth.data[i] > 0.0f)) continue;
+    ++wood;
+    wood_seen += set.count(static_cast<int>(i));
+  }
+  std::printf("classical obstacles: %zu px, %.2f wood/trellis/ground; %.2f of the wood\n", obstacles.size(),
+              static_cast<double>(solid) / obstacles.size(), static_cast<double>(wood_seen) / wood);
+  // Measured 0.90 and 1.00: the rest are green apples, which look like foliage to colour.
+  EXPECT_GE(static_cast<double>(solid) / obstacles.size(), 0.85);
+  EXPECT_GE(static_cast<double>(wood_seen) / wood, 0.95);
+}
+
+}  // namespace
+}  // namespace pomona

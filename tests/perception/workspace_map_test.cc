@@ -1,0 +1,68 @@
+#include "perception/workspace_map.h"
+
+#include <gtest/gtest.h>
+#include <octomap/OcTree.h>
+
+#include <filesystem>
+
+namespace pomona {
+namespace {
+
+using Eigen::Vector3d;
+
+// A 0.4 x 0.4 m wall of points 1 m in front of the origin (y = 1), 1 cm apart.
+Points Wall() {
+  Points p;
+  for (double x = -0.2; x <= 0.2; x += 0.01) {
+    for (double z = -0.2; z <= 0.2; z += 0.01) p.emplace_back(x, 1.0, z);
+  }
+  return p;
+}
+
+bool Near(const Points& occupied, const Vector3d& p, double d) {
+  for (const Vector3d& q : occupied) {
+    if ((q - p).norm() < d) return true;
+  }
+  return false;
+}
+
+TEST(WorkspaceMapTest, InsertsTheWallAndClearsTheRaysToIt) {
+  WorkspaceMap dut(0.05, 2.0);
+  dut.Insert(Wall(), Vector3d::Zero());
+  const Points occupied = dut.OccupiedCentres();
+  ASSERT_GT(occupied.size(), 50u);
+  for (const Vector3d& p : occupied) EXPECT_NEAR(p.y(), 1.0, 0.05);  // only the wall
+  EXPECT_TRUE(Near(occupied, Vector3d(0, 1, 0), 0.05));
+  // A point beyond the range clears its ray but is not an obstacle.
+  WorkspaceMap short_range(0.05, 0.5);
+  short_range.Insert(Wall(), Vector3d::Zero());
+  EXPECT_TRUE(short_range.OccupiedCentres().empty());
+}
+
+TEST(WorkspaceMapTest, ClearSphereFreesAPickedFruitsPlace) {
+  WorkspaceMap dut(0.05, 2.0);
+  dut.Insert(Wall(), Vector3d::Zero());
+  const size_t before = dut.OccupiedCentres().size();
+  dut.ClearSphere(Vector3d(0, 1, 0), 0.06);
+  const Points after = dut.OccupiedCentres();
+  EXPECT_LT(after.size(), before);
+  EXPECT_FALSE(Near(after, Vector3d(0, 1, 0), 0.06));
+  EXPECT_TRUE(Near(after, Vector3d(0.175, 1, 0.175), 0.05));  // the corner stays
+}
+
+TEST(WorkspaceMapTest, WritesAnOctoMapFileThatReadsBack) {
+  WorkspaceMap dut(0.05, 2.0);
+  dut.Insert(Wall(), Vector3d::Zero());
+  const std::string path = (std::filesystem::temp_directory_path() / "pomona_map_test.bt").string();
+  dut.Write(path);
+  octomap::OcTree back(0.1);
+  ASSERT_TRUE(back.readBinary(path));
+  EXPECT_DOUBLE_EQ(back.getResolution(), 0.05);
+  size_t occupied = 0;
+  for (auto it = back.begin_leafs(); it != back.end_leafs(); ++it) occupied += back.isNodeOccupied(*it);
+  EXPECT_GT(occupied, 0u);
+  std::filesystem::remove(path);
+}
+
+}  // namespace
+}  // namespace pomona
