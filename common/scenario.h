@@ -186,7 +186,9 @@ struct CameraConfig {
   double hfov_deg = 69.0;                // D435 colour FOV about 69 x 42 deg (FACTS: D435)
   // Base camera: position in the robot base frame (x along the row, y towards the trees, z up)
   // and downward tilt; it looks towards the row. (The wrist camera's mount is on the flange.)
-  std::vector<double> mount_xyz_m{0.0, -0.3, 1.45};
+  // Beside the arm (on the bin's side): the shoulder, in front of a camera behind it, hid the
+  // middle of the canopy.
+  std::vector<double> mount_xyz_m{-0.35, -0.35, 1.45};
   double tilt_deg = 5.0;
 
   template <class V>
@@ -324,6 +326,7 @@ struct StrategyConfig {
 struct MapConfig {
   double resolution = 0.05;              // OctoMap leaf size; the paper used 5 cm
   double max_range_m = 2.0;              // rays longer than this only clear free space
+  int min_points = 3;                    // 1 cm points a leaf needs in one frame to be occupied
   // Foliage (leaves give way to the arm) is left out of the obstacle map, as fruit are.
   bool ignore_foliage = true;
 
@@ -331,6 +334,7 @@ struct MapConfig {
   void Visit(V& v) {
     v.Field("resolution", resolution, Range{0.005, 0.5});
     v.Field("max_range_m", max_range_m, Range{0.1, 20.0});
+    v.Field("min_points", min_points, Range{1, 1000});
     v.Field("ignore_foliage", ignore_foliage);
   }
 };

@@ -3,22 +3,41 @@
 #include <cmath>
 #include <octomap/OcTree.h>
 #include <sstream>
+#include <unordered_map>
 
 #include "common/atomic_file.h"
 
 namespace pomona {
 
-WorkspaceMap::WorkspaceMap(double resolution, double max_range_m)
-    : resolution_(resolution), max_range_(max_range_m), tree_(std::make_unique<octomap::OcTree>(resolution)) {}
+WorkspaceMap::WorkspaceMap(double resolution, double max_range_m, int min_points)
+    : resolution_(resolution),
+      max_range_(max_range_m),
+      min_points_(min_points),
+      tree_(std::make_unique<octomap::OcTree>(resolution)) {}
 
 WorkspaceMap::~WorkspaceMap() = default;
 
 void WorkspaceMap::Insert(const Points& points_W, const Eigen::Vector3d& origin_W) {
-  octomap::Pointcloud cloud;
-  cloud.reserve(points_W.size());
-  for (const Eigen::Vector3d& p : points_W) cloud.push_back(p.x(), p.y(), p.z());
-  tree_->insertPointCloud(cloud, octomap::point3d(origin_W.x(), origin_W.y(), origin_W.z()), max_range_,
-                          /*lazy_eval=*/false, /*discretize=*/true);
+  const octomap::point3d origin(origin_W.x(), origin_W.y(), origin_W.z());
+  std::unordered_map<octomap::OcTreeKey, int, octomap::OcTreeKey::KeyHash> count;
+  for (const Eigen::Vector3d& p : points_W) ++count[tree_->coordToKey(p.x(), p.y(), p.z())];
+  octomap::Pointcloud hits;
+  octomap::KeySet free;
+  for (const Eigen::Vector3d& p : points_W) {
+    const octomap::point3d end(p.x(), p.y(), p.z());
+    if (count[tree_->coordToKey(end)] >= min_points_) {
+      hits.push_back(end);
+    } else if ((end - origin).norm() <= max_range_) {
+      // Too few points to be an obstacle: only the free space in front of it.
+      octomap::KeyRay ray;
+      if (tree_->computeRayKeys(origin, end, ray)) free.insert(ray.begin(), ray.end());
+    }
+  }
+  tree_->insertPointCloud(hits, origin, max_range_, /*lazy_eval=*/false, /*discretize=*/true);
+  for (const octomap::OcTreeKey& k : free) {
+    const octomap::OcTreeNode* n = tree_->search(k);
+    if (!n || !tree_->isNodeOccupied(n)) tree_->updateNode(k, false);
+  }
 }
 
 void WorkspaceMap::ClearSphere(const Eigen::Vector3d& c, double radius) {

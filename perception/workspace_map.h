@@ -18,8 +18,10 @@ namespace pomona {
 
 class WorkspaceMap {
  public:
-  // resolution: leaf size, m; rays longer than max_range_m only clear free space.
-  WorkspaceMap(double resolution, double max_range_m);
+  // resolution: leaf size, m; rays longer than max_range_m only clear free space. A leaf is
+  // marked occupied by a frame only where at least `min_points` of its points fall in it (stray
+  // flying pixels and speckle do not make obstacles); its other points still clear their rays.
+  WorkspaceMap(double resolution, double max_range_m, int min_points = 1);
   ~WorkspaceMap();
   WorkspaceMap(const WorkspaceMap&) = delete;
   WorkspaceMap& operator=(const WorkspaceMap&) = delete;
@@ -35,6 +37,7 @@ class WorkspaceMap {
 
  private:
   double resolution_, max_range_;
+  int min_points_;
   std::unique_ptr<octomap::OcTree> tree_;
 };
 

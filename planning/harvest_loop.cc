@@ -29,7 +29,7 @@ HarvestLoop::HarvestLoop(Robot& robot, Detector& detector, GraspEstimator& estim
       setup_(setup),
       world_(model, s.planner.padding_m),
       planner_(world_, ik),
-      map_(s.map.resolution, s.map.max_range_m),
+      map_(s.map.resolution, s.map.max_range_m, s.map.min_points),
       vmax_(6),
       amax_(6) {
   for (const CollisionShape& shape : setup_.base.shapes) world_.AddShape(shape);

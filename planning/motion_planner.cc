@@ -159,6 +159,7 @@ PlanResult MotionPlanner::PlanToConfigurations(const Vector6d& start,
   if (valid.empty()) {
     r.status = goals.empty() ? PlanStatus::kNoIk : PlanStatus::kGoalInCollision;
     r.detail = "every goal configuration collides";
+    if (!goals.empty()) r.detail += " (the nearest: " + world_.Explain(goals.front()) + ")";
     return r;
   }
   const auto t0 = std::chrono::steady_clock::now();

@@ -77,7 +77,8 @@ find_package(Threads REQUIRED)
 target_link_libraries(pomona_planning_tests PRIVATE pomona::planning GTest::gtest_main Threads::Threads)
 gtest_discover_tests(pomona_planning_tests)
 
-add_executable(pomona_tools_tests tools/oracle_pick_test.cc)
+add_executable(pomona_tools_tests tools/harvest_episode_test.cc tools/harvest_report_test.cc tools/oracle_pick_test.cc)
+target_compile_definitions(pomona_tools_tests PRIVATE POMONA_SOURCE_DIR="${POMONA_SOURCE_DIR}")
 target_link_libraries(pomona_tools_tests PRIVATE pomona::tools GTest::gtest_main)
 gtest_discover_tests(pomona_tools_tests)
 add_test(NAME cli.pick.json COMMAND ${EXPECT} 0 "\"outcome\":"
@@ -102,3 +103,26 @@ target_compile_definitions(pomona_perception_tests PRIVATE POMONA_SOURCE_DIR="${
 target_link_libraries(pomona_perception_tests PRIVATE pomona::perception pomona::sim octomap octomath
                       GTest::gtest_main)
 gtest_discover_tests(pomona_perception_tests)
+
+# pomona run: determinism, --expect gating, bad input.
+add_test(NAME cli.run.deterministic
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/run_determinism.sh ${POMONA}
+         ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml ${CMAKE_CURRENT_BINARY_DIR}/cli_run)
+add_test(NAME cli.run.expect_missed COMMAND ${EXPECT} 3 "expect success_rate>=1.01 +MISSED"
+         ${POMONA} run ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml --expect success_rate>=1.01
+         --expect fruits_total>=1 --out ${CMAKE_CURRENT_BINARY_DIR}/cli_run_expect)
+add_test(NAME cli.run.expect_met COMMAND ${EXPECT} 0 "expect cycle_time_s.median<=1000 +met"
+         ${POMONA} run ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml --expect cycle_time_s.median<=1000
+         --set strategy.kind=global --out ${CMAKE_CURRENT_BINARY_DIR}/cli_run_met)
+add_test(NAME cli.run.expect_unknown_key COMMAND ${EXPECT} 2 "the report has no key 'succes_rate'"
+         ${POMONA} run ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml --expect succes_rate>=0.5
+         --out ${CMAKE_CURRENT_BINARY_DIR}/cli_run_bad)
+add_test(NAME cli.run.expect_malformed COMMAND ${EXPECT} 2 "expected KEY>=VALUE or KEY<=VALUE"
+         ${POMONA} run ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml --expect success_rate=0.5
+         --out ${CMAKE_CURRENT_BINARY_DIR}/cli_run_bad)
+add_test(NAME cli.run.a3n_unavailable COMMAND ${EXPECT} 2 "perception.kind: 'a3n' is not available"
+         ${POMONA} run ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml --set perception.kind=a3n
+         --out ${CMAKE_CURRENT_BINARY_DIR}/cli_run_bad)
+add_test(NAME cli.run.bad_strategy COMMAND ${EXPECT} 2 "strategy.kind"
+         ${POMONA} run ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml --set strategy.kind=random
+         --out ${CMAKE_CURRENT_BINARY_DIR}/cli_run_bad)

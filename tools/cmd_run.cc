@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "common/atomic_file.h"
+#include "perception/perception.h"
 #include "planning/motion_planner.h"
 #include "sim/renderer.h"
 #include "tools/commands.h"
@@ -48,6 +49,7 @@ void AddRunCommand(CLI::App& app, int& code) {
       expectations.push_back(ParseExpectation(text));
       ReportValue(empty, expectations.back().key);  // an unknown key is bad input, before any work
     }
+    MakePerception(s.perception, 0);  // an unavailable kind is bad input, before any work
     std::filesystem::create_directories(opts->out);
     const std::filesystem::path out(opts->out);
     MotionPlanner::Seed(s.seed);

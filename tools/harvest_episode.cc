@@ -129,6 +129,7 @@ nlohmann::json FruitRecord::ToJson() const {
           {"outcome", outcome},
           {"reachable", reachable},
           {"detected", detected},
+          {"in_bin", in_bin},
           {"centre_error_cm", centre_error_cm},
           {"orientation_error_deg", orientation_error_deg},
           {"distance_m", distance_m},
@@ -320,6 +321,7 @@ EpisodeResult RunEpisode(const Scenario& s, int index, std::unique_ptr<Renderer>
       r.orientation_error_deg = AngleDeg(e.approach_W, GroundTruthGrasp(orchard, start[i], f.radius, X_WC).approach_world);
     }
     const bool in_bin = robot.bin().contains(world.FruitPosition(i));
+    r.in_bin = in_bin;
     const bool detached = !world.IsAttached(i);
     const auto p = picks.find(i);
     const bool executed = p != picks.end() && p->second.executed;

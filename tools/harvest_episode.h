@@ -40,6 +40,7 @@ struct FruitRecord {
   std::string outcome;
   bool reachable = false;           // a collision-free IK solution of its true pre-grasp pose
   bool detected = false;
+  bool in_bin = false;              // where it lay when the episode ended
   double centre_error_cm = -1.0;    // -1 when not detected
   double orientation_error_deg = -1.0;
   double distance_m = 0.0;          // base camera to fruit centre

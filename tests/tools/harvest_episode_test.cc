@@ -1,0 +1,52 @@
+#include "tools/harvest_episode.h"
+
+#include <gtest/gtest.h>
+
+#include <map>
+
+#include "planning/motion_planner.h"
+#include "sim/renderer.h"
+
+namespace pomona {
+namespace {
+
+// One seeded quickstart episode end to end: oracle perception, global-to-local.
+TEST(HarvestEpisodeTest, AShortEpisodeIsConsistentWithTheWorld) {
+  Scenario s = LoadScenario(std::string(POMONA_SOURCE_DIR) + "/scenarios/quickstart.yaml");
+  s.perception.kind = "oracle";
+  s.strategy.kind = "global_to_local";
+  s.planner.max_iterations = 20000;  // planners stop on iterations, not on the clock
+  s.planner.time_limit_s = 30.0;
+  MotionPlanner::Seed(s.seed);
+  std::unique_ptr<Renderer> renderer;
+  const EpisodeResult r = RunEpisode(s, 0, renderer);
+  ASSERT_GE(r.fruits.size(), 5u);  // 10 of the 24 fruit hang within reach
+  std::map<std::string, int> outcomes;
+  int harvested = 0;
+  for (const FruitRecord& f : r.fruits) {
+    ++outcomes[f.outcome];
+    if (f.outcome == "harvested") {
+      ++harvested;
+      EXPECT_TRUE(f.in_bin) << f.id;  // what the report says is where the world has it
+      EXPECT_TRUE(f.detected) << f.id;
+      EXPECT_GT(f.cycle_time_s, 0.0);
+      EXPECT_LT(f.centre_error_cm, 1.0);  // oracle: the true centre at the time of the view
+    }
+    if (!f.detected) EXPECT_EQ(f.outcome, "not_detected");
+  }
+  int total = 0;
+  for (const auto& [name, n] : outcomes) total += n;
+  EXPECT_EQ(total, static_cast<int>(r.fruits.size()));
+  EXPECT_GE(harvested, 3) << "measured 6 of 10";
+  EXPECT_GT(r.sim_time_s, 5.0);
+  EXPECT_FALSE(r.attempts.empty());
+}
+
+TEST(HarvestEpisodeTest, EpisodesGetTheirOwnOrchards) {
+  EXPECT_EQ(EpisodeSeed(7, 0), 7u);
+  EXPECT_NE(EpisodeSeed(7, 1), EpisodeSeed(7, 2));
+  EXPECT_EQ(EpisodeSeed(7, 3), EpisodeSeed(7, 3));
+}
+
+}  // namespace
+}  // namespace pomona

@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# run_determinism.sh POMONA SCENARIO DIR: two `pomona run`s with the same seed write the same
+# report and episodes (wall-clock times aside); the report is consistent with itself.
+set -eu
+pomona=$1 scenario=$2 dir=$3
+rm -rf "$dir"
+for run in a b; do
+  "$pomona" run "$scenario" --out "$dir/$run" >/dev/null 2>&1
+done
+strip() { sed -E 's/"wall_time_s": ?[0-9.e+-]+/"wall_time_s":0/g' "$1"; }
+for f in report.json episodes.jsonl; do
+  if ! diff <(strip "$dir/a/$f") <(strip "$dir/b/$f") >/dev/null; then
+    echo "$f differs between two runs with the same seed"; exit 1
+  fi
+done
+grep -q '"success_rate_reachable"' "$dir/a/report.json"
+echo "pomona run deterministic"
