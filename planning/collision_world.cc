@@ -249,13 +249,15 @@ CollisionWorld::~CollisionWorld() = default;
 
 void CollisionWorld::SetObstaclePoints(const std::vector<Eigen::Vector3d>& points,
                                        double resolution,
-                                       const std::vector<AllowedRegion>& allowed) {
+                                       const std::vector<AllowedRegion>& allowed,
+                                       const std::vector<Eigen::Vector3d>& always) {
   auto tree = std::make_shared<octomap::OcTree>(resolution);
   for (const Eigen::Vector3d& p : points) {
     bool skip = false;
     for (const AllowedRegion& r : allowed) skip = skip || PointSegmentDistance(p, r) <= r.radius;
     if (!skip) tree->updateNode(octomap::point3d(p.x(), p.y(), p.z()), true, true);
   }
+  for (const Eigen::Vector3d& p : always) tree->updateNode(octomap::point3d(p.x(), p.y(), p.z()), true, true);
   tree->updateInnerOccupancy();
   // Leaf centres at the finest resolution (a pruned leaf stands for a cube of them).
   std::vector<Eigen::Vector3d> centres;

@@ -40,9 +40,10 @@ class CollisionWorld {
   ~CollisionWorld();
 
   // Rebuilds the obstacle octree from points in B at `resolution` m, leaving out the points
-  // inside `allowed`.
+  // inside `allowed`; `always` are added wherever they lie.
   void SetObstaclePoints(const std::vector<Eigen::Vector3d>& points, double resolution,
-                         const std::vector<AllowedRegion>& allowed = {});
+                         const std::vector<AllowedRegion>& allowed = {},
+                         const std::vector<Eigen::Vector3d>& always = {});
   // A known object of the robot's world (a box, cylinder or sphere; its X_LS is its pose in B),
   // e.g. the parts of RobotBaseShapes or the ground.
   void AddShape(const CollisionShape& shape);

@@ -15,6 +15,8 @@ constexpr double kNeighbourhood = 0.3;   // m, obstacle points handed to the gra
 constexpr double kMapMargin = 0.35;      // m beyond the reach that the map keeps
 constexpr double kApproachSpeed = 0.5;   // fraction of the joint limits on the final approach
 constexpr double kPullSpeed = 1.0;       // and on the pull
+constexpr double kCarrySpeed = 0.6;      // and with a fruit in the hand
+constexpr double kClusterRadius = 0.15;  // m, fruit this close to the target are its cluster
 constexpr double kShoulderHeight = 0.089159;  // m, UR5 d1 (FACTS: UR5)
 
 }  // namespace
@@ -96,6 +98,22 @@ void HarvestLoop::Execute(const std::vector<Vector6d>& path, double speed) {
   robot_.Execute(TimeOptimalTrajectory(waypoints, speed * vmax_, speed * amax_, timing));
 }
 
+std::vector<Eigen::Vector3d> HarvestLoop::FruitInBase(int except) const {
+  const TrackedFruit* target = except ? tracker_.Find(except) : nullptr;
+  // The fruit still hanging block the arm as wood does (an arm or gripper swinging through them
+  // knocks them off), even in a pick's corridor: the leaf at each one's centre (a soft finger may
+  // brush the rest of a neighbour).
+  const Eigen::Isometry3d X_BW = setup_.X_WB.inverse();
+  std::vector<Eigen::Vector3d> out;
+  for (const TrackedFruit& t : tracker_.tracks()) {
+    if (t.id == except || picked_.count(t.id)) continue;
+    // The target's own cluster is left to the corridor: its fingers part them.
+    if (target && (t.best.centre_W - target->best.centre_W).norm() < kClusterRadius) continue;
+    out.push_back(X_BW * t.best.centre_W);
+  }
+  return world_.RemoveRobotPoints(robot_.JointPositions(), out, s_.planner.padding_m + 0.87 * s_.map.resolution);
+}
+
 PlannerOptions HarvestLoop::Options() const {
   PlannerOptions o;
   o.name = s_.planner.name;
@@ -105,16 +123,17 @@ PlannerOptions HarvestLoop::Options() const {
   return o;
 }
 
-std::string HarvestLoop::MoveToPose(const Eigen::Isometry3d& X_BT, const std::vector<AllowedRegion>& allowed) {
-  world_.SetObstaclePoints(ObstaclesInBase(), s_.map.resolution, allowed);
+std::string HarvestLoop::MoveToPose(const Eigen::Isometry3d& X_BT, const std::vector<AllowedRegion>& allowed,
+                                    double speed) {
+  world_.SetObstaclePoints(ObstaclesInBase(), s_.map.resolution, allowed, FruitInBase());
   const PlanResult r = planner_.PlanToPose(Vector6d(robot_.JointPositions()), X_BT, Options());
   if (!r.ok()) return std::string(ToString(r.status)) + ": " + r.detail;
-  Execute(r.path, 1.0);
+  Execute(r.path, speed);
   return "";
 }
 
 std::string HarvestLoop::MoveTo(const Vector6d& q) {
-  world_.SetObstaclePoints(ObstaclesInBase(), s_.map.resolution);
+  world_.SetObstaclePoints(ObstaclesInBase(), s_.map.resolution, {}, FruitInBase());
   const PlanResult r = planner_.PlanToConfigurations(Vector6d(robot_.JointPositions()), {q}, Options());
   if (!r.ok()) return std::string(ToString(r.status)) + ": " + r.detail;
   Execute(r.path, 1.0);
@@ -143,7 +162,7 @@ PickAttempt HarvestLoop::Pick(const TrackedFruit& target, int attempt) {
   const PickPoses poses = PickPosesFor(c, a, e.radius, CorridorMargin(s_.map.resolution, s_.planner.padding_m));
   const Eigen::Isometry3d& grasp = poses.grasp;
   const Eigen::Isometry3d& pre = poses.pre_grasp;
-  world_.SetObstaclePoints(ObstaclesInBase(), s_.map.resolution, {poses.corridor});
+  world_.SetObstaclePoints(ObstaclesInBase(), s_.map.resolution, {poses.corridor}, FruitInBase(target.id));
 
   const Vector6d q0 = robot_.JointPositions();
   // Near the approach line (after a local view along it): straight in, else plan.
@@ -181,13 +200,14 @@ PickAttempt HarvestLoop::Pick(const TrackedFruit& target, int attempt) {
     return out;
   }
   // To the bin with the fruit as part of the robot.
+  picked_.insert(target.id);
   world_.AttachSphere(e.radius, Eigen::Vector3d(0, 0, kPalmToFruit + e.radius));
   // Over the bin, pointing down: its middle, else nearer one of its sides.
   const Eigen::AlignedBox3d& bin = setup_.base.bin_inside;
   std::string to_bin;
   for (double side : {0.0, 0.5, -0.5}) {
     const Eigen::Vector3d over(bin.center().x() + side * 0.5 * bin.sizes().x(), bin.center().y(), bin.max().z() + 0.12);
-    to_bin = MoveToPose(GraspToolPose(over, -Eigen::Vector3d::UnitZ()), {poses.corridor});
+    to_bin = MoveToPose(GraspToolPose(over, -Eigen::Vector3d::UnitZ()), {poses.corridor}, kCarrySpeed);
     if (to_bin.empty()) break;
   }
   if (!to_bin.empty()) out.detail = "no path to the bin (" + to_bin + "); released where it was";

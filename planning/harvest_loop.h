@@ -11,7 +11,9 @@
 //   global_to_local  the base-camera frame gives the targets and the first map; before each pick
 //                    the wrist camera is moved to view_distance_m from the target along its
 //                    estimated approach, and that frame refines the estimate and the map.
-// Each frame: the detector's fruit, the grasp estimator on each fruit's points and the obstacle
+// The planner's obstacles: the OctoMap's occupied leaves, the fruit seen and not yet picked
+// (but not the target, whose corridor is allowed), and the robot's own parts. Each frame: the
+// detector's fruit, the grasp estimator on each fruit's points and the obstacle
 // points within 0.3 m of it, the tracker (nearest view wins); the obstacle points, cut to the
 // arm's reach + 0.35 m and cleared of the robot's own shapes at the capture's joint state, go
 // into the OctoMap from the camera's origin.
@@ -26,6 +28,7 @@
 
 #include <functional>
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -84,12 +87,14 @@ class HarvestLoop {
   void Observe(const RgbdFrame& frame, const Vector6d& q_capture);
   PlannerOptions Options() const;
   // Plans and moves; returns "" or what stopped it.
-  std::string MoveToPose(const Eigen::Isometry3d& X_BT, const std::vector<AllowedRegion>& allowed = {});
+  std::string MoveToPose(const Eigen::Isometry3d& X_BT, const std::vector<AllowedRegion>& allowed = {},
+                         double speed = 1.0);
   std::string MoveTo(const Vector6d& q);
   void Execute(const std::vector<Vector6d>& path, double speed);
   PickAttempt Pick(const TrackedFruit& target, int attempt);
   bool InReach(const Eigen::Vector3d& p_W) const;
   std::vector<Eigen::Vector3d> ObstaclesInBase() const;
+  std::vector<Eigen::Vector3d> FruitInBase(int except = 0) const;
 
   Robot& robot_;
   Detector& detector_;
@@ -106,6 +111,7 @@ class HarvestLoop {
   std::map<int, GraspEstimate> seen_;
   std::vector<PickAttempt> attempts_;
   std::vector<GraspEstimate> timed_out_;
+  std::set<int> picked_;  // tracks taken to the bin
 };
 
 }  // namespace pomona
