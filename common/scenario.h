@@ -172,11 +172,15 @@ struct RobotConfig {
 struct GripperConfig {
   double pad_friction = 1.0;   // friction coefficient of the finger pads on fruit
   double grip_force_n = 15.0;  // force each finger pushes with before its motor stalls
+  // Proximal finger angle when open (negative: outwards), rad; the fingertips then stand about
+  // 40 + 100 sin(-angle) mm from the gripper's axis.
+  double open_angle_rad = -0.2;
 
   template <class V>
   void Visit(V& v) {
     v.Field("pad_friction", pad_friction, Range{0.0, 3.0});
     v.Field("grip_force_n", grip_force_n, Range{0.1, 200.0});
+    v.Field("open_angle_rad", open_angle_rad, Range{-0.35, 0.0});
   }
 };
 

@@ -29,7 +29,7 @@ HarvestLoop::HarvestLoop(Robot& robot, Detector& detector, GraspEstimator& estim
       ik_(ik),
       s_(s),
       setup_(setup),
-      world_(model, s.planner.padding_m),
+      world_(model, s.planner.padding_m, "tool0", s.gripper.open_angle_rad),
       planner_(world_, ik),
       map_(s.map.resolution, s.map.max_range_m, s.map.min_points),
       vmax_(6),

@@ -21,7 +21,7 @@ PickPoses PickPosesFor(const Eigen::Vector3d& c, const Eigen::Vector3d& a, doubl
   PickPoses p;
   p.grasp = GraspToolPose(c - a * (r + kPalmToFruit), a);
   p.pre_grasp = GraspToolPose(p.grasp.translation() - a * kPreGraspDistance, a);
-  p.corridor = {c + a * r, p.pre_grasp.translation(), 0.075 + margin};
+  p.corridor = {c + a * r, c - a * r, r + 0.045 + margin};
   return p;
 }
 

@@ -22,9 +22,9 @@ Eigen::Isometry3d GraspToolPose(const Eigen::Vector3d& flange, const Eigen::Vect
 // gripper to the fruit), all in one frame.
 struct PickPoses {
   Eigen::Isometry3d grasp, pre_grasp;
-  // Obstacles the gripper may touch: the fruit and the corridor of the straight approach, a
-  // capsule from the fruit's far side to the pre-grasp pose, as wide as the open fingers (75 mm
-  // from the axis) plus `margin` (the robot's padding and half a voxel's diagonal).
+  // Obstacles the gripper may touch: the fruit and what hangs right at it (its stem and the
+  // spur it hangs from), a capsule through the fruit along the approach, 45 mm wider than the
+  // fruit plus `margin` (the robot's padding and half a voxel's diagonal).
   AllowedRegion corridor;
 };
 PickPoses PickPosesFor(const Eigen::Vector3d& c, const Eigen::Vector3d& a, double r, double margin);

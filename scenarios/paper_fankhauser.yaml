@@ -30,4 +30,7 @@ strategy:
 planner:
   name: RRTConnect
 map:
-  resolution: 0.05
+  # 2 cm rather than the paper's 5 cm: coarse leaves swallow the gaps a gripper needs between
+  # fruit and spurs (oracle, global-to-local, 3 episodes: 47 % of reachable fruit harvested at
+  # 5 cm, 58 % at 2 cm).
+  resolution: 0.02

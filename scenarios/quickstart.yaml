@@ -22,3 +22,6 @@ strategy:
   kind: global_to_local
 planner:
   name: RRTConnect
+map:
+  # As in paper_fankhauser: 2 cm leaves leave the gripper its gaps between fruit and spurs.
+  resolution: 0.02

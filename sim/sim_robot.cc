@@ -63,7 +63,7 @@ struct SimRobot::Impl {
   void SetFingerTargets(double dt) {
     for (const Finger& f : fingers) {
       const double force = gripper.grip_force_n;
-      motors[f.proximal]->setPositionTarget(closed ? 1.2 : -0.3, kFingerKp);
+      motors[f.proximal]->setPositionTarget(closed ? 1.2 : gripper.open_angle_rad, kFingerKp);
       motors[f.proximal]->setMaxAppliedImpulse(force * kProximalLever * dt);
       motors[f.distal]->setPositionTarget(closed ? 0.35 : 0.0, kFingerKp);
       motors[f.distal]->setMaxAppliedImpulse(0.5 * force * kProximalLever * dt);
