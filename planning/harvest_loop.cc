@@ -243,23 +243,34 @@ void HarvestLoop::Run(const Callbacks& cb) {
     }
     auto key = [&](const TrackedFruit* t) {
       const Eigen::Vector3d d = t->best.centre_W - shoulder;
-      return d.z() + 0.3 * std::hypot(d.x(), d.y());
+      return std::hypot(d.x(), d.y()) + 0.3 * d.z();
     };
     const TrackedFruit* next = *std::min_element(
         open.begin(), open.end(), [&](const TrackedFruit* a, const TrackedFruit* b) { return key(a) < key(b); });
     int id = next->id;
     if (kind == "global_to_local" && tries[id] == 0) {
       // A close look along the estimated approach; the view's estimate replaces the global one
-      // when it is the same fruit.
+      // when it is the same fruit. A fruit the close view does not see again is gone (knocked
+      // off) or was never one: it is closed as lost.
       const GraspEstimate g = next->best;
+      const int seen_before = next->observations;
       const Eigen::Isometry3d X_BW = setup_.X_WB.inverse();
       const Eigen::Vector3d a = X_BW.linear() * g.approach_W;
       const Eigen::Vector3d view = X_BW * g.centre_W - a * s_.strategy.view_distance_m;
-      if (MoveToPose(GraspToolPose(view, a)).empty()) Observe(robot_.Capture("wrist"), robot_.JointPositions());
-      const TrackedFruit* refined = tracker_.Find(id);
-      if (!refined) refined = tracker_.Match(g.centre_W);
-      if (!refined) continue;  // cannot happen: the track stays unless removed
-      id = refined->id;
+      if (MoveToPose(GraspToolPose(view, a)).empty()) {
+        Observe(robot_.Capture("wrist"), robot_.JointPositions());
+        if (tracker_.Find(id)->observations == seen_before) {
+          PickAttempt lost;
+          lost.track = id;
+          lost.estimate = g;
+          lost.status = "lost";
+          lost.detail = "the close view did not see it again";
+          attempts_.push_back(lost);
+          if (cb_.pick_end) cb_.pick_end(lost);
+          tracker_.Close(id);
+          continue;
+        }
+      }
     }
     const TrackedFruit target = *tracker_.Find(id);
     PickAttempt attempt = Pick(target, ++tries[id]);

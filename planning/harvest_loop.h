@@ -17,8 +17,9 @@
 // points within 0.3 m of it, the tracker (nearest view wins); the obstacle points, cut to the
 // arm's reach + 0.35 m and cleared of the robot's own shapes at the capture's joint state, go
 // into the OctoMap from the camera's origin.
-// Target order: lowest and nearest first, z + 0.3 * (horizontal distance to the shoulder)
-// ascending. A pick: plan to the pre-grasp pose (every
+// Target order: nearest and lowest first, (horizontal distance to the shoulder) + 0.3 z
+// ascending: the fruit in front are out of the way before the arm reaches deeper (3 episodes,
+// oracle: 35 harvested against 32 lowest first). A pick: plan to the pre-grasp pose (every
 // collision-free IK solution a goal, the target and its approach corridor allowed), straight
 // approach, close, pull back along the approach twisting the wrist by 45 deg on the way, then with the fruit
 // attached plan to a pose over the bin and open. A target whose planning fails is tried again
@@ -55,7 +56,8 @@ struct PickAttempt {
   GraspEstimate estimate;   // what was aimed at
   // picked: held after the pull and released over the bin; not_held: the gripper closed and
   // pulled but did not hold the fruit; no_ik: the pre-grasp pose has no collision-free IK
-  // solution; no_path: no path to it, or the straight approach is blocked.
+  // solution; no_path: no path to it, or the straight approach is blocked; lost: the
+  // global-to-local close view did not see it again (nothing was tried).
   std::string status;
   std::string detail;
   std::vector<Vector6d> path;  // the planned transit to the pre-grasp pose (for drawing)

@@ -272,7 +272,7 @@ EpisodeResult RunEpisode(const Scenario& s, int index, std::unique_ptr<Renderer>
       target = -1;
     } else {
       const int i = nearest_attached(a.estimate.centre_W);
-      if (i >= 0) picks[i].planning_failure = a.status;
+      if (i >= 0) picks[i].planning_failure = a.status == "lost" ? "not_detected" : a.status;
     }
   };
   status("episode " + std::to_string(index) + ": scanning");
