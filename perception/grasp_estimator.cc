@@ -125,7 +125,12 @@ GraspEstimate ClassicalGraspEstimator::Estimate(const GraspInput& in) {
   e.centre_W = best_c;
   e.radius = best_r;
 
-  const Points obstacles = VoxelDownsample(in.obstacles_W, 0.01);
+  // Obstacle points on the fruit itself (its glossy highlight and shaded rim are not fruit-
+  // coloured) would block every approach: the ones within 1 cm of its surface are left out.
+  Points obstacles;
+  for (const Eigen::Vector3d& p : VoxelDownsample(in.obstacles_W, 0.01)) {
+    if ((p - best_c).norm() > best_r + 0.01) obstacles.push_back(p);
+  }
   const std::vector<Eigen::Vector3d> dirs = ApproachCandidates((best_c - eye).normalized());
   std::vector<double> clearance(dirs.size(), 1e3);
   for (size_t i = 0; i < dirs.size(); ++i) {

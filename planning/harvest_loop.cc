@@ -187,6 +187,7 @@ PickAttempt HarvestLoop::Pick(const TrackedFruit& target, int attempt) {
   robot_.SetGripper(false, 0.0);
   Execute(transit.path, 1.0);
   Execute(approach.path, kApproachSpeed);
+  if (cb_.grasping) cb_.grasping();
   robot_.SetGripper(true, 0.4);
   // Pull back along the approach line, the wrist turning by kTwistAngle on the way.
   std::vector<Vector6d> back(approach.path.rbegin(), approach.path.rend());

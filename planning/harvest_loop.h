@@ -69,6 +69,7 @@ class HarvestLoop {
     std::function<double()> clock;                        // simulated s, for the time limit
     std::function<void(const RgbdFrame&)> frame;          // each frame captured
     std::function<void(const PickAttempt&)> pick_start;   // planned, before its motion
+    std::function<void()> grasping;                       // at the fruit, before closing
     std::function<void(const PickAttempt&)> pick_end;     // after it
   };
 

@@ -73,7 +73,8 @@ class Recorder {
       : dir_(dir), episode_(episode), robot_(robot), ik_(ik), X_WB_(X_WB) {
     std::filesystem::create_directories(dir_);
   }
-  void Frame() {
+  // The overview camera's view with the planned tool path drawn (yellow), BGR.
+  cv::Mat Overview() {
     const RgbdFrame f = robot_.Capture("overview");
     cv::Mat bgr;
     cv::cvtColor(cv::Mat(f.rgb.height, f.rgb.width, CV_8UC3, const_cast<std::uint8_t*>(f.rgb.data.data())), bgr,
@@ -87,21 +88,37 @@ class Recorder {
       line.emplace_back(static_cast<int>(uv.x()), static_cast<int>(uv.y()));
     }
     if (line.size() > 1) cv::polylines(bgr, line, false, cv::Scalar(40, 220, 255), 2, cv::LINE_AA);
+    return bgr;
+  }
+  void Frame() {
+    const cv::Mat bgr = Overview();
     if (!video_.isOpened()) {
-      const std::string path = (std::filesystem::path(dir_) / ("episode_" + std::to_string(episode_) + ".mp4")).string();
+      const std::string path = Name("", ".mp4");
       video_.open(path, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), 10.0, bgr.size());
       if (!video_.isOpened()) throw std::runtime_error("--record: cannot write the video " + path);
     }
     video_.write(bgr);
   }
-  void Path(const std::vector<Vector6d>& path) { path_ = path; }
-  // A camera's view as a PNG named episode_<e>_<what>.png.
-  void Still(const std::string& camera, const std::string& what) {
-    const RgbdFrame f = robot_.Capture(camera);
-    WriteRgbPng((std::filesystem::path(dir_) / ("episode_" + std::to_string(episode_) + "_" + what + ".png")).string(),
-                f.rgb);
+  // The overview with the path as a PNG at the start of a pick, the wrist camera's at the fruit.
+  void PickStart(int pick) {
+    cv::Mat rgb;
+    cv::cvtColor(Overview(), rgb, cv::COLOR_BGR2RGB);
+    Image<std::uint8_t> image(rgb.cols, rgb.rows, 3);
+    std::copy(rgb.data, rgb.data + image.data.size(), image.data.begin());
+    WriteRgbPng(Name(PickName(pick) + "_overview", ".png"), image);
   }
-  const std::string& dir() const { return dir_; }
+  void Grasping(int pick) { Still("wrist", PickName(pick) + "_wrist"); }
+  static std::string PickName(int pick) {
+    char what[32];
+    std::snprintf(what, sizeof(what), "_pick_%02d", pick);
+    return what;
+  }
+  void Path(const std::vector<Vector6d>& path) { path_ = path; }
+  // A camera's view as a PNG named episode_<e><what>.png.
+  void Still(const std::string& camera, const std::string& what) { WriteRgbPng(Name(what, ".png"), robot_.Capture(camera).rgb); }
+  std::string Name(const std::string& what, const std::string& ext) const {
+    return (std::filesystem::path(dir_) / ("episode_" + std::to_string(episode_) + what + ext)).string();
+  }
 
  private:
   std::string dir_;
@@ -127,6 +144,7 @@ nlohmann::json FruitRecord::ToJson() const {
   return {{"id", id},
           {"episode", episode},
           {"outcome", outcome},
+          {"detail", detail},
           {"reachable", reachable},
           {"detected", detected},
           {"in_bin", in_bin},
@@ -217,6 +235,11 @@ EpisodeResult RunEpisode(const Scenario& s, int index, std::unique_ptr<Renderer>
   std::map<int, PickInfo> picks;  // by fruit index
   std::map<int, double> cycle_end;
   int target = -1, pick_count = 0;
+  struct Interval {
+    double start, end;
+    int fruit;  // the pick's target (index), -1 if none
+  };
+  std::vector<Interval> pick_times;
   double last_end = world.time();
   auto nearest_attached = [&](const Eigen::Vector3d& c) {
     int best = -1;
@@ -237,20 +260,22 @@ EpisodeResult RunEpisode(const Scenario& s, int index, std::unique_ptr<Renderer>
   HarvestLoop::Callbacks cb;
   cb.clock = [&] { return world.time(); };
   cb.frame = [&](const RgbdFrame& f) {
-    if (recorder && f.camera == "base") recorder->Still("base", "base_view");
+    if (recorder && f.camera == "base") recorder->Still("base", "_base_view");
   };
   cb.pick_start = [&](const PickAttempt& a) {
     tally_contacts();  // the moves before this pick
     target = nearest_attached(a.estimate.centre_W);
+    pick_times.push_back({world.time(), 1e18, target});
     ++pick_count;
     status("episode " + std::to_string(index) + ": pick " + std::to_string(pick_count) +
            (target >= 0 ? " (fruit " + std::to_string(orchard.fruits[target].id) + ")" : " (no fruit there)"));
     if (recorder) {
       recorder->Path(a.path);
-      char what[32];
-      std::snprintf(what, sizeof(what), "pick_%02d_wrist", pick_count);
-      recorder->Still("wrist", what);
+      recorder->PickStart(pick_count);
     }
+  };
+  cb.grasping = [&] {
+    if (recorder) recorder->Grasping(pick_count);
   };
   cb.pick_end = [&](const PickAttempt& a) {
     const int aimed = a.status == "picked" || a.status == "not_held" ? target : nearest_attached(a.estimate.centre_W);
@@ -260,6 +285,7 @@ EpisodeResult RunEpisode(const Scenario& s, int index, std::unique_ptr<Renderer>
                             {"detail", a.detail},
                             {"time_s", world.time()}});
     if (a.status == "picked" || a.status == "not_held") {
+      pick_times.back().end = world.time();
       const bool hit = tally_contacts();
       if (target >= 0) {
         PickInfo& p = picks[target];
@@ -332,6 +358,7 @@ EpisodeResult RunEpisode(const Scenario& s, int index, std::unique_ptr<Renderer>
       r.cycle_time_s = cycle_end[i];
     } else if (executed && detached) {
       r.outcome = p->second.held ? "dropped" : "slip";
+      r.detail = p->second.held ? "held after the pull, not in the bin at the end" : "came off the stem but not with the gripper";
     } else if (executed) {
       const StemLoad& peak = world.stem_peak(i);
       const double pull = std::max(0.0, peak.tension_n) / st.pull_threshold_n.lo;
@@ -340,6 +367,16 @@ EpisodeResult RunEpisode(const Scenario& s, int index, std::unique_ptr<Renderer>
       r.outcome = pull * pull + twist * twist + bend * bend >= 1.0 ? "detach_failed" : "slip";
     } else if (detached) {
       r.outcome = "dropped";
+      r.detail = "fell while the arm moved between picks";
+      for (const Detachment& d : world.detachments()) {
+        if (d.fruit != i) continue;
+        for (const Interval& t : pick_times) {
+          if (d.time_s >= t.start && d.time_s <= t.end) {
+            r.detail = t.fruit >= 0 ? "knocked off during the pick of fruit " + std::to_string(orchard.fruits[t.fruit].id)
+                                    : "knocked off during a pick";
+          }
+        }
+      }
     } else if (!r.detected) {
       r.outcome = "not_detected";
     } else if (timed_out[i]) {
@@ -351,7 +388,7 @@ EpisodeResult RunEpisode(const Scenario& s, int index, std::unique_ptr<Renderer>
     }
     out.fruits.push_back(r);
   }
-  if (recorder) loop.map().Write((std::filesystem::path(recorder->dir()) / ("episode_" + std::to_string(index) + "_map.bt")).string());
+  if (recorder) loop.map().Write(recorder->Name("_map", ".bt"));
   out.sim_time_s = world.time();
   out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return out;
