@@ -125,13 +125,16 @@ GraspEstimate ClassicalGraspEstimator::Estimate(const GraspInput& in) {
   e.centre_W = best_c;
   e.radius = best_r;
 
-  // Obstacle points on the fruit itself (its glossy highlight and shaded rim are not fruit-
-  // coloured) would block every approach: the ones within 1 cm of its surface are left out.
+  // Points that cannot touch any candidate cylinder are left out: those behind the plane
+  // through the centre across the line of sight (every cylinder, tilted up to 45 deg, stays in
+  // front of it), which holds the flying pixels of the fruit's silhouette, and those within 1 cm
+  // of the fruit's surface (its glossy highlight and shaded rim are not fruit-coloured).
+  const Eigen::Vector3d sight = (best_c - eye).normalized();
   Points obstacles;
   for (const Eigen::Vector3d& p : VoxelDownsample(in.obstacles_W, 0.01)) {
-    if ((p - best_c).norm() > best_r + 0.01) obstacles.push_back(p);
+    if ((p - best_c).dot(sight) < 0.0 && (p - best_c).norm() > best_r + 0.01) obstacles.push_back(p);
   }
-  const std::vector<Eigen::Vector3d> dirs = ApproachCandidates((best_c - eye).normalized());
+  const std::vector<Eigen::Vector3d> dirs = ApproachCandidates(sight);
   std::vector<double> clearance(dirs.size(), 1e3);
   for (size_t i = 0; i < dirs.size(); ++i) {
     const Eigen::Vector3d q0 = best_c - dirs[i] * (best_r + kGripperNear);

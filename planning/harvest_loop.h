@@ -6,8 +6,8 @@
 //
 // Strategies (strategy.kind):
 //   global           one base-camera frame; every fruit is picked from those estimates.
-//   local            a sweep of nine wrist-camera views over the workspace (a 3 x 3 grid facing
-//                    the row); picks from their fused estimates.
+//   local            a sweep of twelve wrist-camera views over the workspace (a 4 x 3 grid
+//                    facing the row); picks from their fused estimates.
 //   global_to_local  the base-camera frame gives the targets and the first map; before each pick
 //                    the wrist camera is moved to view_distance_m from the target along its
 //                    estimated approach, and that frame refines the estimate and the map.
