@@ -24,12 +24,18 @@ std::array<int, 4> BoxOf(const std::vector<int>& pixels, int width) {
   return {x0, y0, x1 - x0 + 1, y1 - y0 + 1};
 }
 
-std::vector<bool> Taken(const RgbdFrame& frame, const std::vector<Detection>& fruit) {
+// Pixels with depth, in no fruit detection, for which `obstacle(i)` holds.
+template <class Pred>
+std::vector<int> ObstaclesWhere(const RgbdFrame& frame, const std::vector<Detection>& fruit, Pred obstacle) {
   std::vector<bool> taken(frame.depth.data.size(), false);
   for (const Detection& d : fruit) {
     for (int i : d.pixels) taken[i] = true;
   }
-  return taken;
+  std::vector<int> out;
+  for (size_t i = 0; i < taken.size(); ++i) {
+    if (!taken[i] && frame.depth.data[i] > 0.0f && obstacle(i)) out.push_back(static_cast<int>(i));
+  }
+  return out;
 }
 
 // Hue (deg), saturation and value (0 - 1) of an sRGB pixel.
@@ -89,18 +95,11 @@ std::vector<Detection> OracleDetector::Detect(const RgbdFrame& frame) const {
 
 std::vector<int> OracleDetector::ObstaclePixels(const RgbdFrame& frame, const std::vector<Detection>& fruit,
                                                 bool ignore_foliage) const {
-  const std::vector<bool> taken = Taken(frame, fruit);
-  std::vector<int> out;
-  const auto& ids = frame.instances.data;
-  for (size_t i = 0; i < ids.size(); ++i) {
-    const std::uint16_t id = ids[i];
-    if (taken[i] || !(frame.depth.data[i] > 0.0f)) continue;
-    if (id == instance::kWood || id == instance::kTrellis || id == instance::kGround ||
-        (id == instance::kLeaf && !ignore_foliage)) {
-      out.push_back(static_cast<int>(i));
-    }
-  }
-  return out;
+  return ObstaclesWhere(frame, fruit, [&](size_t i) {
+    const std::uint16_t id = frame.instances.data[i];
+    return id == instance::kWood || id == instance::kTrellis || id == instance::kGround ||
+           (id == instance::kLeaf && !ignore_foliage);
+  });
 }
 
 std::vector<Detection> ClassicalDetector::Detect(const RgbdFrame& frame) const {
@@ -173,15 +172,10 @@ std::vector<Detection> ClassicalDetector::Detect(const RgbdFrame& frame) const {
 
 std::vector<int> ClassicalDetector::ObstaclePixels(const RgbdFrame& frame, const std::vector<Detection>& fruit,
                                                    bool ignore_foliage) const {
-  const std::vector<bool> taken = Taken(frame, fruit);
-  std::vector<int> out;
-  for (size_t i = 0; i < frame.depth.data.size(); ++i) {
-    if (taken[i] || !(frame.depth.data[i] > 0.0f)) continue;
+  return ObstaclesWhere(frame, fruit, [&](size_t i) {
     const std::uint8_t* p = &frame.rgb.data[3 * i];
-    if (FruitColoured(p) || (ignore_foliage && FoliageColoured(p))) continue;
-    out.push_back(static_cast<int>(i));
-  }
-  return out;
+    return !FruitColoured(p) && !(ignore_foliage && FoliageColoured(p));
+  });
 }
 
 }  // namespace pomona

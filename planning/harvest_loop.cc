@@ -56,8 +56,7 @@ std::vector<Eigen::Vector3d> HarvestLoop::ObstaclesInBase() const {
   std::vector<Eigen::Vector3d> out = map_.OccupiedCentres();
   for (Eigen::Vector3d& p : out) p = X_BW * p;
   // Where the robot is now is free, whatever noise or a swinging branch left in the map.
-  return world_.RemoveRobotPoints(robot_.JointPositions(), out,
-                                  s_.planner.padding_m + 0.87 * s_.map.resolution);
+  return world_.RemoveRobotPoints(robot_.JointPositions(), out, VoxelMargin(s_.map.resolution, s_.planner.padding_m));
 }
 
 void HarvestLoop::Observe(const RgbdFrame& frame, const Vector6d& q) {
@@ -111,7 +110,7 @@ std::vector<Eigen::Vector3d> HarvestLoop::FruitInBase(int except) const {
     if (target && (t.best.centre_W - target->best.centre_W).norm() < kClusterRadius) continue;
     out.push_back(X_BW * t.best.centre_W);
   }
-  return world_.RemoveRobotPoints(robot_.JointPositions(), out, s_.planner.padding_m + 0.87 * s_.map.resolution);
+  return world_.RemoveRobotPoints(robot_.JointPositions(), out, VoxelMargin(s_.map.resolution, s_.planner.padding_m));
 }
 
 PlannerOptions HarvestLoop::Options() const {
@@ -159,7 +158,7 @@ PickAttempt HarvestLoop::Pick(const TrackedFruit& target, int attempt) {
       a = Eigen::AngleAxisd(std::min(angle, kApproachCone), axis) * a;
     }
   }
-  const PickPoses poses = PickPosesFor(c, a, e.radius, CorridorMargin(s_.map.resolution, s_.planner.padding_m));
+  const PickPoses poses = PickPosesFor(c, a, e.radius, VoxelMargin(s_.map.resolution, s_.planner.padding_m));
   const Eigen::Isometry3d& grasp = poses.grasp;
   const Eigen::Isometry3d& pre = poses.pre_grasp;
   world_.SetObstaclePoints(ObstaclesInBase(), s_.map.resolution, {poses.corridor}, FruitInBase(target.id));

@@ -28,8 +28,9 @@ struct PickPoses {
   AllowedRegion corridor;
 };
 PickPoses PickPosesFor(const Eigen::Vector3d& c, const Eigen::Vector3d& a, double r, double margin);
-// The margin for a map of leaves `resolution` m and robot shapes padded by `padding` m.
-inline double CorridorMargin(double resolution, double padding) { return padding + 0.87 * resolution; }
+// How far a voxel of a map of `resolution` m leaves reaches beyond its centre point, plus the
+// robot's `padding` m: the margin for the corridor, and for clearing the space the robot is in.
+inline double VoxelMargin(double resolution, double padding) { return padding + 0.87 * resolution; }
 
 // A folded pose facing the row (+y of the arm base), found by IK.
 Vector6d HomeConfiguration(const Ur5Ik& ik);

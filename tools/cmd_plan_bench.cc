@@ -162,7 +162,7 @@ void AddPlanBenchCommand(CLI::App& app, int& code) {
       const Fruit& f = orchard.fruits[candidates[rng.UniformInt(0, static_cast<int>(candidates.size()) - 1)]];
       const GraspLabel g = GroundTruthGrasp(orchard, f.centre, f.radius, BaseCameraPose(s));
       const PickPoses poses = PickPosesFor(X_BW * f.centre, X_BW.linear() * g.approach_world, f.radius,
-                                           CorridorMargin(s.map.resolution, s.planner.padding_m));
+                                           VoxelMargin(s.map.resolution, s.planner.padding_m));
       Query query;
       query.fruit = f.id;
       query.X_BT = poses.pre_grasp;

@@ -211,7 +211,7 @@ EpisodeResult RunEpisode(const Scenario& s, int index, std::unique_ptr<Renderer>
       const Fruit& f = orchard.fruits[i];
       const GraspLabel g = GroundTruthGrasp(orchard, start[i], f.radius, BaseCameraPose(s));
       const PickPoses poses = PickPosesFor(X_BW * start[i], X_BW.linear() * g.approach_world, f.radius,
-                                           CorridorMargin(s.map.resolution, s.planner.padding_m));
+                                           VoxelMargin(s.map.resolution, s.planner.padding_m));
       truth.SetObstaclePoints(points, s.map.resolution, {poses.corridor});
       for (const Vector6d& q : ik.Solve(poses.pre_grasp, home)) {
         if (truth.IsValid(q)) reachable[i] = true;
