@@ -126,3 +126,5 @@ add_test(NAME cli.run.a3n_unavailable COMMAND ${EXPECT} 2 "perception.kind: 'a3n
 add_test(NAME cli.run.bad_strategy COMMAND ${EXPECT} 2 "strategy.kind"
          ${POMONA} run ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml --set strategy.kind=random
          --out ${CMAKE_CURRENT_BINARY_DIR}/cli_run_bad)
+add_test(NAME cli.run.unwritable_out COMMAND ${EXPECT} 2 "cannot create output folder"
+         ${POMONA} run ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml --out /proc/pomona_no_such_dir)

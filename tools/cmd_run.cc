@@ -50,8 +50,9 @@ void AddRunCommand(CLI::App& app, int& code) {
       ReportValue(empty, expectations.back().key);  // an unknown key is bad input, before any work
     }
     MakePerception(s.perception, 0);  // an unavailable kind is bad input, before any work
-    std::filesystem::create_directories(opts->out);
     const std::filesystem::path out(opts->out);
+    PrepareOutputPath((out / "report.json").string());
+    if (!opts->record.empty()) PrepareOutputPath((std::filesystem::path(opts->record) / "x").string());
     MotionPlanner::Seed(s.seed);
 
     const bool tty = isatty(STDERR_FILENO);
