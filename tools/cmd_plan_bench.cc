@@ -127,7 +127,7 @@ void AddPlanBenchCommand(CLI::App& app, int& code) {
     const Eigen::Isometry3d X_BW = X_WB.inverse();
     const RobotModel model = LoadUrdfFile(Ur5UrdfPath());
     const Ur5Ik ik;
-    CollisionWorld world(model, s.planner.padding_m);
+    CollisionWorld world(model, s.planner.padding_m, "tool0", s.gripper.open_angle_rad);
     for (const CollisionShape& shape : RobotBaseShapes(X_WB.translation().z(), MastMount(s)).shapes) {
       world.AddShape(shape);
     }

@@ -202,7 +202,7 @@ EpisodeResult RunEpisode(const Scenario& s, int index, std::unique_ptr<Renderer>
   const RobotBase base = RobotBaseShapes(X_WB.translation().z(), MastMount(s));
   std::vector<bool> reachable(orchard.fruits.size(), false);
   {
-    CollisionWorld truth(model, s.planner.padding_m);
+    CollisionWorld truth(model, s.planner.padding_m, "tool0", s.gripper.open_angle_rad);
     for (const CollisionShape& shape : base.shapes) truth.AddShape(shape);
     const std::vector<Eigen::Vector3d> points = ObstaclePointsInBase(orchard, X_WB, 0.5 * s.map.resolution);
     const Eigen::Isometry3d X_BW = X_WB.inverse();
@@ -225,7 +225,6 @@ EpisodeResult RunEpisode(const Scenario& s, int index, std::unique_ptr<Renderer>
   std::unique_ptr<Recorder> recorder;
   if (!options.record_dir.empty()) {
     recorder = std::make_unique<Recorder>(options.record_dir, index, robot, ik, X_WB);
-
     const int every = std::max(1, static_cast<int>(std::lround(s.physics.rate_hz / 10.0)));
     world.SetStepObserver([&recorder, every, n = 0](double) mutable {
       if (n++ % every == 0) recorder->Frame();
