@@ -5,7 +5,9 @@ set -eu
 pomona=$1 scenario=$2 dir=$3
 rm -rf "$dir"
 for run in a b; do
-  "$pomona" run "$scenario" --out "$dir/$run" >/dev/null 2>&1
+  # Planners stop on iterations, not on the clock, so a loaded machine gives the same paths.
+  "$pomona" run "$scenario" --set planner.max_iterations=20000 --set planner.time_limit_s=60 \
+    --out "$dir/$run" >/dev/null 2>&1
 done
 strip() { sed -E 's/"wall_time_s": ?[0-9.e+-]+/"wall_time_s":0/g' "$1"; }
 for f in report.json episodes.jsonl; do
