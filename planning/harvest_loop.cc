@@ -187,7 +187,7 @@ PickAttempt HarvestLoop::Pick(const TrackedFruit& target, int attempt) {
   Execute(transit.path, 1.0);
   Execute(approach.path, kApproachSpeed);
   if (cb_.grasping) cb_.grasping();
-  robot_.SetGripper(true, 0.4);
+  robot_.SetGripper(true, 0.7);  // 0.4 s let more fruit slip (3 episodes: 36 against 38 harvested)
   // Pull back along the approach line, the wrist turning by kTwistAngle on the way.
   std::vector<Vector6d> back(approach.path.rbegin(), approach.path.rend());
   for (size_t k = 0; k < back.size(); ++k) back[k][5] += kTwistAngle * k / std::max<size_t>(1, back.size() - 1);
