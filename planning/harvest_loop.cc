@@ -15,7 +15,6 @@ constexpr double kNeighbourhood = 0.3;   // m, obstacle points handed to the gra
 constexpr double kMapMargin = 0.35;      // m beyond the reach that the map keeps
 constexpr double kApproachSpeed = 0.5;   // fraction of the joint limits on the final approach
 constexpr double kPullSpeed = 1.0;       // and on the pull
-constexpr double kCarrySpeed = 0.6;      // and with a fruit in the hand
 constexpr double kClusterRadius = 0.15;  // m, fruit this close to the target are its cluster
 constexpr double kShoulderHeight = 0.089159;  // m, UR5 d1 (FACTS: UR5)
 
@@ -122,12 +121,20 @@ PlannerOptions HarvestLoop::Options() const {
   return o;
 }
 
-std::string HarvestLoop::MoveToPose(const Eigen::Isometry3d& X_BT, const std::vector<AllowedRegion>& allowed,
-                                    double speed) {
+std::string HarvestLoop::MoveToPose(const Eigen::Isometry3d& X_BT, const std::vector<AllowedRegion>& allowed) {
   world_.SetObstaclePoints(ObstaclesInBase(), s_.map.resolution, allowed, FruitInBase());
-  const PlanResult r = planner_.PlanToPose(Vector6d(robot_.JointPositions()), X_BT, Options());
+  const Vector6d q0 = robot_.JointPositions();
+  // The nearest collision-free IK solution first (a path to a far one, e.g. with the wrist
+  // flipped, is long), then all of them.
+  PlanResult r;
+  for (const Vector6d& g : ik_.Solve(X_BT, q0)) {
+    if (!world_.IsValid(g)) continue;
+    r = planner_.PlanToConfigurations(q0, {g}, Options());
+    break;
+  }
+  if (!r.ok()) r = planner_.PlanToPose(q0, X_BT, Options());
   if (!r.ok()) return std::string(ToString(r.status)) + ": " + r.detail;
-  Execute(r.path, speed);
+  Execute(r.path, 1.0);
   return "";
 }
 
@@ -207,7 +214,7 @@ PickAttempt HarvestLoop::Pick(const TrackedFruit& target, int attempt) {
   std::string to_bin;
   for (double side : {0.0, 0.5, -0.5}) {
     const Eigen::Vector3d over(bin.center().x() + side * 0.5 * bin.sizes().x(), bin.center().y(), bin.max().z() + 0.12);
-    to_bin = MoveToPose(GraspToolPose(over, -Eigen::Vector3d::UnitZ()), {poses.corridor}, kCarrySpeed);
+    to_bin = MoveToPose(GraspToolPose(over, -Eigen::Vector3d::UnitZ()), {poses.corridor});
     if (to_bin.empty()) break;
   }
   if (!to_bin.empty()) out.detail = "no path to the bin (" + to_bin + "); released where it was";

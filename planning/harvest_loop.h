@@ -22,7 +22,8 @@
 // oracle: 35 harvested against 32 lowest first). A pick: plan to the pre-grasp pose (every
 // collision-free IK solution a goal, the target and its approach corridor allowed), straight
 // approach, close, pull back along the approach twisting the wrist by 45 deg on the way, then with the fruit
-// attached plan to a pose over the bin and open. A target whose planning fails is tried again
+// attached plan to a pose over the bin and open (moves to a pose plan to its nearest
+// collision-free IK solution first, then to any). A target whose planning fails is tried again
 // (strategy.max_attempts in all), from the arm's side: the approach turned by up to 45 deg
 // towards the line from the shoulder to the fruit; one that was grasped at, or has run out of
 // tries, is closed in the tracker.
@@ -90,8 +91,7 @@ class HarvestLoop {
   void Observe(const RgbdFrame& frame, const Vector6d& q_capture);
   PlannerOptions Options() const;
   // Plans and moves; returns "" or what stopped it.
-  std::string MoveToPose(const Eigen::Isometry3d& X_BT, const std::vector<AllowedRegion>& allowed = {},
-                         double speed = 1.0);
+  std::string MoveToPose(const Eigen::Isometry3d& X_BT, const std::vector<AllowedRegion>& allowed = {});
   std::string MoveTo(const Vector6d& q);
   void Execute(const std::vector<Vector6d>& path, double speed);
   PickAttempt Pick(const TrackedFruit& target, int attempt);
