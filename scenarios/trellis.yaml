@@ -16,3 +16,6 @@ orchard:
 robot:
   row_distance_m: 0.6
   arm_height_m: 1.2
+map:
+  # As in paper_fankhauser: 2 cm leaves leave the gripper its gaps between fruit, spurs and wires.
+  resolution: 0.02

@@ -15,3 +15,6 @@ orchard:
     per_tree: 35
 robot:
   row_distance_m: 0.8
+map:
+  # As in paper_fankhauser: 2 cm leaves leave the gripper its gaps between fruit, spurs and wires.
+  resolution: 0.02
