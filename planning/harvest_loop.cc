@@ -195,9 +195,9 @@ PickAttempt HarvestLoop::Pick(const TrackedFruit& target, int attempt) {
   Execute(approach.path, kApproachSpeed);
   if (cb_.grasping) cb_.grasping();
   robot_.SetGripper(true, 0.7);  // 0.4 s let more fruit slip (3 episodes: 36 against 38 harvested)
-  // Pull back along the approach line, the wrist turning by kTwistAngle on the way.
+  // Pull straight back along the approach line. (Twisting the wrist by 45 deg on the way
+  // knocked more neighbours off: 97 against 101 of 153 reachable fruit, 10 episodes, oracle.)
   std::vector<Vector6d> back(approach.path.rbegin(), approach.path.rend());
-  for (size_t k = 0; k < back.size(); ++k) back[k][5] += kTwistAngle * k / std::max<size_t>(1, back.size() - 1);
   back.front() = robot_.JointPositions();
   Execute(back, kPullSpeed);
 

@@ -21,7 +21,7 @@
 // ascending: the fruit in front are out of the way before the arm reaches deeper (3 episodes,
 // oracle: 35 harvested against 32 lowest first). A pick: plan to the pre-grasp pose (every
 // collision-free IK solution a goal, the target and its approach corridor allowed), straight
-// approach, close, pull back along the approach twisting the wrist by 45 deg on the way, then with the fruit
+// approach, close, pull straight back along the approach, then with the fruit
 // attached plan to a pose over the bin and open (moves to a pose plan to its nearest
 // collision-free IK solution first, then to any). A target whose planning fails is tried again
 // (strategy.max_attempts in all), from the arm's side: the approach turned by up to 45 deg

@@ -12,7 +12,6 @@ namespace pomona {
 
 constexpr double kPreGraspDistance = 0.15;  // m from the grasp pose back along the approach
 constexpr double kPalmToFruit = 0.035;      // m, flange to the fruit's surface when grasped
-constexpr double kTwistAngle = M_PI / 4.0;  // rad the wrist turns before the pull
 
 // Tool (flange) pose with its z axis along `approach` and its x axis as far down as it can
 // point, so that no finger sits over the stem.

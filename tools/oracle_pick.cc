@@ -8,6 +8,8 @@
 namespace pomona {
 namespace {
 
+constexpr double kTwistAngle = M_PI / 4.0;  // rad the wrist turns before the pull
+
 constexpr double kCartesianSpeed = 0.1;  // m/s on straight-line segments
 
 Eigen::VectorXd Vec(const Vector6d& v) { return Eigen::VectorXd(v); }
