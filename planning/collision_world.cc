@@ -281,6 +281,14 @@ void CollisionWorld::AddShape(const CollisionShape& shape) {
   if (Geometry g = MakeGeometry(shape, 0.0)) impl_->boxes.emplace_back(g, shape.X_LS);
 }
 
+void CollisionWorld::AddRobotSurroundings(const RobotBase& base, double arm_height) {
+  for (const CollisionShape& shape : base.shapes) AddShape(shape);
+  CollisionShape ground;
+  ground.X_LS = Eigen::Isometry3d(Eigen::Translation3d(0, 0, -arm_height - 0.05));
+  ground.size = Eigen::Vector3d(20, 20, 0.1);
+  AddShape(ground);
+}
+
 void CollisionWorld::AttachSphere(double radius, const Eigen::Vector3d& offset) {
   Impl& m = *impl_;
   m.attached = {};

@@ -47,6 +47,8 @@ class CollisionWorld {
   // A known object of the robot's world (a box, cylinder or sphere; its X_LS is its pose in B),
   // e.g. the parts of RobotBaseShapes or the ground.
   void AddShape(const CollisionShape& shape);
+  // The robot's own world: the static parts of `base` and the ground `arm_height` m below B.
+  void AddRobotSurroundings(const RobotBase& base, double arm_height);
   // A grasped fruit: a sphere of `radius` at `offset` in the arm tip's frame, checked as part of
   // the robot (against obstacles, not against the gripper). radius 0 detaches it.
   void AttachSphere(double radius, const Eigen::Vector3d& offset);

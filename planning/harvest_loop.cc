@@ -16,7 +16,6 @@ constexpr double kMapMargin = 0.35;      // m beyond the reach that the map keep
 constexpr double kApproachSpeed = 0.5;   // fraction of the joint limits on the final approach
 constexpr double kPullSpeed = 1.0;       // and on the pull
 constexpr double kClusterRadius = 0.15;  // m, fruit this close to the target are its cluster
-constexpr double kShoulderHeight = 0.089159;  // m, UR5 d1 (FACTS: UR5)
 
 }  // namespace
 
@@ -28,16 +27,16 @@ HarvestLoop::HarvestLoop(Robot& robot, Detector& detector, GraspEstimator& estim
       ik_(ik),
       s_(s),
       setup_(setup),
+      X_BW_(setup.X_WB.inverse()),
+      shoulder_B_(0.0, 0.0, ik.dh().d1),
+      shoulder_W_(setup.X_WB * shoulder_B_),
+      options_(PlannerOptions::From(s.planner)),
       world_(model, s.planner.padding_m, "tool0", s.gripper.open_angle_rad),
       planner_(world_, ik),
       map_(s.map.resolution, s.map.max_range_m, s.map.min_points),
       vmax_(6),
       amax_(6) {
-  for (const CollisionShape& shape : setup_.base.shapes) world_.AddShape(shape);
-  CollisionShape ground;
-  ground.X_LS = Eigen::Isometry3d(Eigen::Translation3d(0, 0, -setup_.X_WB.translation().z() - 0.05));
-  ground.size = Eigen::Vector3d(20, 20, 0.1);
-  world_.AddShape(ground);
+  world_.AddRobotSurroundings(setup_.base, setup_.X_WB.translation().z());
   const KinematicChain arm = model.Chain(model.root(), "tool0");
   for (int k = 0; k < 6; ++k) {
     vmax_[k] = arm.joints[arm.moving[k]]->velocity;
@@ -46,14 +45,12 @@ HarvestLoop::HarvestLoop(Robot& robot, Detector& detector, GraspEstimator& estim
 }
 
 bool HarvestLoop::InReach(const Eigen::Vector3d& p_W) const {
-  const Eigen::Vector3d shoulder = setup_.X_WB * Eigen::Vector3d(0, 0, kShoulderHeight);
-  return (p_W - shoulder).norm() <= s_.robot.reach_m;
+  return (p_W - shoulder_W_).norm() <= s_.robot.reach_m;
 }
 
 std::vector<Eigen::Vector3d> HarvestLoop::ObstaclesInBase() const {
-  const Eigen::Isometry3d X_BW = setup_.X_WB.inverse();
   std::vector<Eigen::Vector3d> out = map_.OccupiedCentres();
-  for (Eigen::Vector3d& p : out) p = X_BW * p;
+  for (Eigen::Vector3d& p : out) p = X_BW_ * p;
   // Where the robot is now is free, whatever noise or a swinging branch left in the map.
   return world_.RemoveRobotPoints(robot_.JointPositions(), out, VoxelMargin(s_.map.resolution, s_.planner.padding_m));
 }
@@ -62,12 +59,10 @@ void HarvestLoop::Observe(const RgbdFrame& frame, const Vector6d& q) {
   if (cb_.frame) cb_.frame(frame);
   const std::vector<Detection> fruit = detector_.Detect(frame);
   // Obstacles: 1 cm points within the map's reach, without the robot's own shapes.
-  const Eigen::Vector3d shoulder = setup_.X_WB * Eigen::Vector3d(0, 0, kShoulderHeight);
   Points obstacles = Neighbourhood(
       VoxelDownsample(BackProject(frame, detector_.ObstaclePixels(frame, fruit, s_.map.ignore_foliage)), 0.01),
-      shoulder, s_.robot.reach_m + kMapMargin);
-  const Eigen::Isometry3d X_BW = setup_.X_WB.inverse();
-  for (Eigen::Vector3d& p : obstacles) p = X_BW * p;
+      shoulder_W_, s_.robot.reach_m + kMapMargin);
+  for (Eigen::Vector3d& p : obstacles) p = X_BW_ * p;
   obstacles = world_.RemoveRobotPoints(q, obstacles, 0.03);
   for (Eigen::Vector3d& p : obstacles) p = setup_.X_WB * p;
   map_.Insert(obstacles, frame.X_WC.translation());
@@ -101,24 +96,14 @@ std::vector<Eigen::Vector3d> HarvestLoop::FruitInBase(int except) const {
   // The fruit still hanging block the arm as wood does (an arm or gripper swinging through them
   // knocks them off), even in a pick's corridor: the leaf at each one's centre (a soft finger may
   // brush the rest of a neighbour).
-  const Eigen::Isometry3d X_BW = setup_.X_WB.inverse();
   std::vector<Eigen::Vector3d> out;
   for (const TrackedFruit& t : tracker_.tracks()) {
     if (t.id == except || picked_.count(t.id)) continue;
     // The target's own cluster is left to the corridor: its fingers part them.
     if (target && (t.best.centre_W - target->best.centre_W).norm() < kClusterRadius) continue;
-    out.push_back(X_BW * t.best.centre_W);
+    out.push_back(X_BW_ * t.best.centre_W);
   }
   return world_.RemoveRobotPoints(robot_.JointPositions(), out, VoxelMargin(s_.map.resolution, s_.planner.padding_m));
-}
-
-PlannerOptions HarvestLoop::Options() const {
-  PlannerOptions o;
-  o.name = s_.planner.name;
-  o.time_limit_s = s_.planner.time_limit_s;
-  o.max_iterations = s_.planner.max_iterations;
-  if (s_.planner.range > 0.0) o.params["range"] = std::to_string(s_.planner.range);
-  return o;
 }
 
 std::string HarvestLoop::MoveToPose(const Eigen::Isometry3d& X_BT, const std::vector<AllowedRegion>& allowed) {
@@ -129,10 +114,10 @@ std::string HarvestLoop::MoveToPose(const Eigen::Isometry3d& X_BT, const std::ve
   PlanResult r;
   for (const Vector6d& g : ik_.Solve(X_BT, q0)) {
     if (!world_.IsValid(g)) continue;
-    r = planner_.PlanToConfigurations(q0, {g}, Options());
+    r = planner_.PlanToConfigurations(q0, {g}, options_);
     break;
   }
-  if (!r.ok()) r = planner_.PlanToPose(q0, X_BT, Options());
+  if (!r.ok()) r = planner_.PlanToPose(q0, X_BT, options_);
   if (!r.ok()) return std::string(ToString(r.status)) + ": " + r.detail;
   Execute(r.path, 1.0);
   return "";
@@ -140,7 +125,7 @@ std::string HarvestLoop::MoveToPose(const Eigen::Isometry3d& X_BT, const std::ve
 
 std::string HarvestLoop::MoveTo(const Vector6d& q) {
   world_.SetObstaclePoints(ObstaclesInBase(), s_.map.resolution, {}, FruitInBase());
-  const PlanResult r = planner_.PlanToConfigurations(Vector6d(robot_.JointPositions()), {q}, Options());
+  const PlanResult r = planner_.PlanToConfigurations(Vector6d(robot_.JointPositions()), {q}, options_);
   if (!r.ok()) return std::string(ToString(r.status)) + ": " + r.detail;
   Execute(r.path, 1.0);
   return "";
@@ -151,14 +136,13 @@ PickAttempt HarvestLoop::Pick(const TrackedFruit& target, int attempt) {
   out.track = target.id;
   out.attempt = attempt;
   out.estimate = target.best;
-  const Eigen::Isometry3d X_BW = setup_.X_WB.inverse();
   const GraspEstimate& e = target.best;
-  const Eigen::Vector3d c = X_BW * e.centre_W;
-  Eigen::Vector3d a = X_BW.linear() * e.approach_W;
+  const Eigen::Vector3d c = X_BW_ * e.centre_W;
+  Eigen::Vector3d a = X_BW_.linear() * e.approach_W;
   if (attempt > 1) {
     // A retry comes from the arm's side: the approach turned towards the line from the
     // shoulder to the fruit, by at most kApproachCone, which keeps the wrist out of the canopy.
-    const Eigen::Vector3d from_arm = (c - Eigen::Vector3d(0, 0, kShoulderHeight)).normalized();
+    const Eigen::Vector3d from_arm = (c - shoulder_B_).normalized();
     const double angle = std::acos(std::clamp(a.dot(from_arm), -1.0, 1.0));
     if (angle > 1e-6) {
       const Eigen::Vector3d axis = a.cross(from_arm).normalized();
@@ -174,7 +158,7 @@ PickAttempt HarvestLoop::Pick(const TrackedFruit& target, int attempt) {
   // Near the approach line (after a local view along it): straight in, else plan.
   PlanResult transit;
   if ((ik_.Forward(q0).translation() - pre.translation()).norm() < 0.4) transit = planner_.CartesianSegment(q0, pre);
-  if (!transit.ok()) transit = planner_.PlanToPose(q0, pre, Options());
+  if (!transit.ok()) transit = planner_.PlanToPose(q0, pre, options_);
   if (!transit.ok()) {
     out.status = transit.status == PlanStatus::kNoIk || transit.status == PlanStatus::kGoalInCollision
                      ? "no_ik"
@@ -242,7 +226,6 @@ void HarvestLoop::Run(const Callbacks& cb) {
     Observe(robot_.Capture("base"), robot_.JointPositions());
   }
 
-  const Eigen::Vector3d shoulder = setup_.X_WB * Eigen::Vector3d(0, 0, kShoulderHeight);
   std::map<int, int> tries;
   for (std::vector<const TrackedFruit*> open = tracker_.open(); !open.empty(); open = tracker_.open()) {
     if (cb_.clock && cb_.clock() > s_.strategy.episode_time_limit_s) {
@@ -250,7 +233,7 @@ void HarvestLoop::Run(const Callbacks& cb) {
       break;
     }
     auto key = [&](const TrackedFruit* t) {
-      const Eigen::Vector3d d = t->best.centre_W - shoulder;
+      const Eigen::Vector3d d = t->best.centre_W - shoulder_W_;
       return std::hypot(d.x(), d.y()) + 0.3 * d.z();
     };
     const TrackedFruit* next = *std::min_element(
@@ -262,9 +245,8 @@ void HarvestLoop::Run(const Callbacks& cb) {
       // off) or was never one: it is closed as lost.
       const GraspEstimate g = next->best;
       const int seen_before = next->observations;
-      const Eigen::Isometry3d X_BW = setup_.X_WB.inverse();
-      const Eigen::Vector3d a = X_BW.linear() * g.approach_W;
-      const Eigen::Vector3d view = X_BW * g.centre_W - a * s_.strategy.view_distance_m;
+      const Eigen::Vector3d a = X_BW_.linear() * g.approach_W;
+      const Eigen::Vector3d view = X_BW_ * g.centre_W - a * s_.strategy.view_distance_m;
       if (MoveToPose(GraspToolPose(view, a)).empty()) {
         Observe(robot_.Capture("wrist"), robot_.JointPositions());
         if (tracker_.Find(id)->observations == seen_before) {

@@ -89,7 +89,6 @@ class HarvestLoop {
 
  private:
   void Observe(const RgbdFrame& frame, const Vector6d& q_capture);
-  PlannerOptions Options() const;
   // Plans and moves; returns "" or what stopped it.
   std::string MoveToPose(const Eigen::Isometry3d& X_BT, const std::vector<AllowedRegion>& allowed = {});
   std::string MoveTo(const Vector6d& q);
@@ -105,6 +104,9 @@ class HarvestLoop {
   const Ur5Ik& ik_;
   const Scenario& s_;
   HarvestSetup setup_;
+  Eigen::Isometry3d X_BW_;
+  Eigen::Vector3d shoulder_B_, shoulder_W_;  // the shoulder joint's centre (d1 above B)
+  PlannerOptions options_;                   // from planner.*
   CollisionWorld world_;
   MotionPlanner planner_;
   WorkspaceMap map_;

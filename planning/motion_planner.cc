@@ -112,6 +112,15 @@ bool MotionPlanner::SegmentValid(const Vector6d& a, const Vector6d& b) const {
   return true;
 }
 
+PlannerOptions PlannerOptions::From(const PlannerConfig& c) {
+  PlannerOptions o;
+  o.name = c.name;
+  o.time_limit_s = c.time_limit_s;
+  o.max_iterations = c.max_iterations;
+  if (c.range > 0.0) o.params["range"] = std::to_string(c.range);
+  return o;
+}
+
 PlanResult MotionPlanner::PlanToPose(const Vector6d& start, const Eigen::Isometry3d& X_BT,
                                      const PlannerOptions& options) const {
   const std::vector<Vector6d> goals = ik_.Solve(X_BT, start);

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "common/scenario.h"
 #include "planning/collision_world.h"
 #include "planning/ur5_ik.h"
 
@@ -36,6 +37,9 @@ struct PlannerOptions {
   std::map<std::string, std::string> params;  // OMPL planner parameters, e.g. {"range", "0.5"}
   bool simplify = true;             // shortcut and smooth the path
   double interpolation_step_rad = 0.05;  // largest joint step between output waypoints
+
+  // The scenario's planner.* keys: name, limits and, when set, the extension range.
+  static PlannerOptions From(const PlannerConfig& config);
 };
 
 struct PlanResult {

@@ -128,13 +128,7 @@ void AddPlanBenchCommand(CLI::App& app, int& code) {
     const RobotModel model = LoadUrdfFile(Ur5UrdfPath());
     const Ur5Ik ik;
     CollisionWorld world(model, s.planner.padding_m, "tool0", s.gripper.open_angle_rad);
-    for (const CollisionShape& shape : RobotBaseShapes(X_WB.translation().z(), MastMount(s)).shapes) {
-      world.AddShape(shape);
-    }
-    CollisionShape ground;
-    ground.X_LS = Eigen::Isometry3d(Eigen::Translation3d(0, 0, -X_WB.translation().z() - 0.05));
-    ground.size = Eigen::Vector3d(20, 20, 0.1);
-    world.AddShape(ground);
+    world.AddRobotSurroundings(RobotBaseShapes(X_WB.translation().z(), MastMount(s)), X_WB.translation().z());
     const std::vector<Eigen::Vector3d> points =
         ObstaclePointsInBase(orchard, X_WB, 0.5 * s.map.resolution);
     const MotionPlanner planner(world, ik);
@@ -170,10 +164,9 @@ void AddPlanBenchCommand(CLI::App& app, int& code) {
       queries.push_back(query);
     }
 
-    PlannerOptions base_options;
-    base_options.time_limit_s = opts->time_limit_s > 0 ? opts->time_limit_s : s.planner.time_limit_s;
-    base_options.max_iterations = opts->max_iterations > 0 ? opts->max_iterations : s.planner.max_iterations;
-    if (s.planner.range > 0.0) base_options.params["range"] = std::to_string(s.planner.range);
+    PlannerOptions base_options = PlannerOptions::From(s.planner);
+    if (opts->time_limit_s > 0) base_options.time_limit_s = opts->time_limit_s;
+    if (opts->max_iterations > 0) base_options.max_iterations = opts->max_iterations;
     std::map<std::string, PlannerStats> stats;
     ProgressBar bar("plan-bench", "queries");
     for (size_t qi = 0; qi < queries.size(); ++qi) {

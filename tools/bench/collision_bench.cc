@@ -9,6 +9,7 @@
 #include "planning/collision_world.h"
 #include "planning/urdf_loader.h"
 #include "sim/orchard_generator.h"
+#include "tools/bench/scenario_bench.h"
 #include "tools/oracle_pick.h"
 #include "tools/scene_points.h"
 
@@ -41,10 +42,4 @@ void BM_IsValid(benchmark::State& state) {
 
 BENCHMARK(BM_IsValid)->MinTime(2.0);
 
-int main(int argc, char** argv) {
-  benchmark::Initialize(&argc, argv);
-  if (argc > 1) g_scenario = argv[1];
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}
+int main(int argc, char** argv) { return pomona::RunScenarioBenchmarks(argc, argv, g_scenario); }

@@ -13,6 +13,7 @@
 #include "common/scenario.h"
 #include "sim/orchard_generator.h"
 #include "sim/world.h"
+#include "tools/bench/scenario_bench.h"
 
 namespace {
 
@@ -39,10 +40,4 @@ void BM_Physics(benchmark::State& state, bool sleeping) {
 BENCHMARK_CAPTURE(BM_Physics, awake, false)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 BENCHMARK_CAPTURE(BM_Physics, sleeping, true)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 
-int main(int argc, char** argv) {
-  benchmark::Initialize(&argc, argv);
-  if (argc > 1) g_scenario = argv[1];
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}
+int main(int argc, char** argv) { return pomona::RunScenarioBenchmarks(argc, argv, g_scenario); }

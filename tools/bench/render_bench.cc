@@ -16,6 +16,7 @@
 #include "sim/labels.h"
 #include "sim/orchard_generator.h"
 #include "sim/renderer.h"
+#include "tools/bench/scenario_bench.h"
 
 namespace {
 
@@ -82,10 +83,4 @@ BENCHMARK(BM_Render)->Unit(benchmark::kMillisecond)->MinTime(3.0)->UseRealTime()
 BENCHMARK(BM_Noise)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_Labels)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
-int main(int argc, char** argv) {
-  benchmark::Initialize(&argc, argv);
-  if (argc > 1) g_scenario = argv[1];
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}
+int main(int argc, char** argv) { return pomona::RunScenarioBenchmarks(argc, argv, g_scenario); }
