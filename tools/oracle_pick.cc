@@ -114,8 +114,9 @@ PickResult OraclePick(World& world, SimRobot& robot, const Ur5Ik& ik, const Orch
   const Eigen::Vector3d centre = world.FruitPosition(index);
   const GraspLabel grasp = GroundTruthGrasp(orchard, centre, f.radius, BaseCameraPose(s));
   const Eigen::Vector3d a = grasp.approach_world;
-  const Eigen::Isometry3d grasp_pose = GraspToolPose(centre - a * (f.radius + kPalmToFruit), a);
-  const Eigen::Isometry3d pre_grasp = GraspToolPose(grasp_pose.translation() - a * kPreGraspDistance, a);
+  const PickPoses poses = PickPosesFor(centre, a, f.radius, 0.0);  // no planner: no corridor
+  const Eigen::Isometry3d& grasp_pose = poses.grasp;
+  const Eigen::Isometry3d& pre_grasp = poses.pre_grasp;
   const Eigen::Isometry3d X_BW = robot.base_pose().inverse();
   const std::vector<Vector6d> pre = ik.Solve(X_BW * pre_grasp, Vec6(robot.JointPositions()));
   if (pre.empty()) return finish("no_ik");
