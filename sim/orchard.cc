@@ -61,11 +61,17 @@ Eigen::Vector3d ArmShoulder(const RobotConfig& robot) {
   return Eigen::Vector3d(robot.x_m, -robot.row_distance_m, robot.arm_height_m + kUr5D1);
 }
 
-int FruitWithinReach(const Orchard& orchard, const RobotConfig& robot) {
+std::vector<int> FruitIndicesWithinReach(const Orchard& orchard, const RobotConfig& robot) {
   const Eigen::Vector3d shoulder = ArmShoulder(robot);
-  int n = 0;
-  for (const Fruit& f : orchard.fruits) n += (f.centre - shoulder).norm() <= robot.reach_m;
-  return n;
+  std::vector<int> out;
+  for (size_t i = 0; i < orchard.fruits.size(); ++i) {
+    if ((orchard.fruits[i].centre - shoulder).norm() <= robot.reach_m) out.push_back(static_cast<int>(i));
+  }
+  return out;
+}
+
+int FruitWithinReach(const Orchard& orchard, const RobotConfig& robot) {
+  return static_cast<int>(FruitIndicesWithinReach(orchard, robot).size());
 }
 
 }  // namespace pomona

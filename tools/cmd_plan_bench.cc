@@ -143,12 +143,7 @@ void AddPlanBenchCommand(CLI::App& app, int& code) {
     for (int k = 0; k < 6; ++k) vmax[k] = M_PI;  // UR5: 180 deg/s and 180 deg/s^2 (FACTS)
 
     // Seeded queries: fruit within the arm's reach, pre-grasp along the ground-truth approach.
-    std::vector<int> candidates;
-    for (size_t i = 0; i < orchard.fruits.size(); ++i) {
-      if ((orchard.fruits[i].centre - ArmShoulder(s.robot)).norm() <= s.robot.reach_m) {
-        candidates.push_back(static_cast<int>(i));
-      }
-    }
+    const std::vector<int> candidates = FruitIndicesWithinReach(orchard, s.robot);
     if (candidates.empty()) throw std::invalid_argument("no fruit within the arm's reach in this scenario");
     Rng rng(s.seed, "plan_bench");
     std::vector<Query> queries;

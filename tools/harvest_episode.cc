@@ -187,14 +187,9 @@ EpisodeResult RunEpisode(const Scenario& s, int index, std::unique_ptr<Renderer>
   robot.SetCameras(renderer.get(), IntrinsicsOf(s.cameras.base), BaseCameraPose(s), IntrinsicsOf(s.cameras.wrist));
 
   // The fruit in the workspace, where they hang now, and how the base camera sees them.
-  std::vector<int> workspace;
+  const std::vector<int> workspace = FruitIndicesWithinReach(orchard, s.robot);
   std::vector<Eigen::Vector3d> start(orchard.fruits.size());
-  for (size_t i = 0; i < orchard.fruits.size(); ++i) {
-    start[i] = world.FruitPosition(static_cast<int>(i));
-    if ((orchard.fruits[i].centre - ArmShoulder(s.robot)).norm() <= s.robot.reach_m) {
-      workspace.push_back(static_cast<int>(i));
-    }
-  }
+  for (size_t i = 0; i < orchard.fruits.size(); ++i) start[i] = world.FruitPosition(static_cast<int>(i));
   std::map<int, FruitLabel> base_view;
   for (const FruitLabel& l : LabelFrame(robot.Capture("base"), orchard, start)) base_view[l.id - 1] = l;
 
