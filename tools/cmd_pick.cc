@@ -58,10 +58,7 @@ void AddPickCommand(CLI::App& app, int& code) {
     std::unique_ptr<Renderer> renderer;
     if (!opts->render.empty()) {
       renderer = std::make_unique<Renderer>();
-      renderer->SetScene(orchard);
-      renderer->SetLighting(MakeLighting(s.render));
-      robot.SetCameras(renderer.get(), IntrinsicsOf(s.cameras.base), BaseCameraPose(s),
-                       IntrinsicsOf(s.cameras.wrist));
+      SetScenarioCameras(robot, *renderer, orchard, s);
       std::filesystem::create_directories(opts->render);
     }
     int harvested = 0;

@@ -182,9 +182,7 @@ EpisodeResult RunEpisode(const Scenario& s, int index, std::unique_ptr<Renderer>
   SimRobot robot(world, model, X_WB, s.gripper, HomeConfiguration(ik), MastMount(s));
   world.Step(static_cast<int>(0.5 * s.physics.rate_hz));
   if (!renderer) renderer = std::make_unique<Renderer>();
-  renderer->SetScene(orchard);
-  renderer->SetLighting(MakeLighting(s.render));
-  robot.SetCameras(renderer.get(), IntrinsicsOf(s.cameras.base), BaseCameraPose(s), IntrinsicsOf(s.cameras.wrist));
+  SetScenarioCameras(robot, *renderer, orchard, s);
 
   // The fruit in the workspace, where they hang now, and how the base camera sees them.
   const std::vector<int> workspace = FruitIndicesWithinReach(orchard, s.robot);

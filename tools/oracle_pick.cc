@@ -4,6 +4,7 @@
 
 #include "sim/camera_rig.h"
 #include "sim/labels.h"
+#include "sim/renderer.h"
 
 namespace pomona {
 namespace {
@@ -78,6 +79,12 @@ Eigen::Isometry3d ArmBasePose(const Scenario& s) {
   Eigen::Isometry3d X = RobotBasePose(s.robot);
   X.translation().z() = s.robot.arm_height_m;
   return X;
+}
+
+void SetScenarioCameras(SimRobot& robot, Renderer& renderer, const Orchard& orchard, const Scenario& s) {
+  renderer.SetScene(orchard);
+  renderer.SetLighting(MakeLighting(s.render));
+  robot.SetCameras(&renderer, IntrinsicsOf(s.cameras.base), BaseCameraPose(s), IntrinsicsOf(s.cameras.wrist));
 }
 
 Eigen::Vector3d MastMount(const Scenario& s) {

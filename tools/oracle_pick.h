@@ -47,6 +47,9 @@ struct PickResult {
 Eigen::Isometry3d ArmBasePose(const Scenario& scenario);
 // The base camera's mount as SimRobot takes it (cameras.base.mount_xyz_m).
 Eigen::Vector3d MastMount(const Scenario& scenario);
+// Gives `robot` its cameras as the scenario has them, rendered by `renderer` showing `orchard`
+// under the scenario's lighting.
+void SetScenarioCameras(SimRobot& robot, Renderer& renderer, const Orchard& orchard, const Scenario& scenario);
 
 // Picks fruit `index` (Orchard::fruits) with `robot` in `world`; the robot starts where it is.
 // `on_phase` (optional) is called with "pre_grasp", "grasped" and "released".
