@@ -96,6 +96,14 @@ struct StemConfig {
   // Bending moment at the abscission layer that detaches a fruit on its own; a lift bends the
   // stem there, which is why lift-and-twist needs less force than a straight pull (unconfirmed).
   Interval bend_threshold_nm{0.3, 0.6};
+  // The stem is a hinge at the abscission point: a fruit pushed sideways swings on it against a
+  // weak spring (and gravity) until the stem lies bent over at bend_limit_deg; only a push
+  // beyond that stop loads the abscission layer in bending (unconfirmed).
+  double bend_limit_deg = 45.0;
+  double bend_stiffness_nm_per_rad = 0.05;
+  // Torsional stiffness: the twist threshold is reached after twist_threshold / this radians
+  // (a brushed fruit turns a little on its stem instead of snapping off at the first touch).
+  double twist_stiffness_nm_per_rad = 0.5;
 
   template <class V>
   void Visit(V& v) {
@@ -104,6 +112,9 @@ struct StemConfig {
     v.Field("pull_threshold_n", pull_threshold_n, Range{0.1, 500.0});
     v.Field("twist_threshold_nm", twist_threshold_nm, Range{0.001, 50.0});
     v.Field("bend_threshold_nm", bend_threshold_nm, Range{0.001, 50.0});
+    v.Field("bend_limit_deg", bend_limit_deg, Range{0.0, 85.0});
+    v.Field("bend_stiffness_nm_per_rad", bend_stiffness_nm_per_rad, Range{0.0, 100.0});
+    v.Field("twist_stiffness_nm_per_rad", twist_stiffness_nm_per_rad, Range{0.0, 100.0});
   }
 };
 

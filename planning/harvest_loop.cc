@@ -16,6 +16,7 @@ constexpr double kMapMargin = 0.35;      // m beyond the reach that the map keep
 constexpr double kApproachSpeed = 0.5;   // fraction of the joint limits on the final approach
 constexpr double kPullSpeed = 1.0;       // and on the pull
 constexpr double kClusterRadius = 0.15;  // m, fruit this close to the target are its cluster
+constexpr double kTwistAngle = M_PI / 2.0;  // rad the wrist turns during the pull
 
 }  // namespace
 
@@ -179,9 +180,10 @@ PickAttempt HarvestLoop::Pick(const TrackedFruit& target, int attempt) {
   Execute(approach.path, kApproachSpeed);
   if (cb_.grasping) cb_.grasping();
   robot_.SetGripper(true, 0.7);  // 0.4 s let more fruit slip (3 episodes: 36 against 38 harvested)
-  // Pull straight back along the approach line. (Twisting the wrist by 45 deg on the way
-  // knocked more neighbours off: 97 against 101 of 153 reachable fruit, 10 episodes, oracle.)
+  // Pull back along the approach line, the wrist turning by kTwistAngle on the way.
   std::vector<Vector6d> back(approach.path.rbegin(), approach.path.rend());
+  const double twist = back.front()[5] > 0.0 ? -kTwistAngle : kTwistAngle;  // towards mid-range
+  for (size_t k = 0; k < back.size(); ++k) back[k][5] += twist * k / std::max<size_t>(1, back.size() - 1);
   back.front() = robot_.JointPositions();
   Execute(back, kPullSpeed);
 

@@ -51,6 +51,9 @@ struct Fruit {
   double pull_threshold_n = 0.0;               // stem tension that detaches on its own
   double twist_threshold_nm = 0.0;             // torque about the stem that detaches on its own
   double bend_threshold_nm = 0.0;              // bending moment at the anchor that detaches alone
+  double bend_limit_rad = 0.0;                 // free swing of the stem at the anchor, each way
+  double bend_stiffness_nm_per_rad = 0.0;      // of that swing
+  double twist_stiffness_nm_per_rad = 0.0;     // about the stem; 0: twist is locked
   FruitColour colour_class = FruitColour::kRed;
   Eigen::Vector3f colour = Eigen::Vector3f::Zero();       // dominant skin colour
 };

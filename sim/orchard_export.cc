@@ -58,6 +58,9 @@ json OrchardToJson(const Orchard& o) {
                       {"pull_threshold_n", f.pull_threshold_n},
                       {"twist_threshold_nm", f.twist_threshold_nm},
                       {"bend_threshold_nm", f.bend_threshold_nm},
+                      {"bend_limit_rad", f.bend_limit_rad},
+                      {"bend_stiffness_nm_per_rad", f.bend_stiffness_nm_per_rad},
+                      {"twist_stiffness_nm_per_rad", f.twist_stiffness_nm_per_rad},
                       {"colour_class", ToString(f.colour_class)},
                       {"colour", Vec(f.colour)}});
   }

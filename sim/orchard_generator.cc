@@ -294,6 +294,9 @@ class Generator {
         f.pull_threshold_n = rng.Uniform(sc.pull_threshold_n.lo, sc.pull_threshold_n.hi);
         f.twist_threshold_nm = rng.Uniform(sc.twist_threshold_nm.lo, sc.twist_threshold_nm.hi);
         f.bend_threshold_nm = rng.Uniform(sc.bend_threshold_nm.lo, sc.bend_threshold_nm.hi);
+        f.bend_limit_rad = sc.bend_limit_deg * M_PI / 180.0;
+        f.bend_stiffness_nm_per_rad = sc.bend_stiffness_nm_per_rad;
+        f.twist_stiffness_nm_per_rad = sc.twist_stiffness_nm_per_rad;
         f.colour_class = PickColour(rng.Uniform(0.0, colour_total));
         f.colour = SkinColour(f.colour_class, rng);
         o_.fruits.push_back(f);

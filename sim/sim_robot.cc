@@ -56,6 +56,15 @@ struct SimRobot::Impl {
   CameraIntrinsics base_k, wrist_k;
   Eigen::Isometry3d X_WC_base = Eigen::Isometry3d::Identity();
 
+  // The model link a robot collider belongs to ("base" for the static parts).
+  std::string PartName(const btCollisionObject* o) const {
+    const auto* link = btMultiBodyLinkCollider::upcast(o);
+    if (!link || link->m_multiBody != mb.get()) return "base";
+    for (const auto& [name, ref] : links) {
+      if (ref.bullet == link->m_link) return name;
+    }
+    return "link " + std::to_string(link->m_link);
+  }
   Eigen::Isometry3d BulletPose(int b) const {
     return b < 0 ? ToEigen(mb->getBaseCollider()->getWorldTransform())
                  : ToEigen(mb->getLinkCollider(b)->getWorldTransform());
@@ -392,6 +401,12 @@ void SimRobot::PostStep(double) {
       case kPost:
       case kWire:
         wood_impulse += impulse;
+        if (impulse > contacts_.worst_impulse) {
+          contacts_.worst_impulse = impulse;
+          contacts_.worst_part = m.PartName(a);
+          contacts_.worst_struck = b->getUserIndex() == kWood ? "wood" : (b->getUserIndex() == kPost ? "post" : "wire");
+          contacts_.worst_point = ToEigen(pm->getContactPoint(0).getPositionWorldOnA());
+        }
         break;
       case kLeaf:
         leaf = true;

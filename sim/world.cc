@@ -9,6 +9,17 @@
 #include <stdexcept>
 
 namespace pomona {
+namespace {
+// Damping of the stem's swing and twist, as fractions of critical: a push sets a fruit swinging
+// for a period or two, not for ever; a twist settles without overshooting.
+constexpr double kSwingDampingRatio = 0.5;
+constexpr double kTwistDampingRatio = 1.0;
+// s, the time constant of the stem load's low-pass filter.
+constexpr double kStemLoadTimeConstant = 0.01;
+// rad: the torsion spring's stop, far beyond any twist threshold / stiffness in use.
+constexpr double kTwistLimit = 2.5;
+}  // namespace
+
 World::World(const Orchard& orchard, const PhysicsConfig& physics) : impl_(new Impl) {
   if (!(physics.rate_hz > 0.0)) {
     throw std::invalid_argument("World: physics.rate_hz must be positive, got " +
@@ -75,18 +86,44 @@ World::World(const Orchard& orchard, const PhysicsConfig& physics) : impl_(new I
     fb.pull_threshold = f.pull_threshold_n;
     fb.twist_threshold = f.twist_threshold_nm;
     fb.bend_threshold = f.bend_threshold_nm;
-    // The stem frame sits at the anchor; in the fruit's frame that is anchor - centre.
-    const btTransform frame_in_fruit(btQuaternion::getIdentity(), ToBt(f.stem_anchor - f.centre));
-    auto stem = std::make_unique<btGeneric6DofSpring2Constraint>(*body, frame_in_fruit);
+    // The stem frame sits at the anchor (in the fruit's frame: anchor - centre) with its x axis
+    // along the stem: twist about x turns against a torsion spring (or is locked), bending
+    // about y and z swings freely up to the stop against a weak, damped spring.
+    const Eigen::Quaterniond along = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitX(), fb.axis);
+    const btTransform frame_in_fruit(btQuaternion(along.x(), along.y(), along.z(), along.w()),
+                                     ToBt(f.stem_anchor - f.centre));
+    // Rotation order z-y-x: x, the last, is the fruit's own stem axis whichever way it swings.
+    auto stem = std::make_unique<btGeneric6DofSpring2Constraint>(*body, frame_in_fruit, RO_ZYX);
     stem->setLinearLowerLimit(btVector3(0, 0, 0));
     stem->setLinearUpperLimit(btVector3(0, 0, 0));
-    stem->setAngularLowerLimit(btVector3(0, 0, 0));
-    stem->setAngularUpperLimit(btVector3(0, 0, 0));
+    const double swing = f.bend_limit_rad;
+    const double turn = f.twist_stiffness_nm_per_rad > 0.0 ? kTwistLimit : 0.0;
+    stem->setAngularLowerLimit(btVector3(-turn, -swing, -swing));
+    stem->setAngularUpperLimit(btVector3(turn, swing, swing));
+    // A spring of `stiffness` damped at `ratio` of critical for a rotation with moment of
+    // inertia `inertia` (kg m^2) and total stiffness `restoring` (N m / rad).
+    auto spring = [&](int axis, double stiffness, double ratio, double inertia, double restoring) {
+      stem->enableSpring(axis, true);
+      stem->setStiffness(axis, stiffness);
+      stem->setDamping(axis, 2.0 * ratio * std::sqrt(restoring * inertia));
+      stem->setEquilibriumPoint(axis, 0.0);
+    };
+    const double spin = 0.4 * f.mass * f.radius * f.radius;  // a solid sphere about its centre
+    if (turn > 0.0) spring(3, f.twist_stiffness_nm_per_rad, kTwistDampingRatio, spin, f.twist_stiffness_nm_per_rad);
+    if (swing > 0.0) {
+      // Swinging about the anchor, gravity adds m g l to the spring.
+      const double l = (f.stem_anchor - f.centre).norm();
+      const double restoring = f.bend_stiffness_nm_per_rad + f.mass * physics.gravity_mps2 * l;
+      for (int axis : {4, 5}) {
+        spring(axis, f.bend_stiffness_nm_per_rad, kSwingDampingRatio, spin + f.mass * l * l, restoring);
+      }
+    }
     stem->setJointFeedback(&fb.feedback);
     stem->enableFeedback(true);
     m.world.addConstraint(stem.get(), true);
     fb.stem = stem.get();
     fb.load.tension_n = f.mass * physics.gravity_mps2;
+    fb.force_lp = fb.load.tension_n * fb.axis;
     m.stems.push_back(std::move(stem));
     m.fruit_bodies.push_back(std::move(body));
   }
@@ -112,15 +149,23 @@ void World::Step(int steps) {
     for (size_t i = 0; i < m.fruits.size(); ++i) {
       auto& f = m.fruits[i];
       if (!f.attached || !f.body->isActive()) continue;  // a sleeping fruit's load is unchanged
-      const Eigen::Vector3d force = ToEigen(f.feedback.m_appliedForceBodyB);
+      const Eigen::Vector3d force_now = ToEigen(f.feedback.m_appliedForceBodyB);
       const Eigen::Vector3d torque_com = ToEigen(f.feedback.m_appliedTorqueBodyB);
       const Eigen::Vector3d com = ToEigen(f.body->getCenterOfMassPosition());
-      // The stem's wrench on the fruit, moved from the centre of mass to the abscission point.
-      const Eigen::Vector3d torque = torque_com + (com - f.anchor).cross(force);
+      // The stem's wrench on the fruit, moved from the centre of mass to the abscission point,
+      // and low-passed: the layer fails under a load held for some milliseconds, not under the
+      // one-step impulse a rigid contact or the stem's stop gives in the solver.
+      const double blend = dt_ / (kStemLoadTimeConstant + dt_);
+      f.force_lp += blend * (force_now - f.force_lp);
+      f.torque_lp += blend * (torque_com + (com - f.anchor).cross(force_now) - f.torque_lp);
+      const Eigen::Vector3d& force = f.force_lp;
+      const Eigen::Vector3d& torque = f.torque_lp;
+      // The stem turns with the fruit (it swings at the anchor): its axis now.
+      const Eigen::Vector3d axis = ToEigen(quatRotate(f.body->getOrientation(), ToBt(f.axis)));
       StemLoad& load = f.load;
-      load.tension_n = force.dot(f.axis);
-      load.twist_nm = std::abs(torque.dot(f.axis));
-      load.bend_nm = (torque - torque.dot(f.axis) * f.axis).norm();
+      load.tension_n = force.dot(axis);
+      load.twist_nm = std::abs(torque.dot(axis));
+      load.bend_nm = (torque - torque.dot(axis) * axis).norm();
       const double pull = std::max(load.tension_n, 0.0) / f.pull_threshold;
       const double twist = load.twist_nm / f.twist_threshold;
       const double bend = load.bend_nm / f.bend_threshold;

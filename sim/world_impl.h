@@ -61,13 +61,15 @@ struct World::Impl {
     btGeneric6DofSpring2Constraint* stem = nullptr;
     btJointFeedback feedback;
     Eigen::Vector3d anchor;
-    Eigen::Vector3d axis;  // unit vector from the fruit centre up to the anchor, at rest
+    Eigen::Vector3d axis;  // unit vector from the fruit centre up to the anchor, at rest (fruit frame = W then)
     double pull_threshold = 0.0;   // N
     double twist_threshold = 0.0;  // N m
     double bend_threshold = 0.0;   // N m
     bool attached = true;
     StemLoad load;
     StemLoad peak;
+    Eigen::Vector3d force_lp = Eigen::Vector3d::Zero();   // the stem's force on the fruit, low-passed
+    Eigen::Vector3d torque_lp = Eigen::Vector3d::Zero();  // and its torque about the anchor
     Eigen::Vector3d force = Eigen::Vector3d::Zero();
     Eigen::Vector3d torque = Eigen::Vector3d::Zero();
   };

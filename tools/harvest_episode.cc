@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <filesystem>
 #include <opencv2/imgproc.hpp>
@@ -62,6 +63,7 @@ class SimHarvestRobot : public Robot {
 struct PickInfo {
   bool executed = false;
   bool collided = false;
+  std::string collision;           // what struck what, when collided
   bool held = false;               // the loop reported it picked (held after the pull)
   std::string planning_failure;    // last planning status when not executed
 };
@@ -242,10 +244,18 @@ EpisodeResult RunEpisode(const Scenario& s, int index, std::unique_ptr<Renderer>
     }
     return best;
   };
-  auto tally_contacts = [&] {
-    out.leaf_contacts += robot.contacts().leaf_steps;
-    const bool hit = robot.contacts().max_wood_impulse > kCollisionImpulse;
-    out.branch_collisions += hit;
+  // Counts the contacts since the last call; returns what struck what if it was a collision.
+  auto tally_contacts = [&](const Eigen::Vector3d& near) -> std::string {
+    const RobotContacts& c = robot.contacts();
+    out.leaf_contacts += c.leaf_steps;
+    std::string hit;
+    if (c.max_wood_impulse > kCollisionImpulse) {
+      ++out.branch_collisions;
+      char what[160];
+      std::snprintf(what, sizeof what, "%s struck %s (%.2f N s) %.0f mm from the fruit centre", c.worst_part.c_str(),
+                    c.worst_struck.c_str(), c.max_wood_impulse, 1000.0 * (c.worst_point - near).norm());
+      hit = what;
+    }
     robot.ResetContacts();
     return hit;
   };
@@ -255,7 +265,7 @@ EpisodeResult RunEpisode(const Scenario& s, int index, std::unique_ptr<Renderer>
     if (recorder && f.camera == "base") recorder->Still("base", "_base_view");
   };
   cb.pick_start = [&](const PickAttempt& a) {
-    tally_contacts();  // the moves before this pick
+    tally_contacts(a.estimate.centre_W);  // the moves before this pick
     target = nearest_attached(a.estimate.centre_W);
     pick_times.push_back({world.time(), 1e18, target});
     ++pick_count;
@@ -278,11 +288,12 @@ EpisodeResult RunEpisode(const Scenario& s, int index, std::unique_ptr<Renderer>
                             {"time_s", world.time()}});
     if (a.status == "picked" || a.status == "not_held") {
       pick_times.back().end = world.time();
-      const bool hit = tally_contacts();
+      const std::string hit = tally_contacts(a.estimate.centre_W);
       if (target >= 0) {
         PickInfo& p = picks[target];
         p.executed = true;
-        p.collided = p.collided || hit;
+        if (!hit.empty() && !p.collided) p.collision = hit;
+        p.collided = p.collided || !hit.empty();
         p.held = p.held || a.status == "picked";
         cycle_end[target] = world.time() - last_end;
       }
@@ -295,7 +306,7 @@ EpisodeResult RunEpisode(const Scenario& s, int index, std::unique_ptr<Renderer>
   };
   status("episode " + std::to_string(index) + ": scanning");
   loop.Run(cb);
-  tally_contacts();
+  tally_contacts(Eigen::Vector3d::Zero());
   world.SetStepObserver({});
   out.hit_time_limit = !loop.timed_out().empty();
 
@@ -345,6 +356,7 @@ EpisodeResult RunEpisode(const Scenario& s, int index, std::unique_ptr<Renderer>
     const bool executed = p != picks.end() && p->second.executed;
     if (executed && p->second.collided) {
       r.outcome = "collision";
+      r.detail = p->second.collision;
     } else if (in_bin && executed) {
       r.outcome = "harvested";
       r.cycle_time_s = cycle_end[i];
@@ -368,6 +380,10 @@ EpisodeResult RunEpisode(const Scenario& s, int index, std::unique_ptr<Renderer>
                                     : "knocked off during a pick";
           }
         }
+        char load[96];
+        std::snprintf(load, sizeof load, " (%s: %.1f N pull, %.3f N m twist, %.3f N m bend)", d.cause.c_str(),
+                      d.load.tension_n, d.load.twist_nm, d.load.bend_nm);
+        r.detail += load;
       }
     } else if (!r.detected) {
       r.outcome = "not_detected";

@@ -23,14 +23,22 @@ class WorldTest : public ::testing::Test {
     ASSERT_GE(orchard_.fruits.size(), 6u);
   }
   double Weight(int i) const { return orchard_.fruits[i].mass * scenario_.physics.gravity_mps2; }
-  // Ramps fruit i's external wrench up over 0.25 s, holds it for 1 s, and reports whether the
-  // stem still holds.
-  static void RampAndHold(World& w, const std::vector<std::pair<Vector3d, Vector3d>>& wrenches) {
-    const int ramp = static_cast<int>(0.25 / w.dt());
+  // Horizontal, from fruit i's branch out along its spur: a push this way meets no wood.
+  Vector3d Outward(int i) const {
+    for (const Segment& b : orchard_.branches) {
+      if ((b.p1 - orchard_.fruits[i].stem_anchor).norm() < 1e-9) return Vector3d(b.p1.x() - b.p0.x(), b.p1.y() - b.p0.y(), 0).normalized();
+    }
+    ADD_FAILURE() << "no spur ends at fruit " << i << "'s stem";
+    return Vector3d::UnitX();
+  }
+  // Ramps fruit i's external wrench up over 1 s (slowly against the stem's swing and twist),
+  // then holds it for 1 s. wrenches[k] goes to fruit first + k.
+  static void RampAndHold(World& w, const std::vector<std::pair<Vector3d, Vector3d>>& wrenches, int first = 0) {
+    const int ramp = static_cast<int>(1.0 / w.dt());
     for (int k = 1; k <= ramp; ++k) {
       for (size_t i = 0; i < wrenches.size(); ++i) {
         const double s = static_cast<double>(k) / ramp;
-        w.SetFruitWrench(static_cast<int>(i), s * wrenches[i].first, s * wrenches[i].second);
+        w.SetFruitWrench(first + static_cast<int>(i), s * wrenches[i].first, s * wrenches[i].second);
       }
       w.Step();
     }
@@ -79,8 +87,10 @@ TEST_F(WorldTest, PullJustBelowThresholdHoldsJustAboveDetaches) {
 }
 
 TEST_F(WorldTest, TwistJustBelowThresholdHoldsJustAboveDetaches) {
+  // The stem twists against a damped torsion spring: its load runs a little ahead of the applied
+  // torque while it turns, hence 5 % rather than the pull's 3 %.
   const int n = 6;
-  for (double k : {0.97, 1.03}) {
+  for (double k : {0.95, 1.05}) {
     World dut(orchard_, scenario_.physics);
     std::vector<std::pair<Vector3d, Vector3d>> wrenches;
     for (int i = 0; i < n; ++i) {
@@ -114,21 +124,47 @@ TEST_F(WorldTest, LiftAndTwistDetachesWithLessForceThanAStraightPull) {
   EXPECT_EQ(run(0.0, 0.75), n);  // 75 % of the twist alone holds
   EXPECT_EQ(run(0.75, 0.75), 0);  // together they detach
 
-  // A lift bends the stem at the abscission layer: a sideways force far below the straight-pull
-  // threshold detaches the fruit.
-  World w(orchard_, scenario_.physics);
-  std::vector<std::pair<Vector3d, Vector3d>> wrenches;
-  std::vector<double> lift(n);
-  for (int i = 0; i < n; ++i) {
+}
+
+TEST_F(WorldTest, PushedFruitSwingsOnItsStemInsteadOfSnappingOff) {
+  // The sideways force whose moment at the anchor is 5 % over the bending threshold (what a
+  // rigid stem could not hold) swings each fruit out on its stem; it stays on. One fruit at a
+  // time, so that no pushed fruit strikes another.
+  for (int i = 0; i < 6; ++i) {
+    World w(orchard_, scenario_.physics);
     const Fruit& f = orchard_.fruits[i];
-    lift[i] = 1.05 * f.bend_threshold_nm / (f.stem_length + f.radius);
-    EXPECT_LT(lift[i], 0.5 * f.pull_threshold_n);
-    wrenches.push_back({Vector3d(lift[i], 0, 0), Vector3d::Zero()});
+    RampAndHold(w, {{1.05 * f.bend_threshold_nm / (f.stem_length + f.radius) * Outward(i), Vector3d::Zero()}}, i);
+    const Vector3d hang = (w.FruitPosition(i) - f.stem_anchor).normalized();
+    const double swing = std::acos(-hang.z());
+    EXPECT_TRUE(w.IsAttached(i)) << "fruit " << i;
+    // Static balance on the free hinge, F l cos(a) = W l sin(a) + k a, puts these fruit beyond
+    // the stop at bend_limit (up to about 1.35 times that towards a diagonal of the stop).
+    EXPECT_GT(swing, 0.95 * f.bend_limit_rad) << "fruit " << i;
+    EXPECT_LT(swing, 1.4 * f.bend_limit_rad) << "fruit " << i;
   }
-  RampAndHold(w, wrenches);
-  for (int i = 0; i < n; ++i) EXPECT_FALSE(w.IsAttached(i)) << "fruit " << i;
-  for (const Detachment& d : w.detachments()) {
-    if (d.fruit < n) EXPECT_EQ(d.cause, "bend");
+}
+
+TEST_F(WorldTest, LiftPastTheStopDetachesByBendingWithLessForceThanAStraightPull) {
+  // A sideways force growing by 2 N/s swings the fruit up to the stem's stop and then bends the
+  // stem there until the abscission layer fails. One fruit at a time.
+  for (int i = 0; i < 6; ++i) {
+    const Fruit& f = orchard_.fruits[i];
+    World w(orchard_, scenario_.physics);
+    double force = 0.0;
+    for (int step = 0; step < static_cast<int>(25.0 / w.dt()) && w.IsAttached(i); ++step) {
+      force = 2.0 * step * w.dt();
+      w.SetFruitWrench(i, force * Outward(i), Vector3d::Zero());
+      w.Step();
+    }
+    ASSERT_EQ(w.detachments().size(), 1u) << "fruit " << i;
+    const Detachment& d = w.detachments()[0];
+    EXPECT_EQ(d.fruit, i);
+    EXPECT_EQ(d.cause, "bend") << "fruit " << i;
+    // Bending carries most of the failure index at the break (the tension the rest).
+    EXPECT_GT(d.load.bend_nm, 0.8 * f.bend_threshold_nm) << "fruit " << i;
+    EXPECT_LT(force, 0.6 * f.pull_threshold_n) << "fruit " << i;
+    // The moment arm at the stop is shorter than the stem plus the radius.
+    EXPECT_GT(force, f.bend_threshold_nm / (f.stem_length + f.radius)) << "fruit " << i;
   }
 }
 
@@ -137,7 +173,7 @@ TEST_F(WorldTest, DetachedFruitFallsToTheGround) {
   const double z0 = orchard_.fruits[0].centre.z();
   dut.SetFruitWrench(0, Vector3d(0, 0, -1.2 * orchard_.fruits[0].pull_threshold_n),
                      Vector3d::Zero());
-  dut.Step(2);
+  for (int k = 0; k < 24 && dut.IsAttached(0); ++k) dut.Step();  // the stem's load lags by 10 ms
   ASSERT_FALSE(dut.IsAttached(0));
   dut.SetFruitWrench(0, Vector3d::Zero(), Vector3d::Zero());
   dut.Step(static_cast<int>(3.0 / dut.dt()));
