@@ -17,6 +17,11 @@ constexpr double kApproachSpeed = 0.5;   // fraction of the joint limits on the 
 constexpr double kPullSpeed = 1.0;       // and on the pull
 constexpr double kClusterRadius = 0.15;  // m, fruit this close to the target are its cluster
 constexpr double kTwistAngle = M_PI / 2.0;  // rad the wrist turns during the pull
+// m, the flange over the bin's rim at release: the fingertips stay clear of a pile in it (at
+// 0.12 m they struck the pile and flung fruit out: 10 of 108 harvested fruit lost, 10 episodes).
+constexpr double kReleaseHeight = 0.22;
+constexpr size_t kCandidateStride = 8;
+constexpr double kShakeAngle = 1.0;         // rad the wrist turns to shake a stuck fruit loose      // every 8th of ApproachCandidates' 240 (30 tried)
 
 }  // namespace
 
@@ -150,15 +155,30 @@ PickAttempt HarvestLoop::Pick(const TrackedFruit& target, int attempt) {
       a = Eigen::AngleAxisd(std::min(angle, kApproachCone), axis) * a;
     }
   }
-  const PickPoses poses = PickPosesFor(c, a, e.radius, VoxelMargin(s_.map.resolution, s_.planner.padding_m));
+  // The estimated approach if its pre-grasp pose has a collision-free IK solution from which the
+  // straight approach is free, else the nearest such direction within kApproachCone of it.
+  const double margin = VoxelMargin(s_.map.resolution, s_.planner.padding_m);
+  PickPoses poses = PickPosesFor(c, a, e.radius, margin);
+  world_.SetObstaclePoints(ObstaclesInBase(), s_.map.resolution, poses.allowed, FruitInBase(target.id));
+  const Vector6d q0 = robot_.JointPositions();
+  std::vector<Vector6d> pre_goal;
+  const std::vector<Eigen::Vector3d> directions = ApproachCandidates(a);
+  for (size_t k = 0; k < directions.size() && pre_goal.empty(); k += k == 0 ? 1 : kCandidateStride) {
+    const PickPoses p = PickPosesFor(c, directions[k], e.radius, margin);
+    for (const Vector6d& q : ik_.Solve(p.pre_grasp, q0)) {
+      if (!world_.IsValid(q) || !planner_.CartesianSegment(q, p.grasp).ok()) continue;
+      poses = p;
+      pre_goal = {q};
+      break;
+    }
+  }
   const Eigen::Isometry3d& grasp = poses.grasp;
   const Eigen::Isometry3d& pre = poses.pre_grasp;
-  world_.SetObstaclePoints(ObstaclesInBase(), s_.map.resolution, {poses.corridor}, FruitInBase(target.id));
 
-  const Vector6d q0 = robot_.JointPositions();
   // Near the approach line (after a local view along it): straight in, else plan.
   PlanResult transit;
   if ((ik_.Forward(q0).translation() - pre.translation()).norm() < 0.4) transit = planner_.CartesianSegment(q0, pre);
+  if (!transit.ok() && !pre_goal.empty()) transit = planner_.PlanToConfigurations(q0, pre_goal, options_);
   if (!transit.ok()) transit = planner_.PlanToPose(q0, pre, options_);
   if (!transit.ok()) {
     out.status = transit.status == PlanStatus::kNoIk || transit.status == PlanStatus::kGoalInCollision
@@ -195,17 +215,29 @@ PickAttempt HarvestLoop::Pick(const TrackedFruit& target, int attempt) {
   // To the bin with the fruit as part of the robot.
   picked_.insert(target.id);
   world_.AttachSphere(e.radius, Eigen::Vector3d(0, 0, kPalmToFruit + e.radius));
-  // Over the bin, pointing down: its middle, else nearer one of its sides.
+  // Over the bin, pointing down, at one of nine spots in turn (a 3 x 3 grid: dropped in one
+  // place the fruit stack up over the rim), else the next one the arm can reach.
   const Eigen::AlignedBox3d& bin = setup_.base.bin_inside;
   std::string to_bin;
-  for (double side : {0.0, 0.5, -0.5}) {
-    const Eigen::Vector3d over(bin.center().x() + side * 0.5 * bin.sizes().x(), bin.center().y(), bin.max().z() + 0.12);
-    to_bin = MoveToPose(GraspToolPose(over, -Eigen::Vector3d::UnitZ()), {poses.corridor});
+  for (size_t k = 0; k < 9; ++k) {
+    const size_t spot = (picked_.size() + 4 * k) % 9;  // 4 is coprime to 9: every spot once
+    const Eigen::Vector3d over(bin.center().x() + 0.3 * (static_cast<double>(spot % 3) - 1.0) * bin.sizes().x(),
+                               bin.center().y() + 0.3 * (static_cast<double>(spot / 3) - 1.0) * bin.sizes().y(),
+                               bin.max().z() + kReleaseHeight);
+    to_bin = MoveToPose(GraspToolPose(over, -Eigen::Vector3d::UnitZ()), poses.allowed);
     if (to_bin.empty()) break;
   }
   if (!to_bin.empty()) out.detail = "no path to the bin (" + to_bin + "); released where it was";
   world_.AttachSphere(0.0, Eigen::Vector3d::Zero());
   robot_.SetGripper(false, 0.3);
+  // A fruit wedged between the open fingers is shaken loose: the last wrist joint turns to and
+  // fro (fruit stuck in the open gripper were carried into the next pick).
+  for (int shake = 0; shake < 3 && robot_.grasp_state().fingers_in_contact > 0; ++shake) {
+    const Vector6d q = robot_.JointPositions();
+    Vector6d turned = q;
+    turned[5] += kShakeAngle;
+    Execute({q, turned, q}, 1.0);
+  }
   out.status = "picked";
   return out;
 }

@@ -4,6 +4,12 @@
 
 namespace pomona {
 
+namespace {
+constexpr double kPadShell = 0.02;           // m round the fruit where the finger pads close
+constexpr double kStemColumnHeight = 0.065;  // m above the fruit: stem (<= 40 mm) and spur (<= 25 mm)
+constexpr double kStemColumnRadius = 0.025;  // m
+}  // namespace
+
 Eigen::Isometry3d GraspToolPose(const Eigen::Vector3d& flange, const Eigen::Vector3d& approach) {
   const Eigen::Vector3d z = approach.normalized();
   Eigen::Vector3d x = -Eigen::Vector3d::UnitZ() + z.z() * z;
@@ -21,7 +27,8 @@ PickPoses PickPosesFor(const Eigen::Vector3d& c, const Eigen::Vector3d& a, doubl
   PickPoses p;
   p.grasp = GraspToolPose(c - a * (r + kPalmToFruit), a);
   p.pre_grasp = GraspToolPose(p.grasp.translation() - a * kPreGraspDistance, a);
-  p.corridor = {c + a * r, c - a * r, r + 0.045 + margin};
+  p.allowed = {{c, c, r + kPadShell + margin},
+               {c, c + Eigen::Vector3d(0, 0, r + kStemColumnHeight), kStemColumnRadius + margin}};
   return p;
 }
 

@@ -21,10 +21,11 @@ Eigen::Isometry3d GraspToolPose(const Eigen::Vector3d& flange, const Eigen::Vect
 // gripper to the fruit), all in one frame.
 struct PickPoses {
   Eigen::Isometry3d grasp, pre_grasp;
-  // Obstacles the gripper may touch: the fruit and what hangs right at it (its stem and the
-  // spur it hangs from), a capsule through the fruit along the approach, 45 mm wider than the
-  // fruit plus `margin` (the robot's padding and half a voxel's diagonal).
-  AllowedRegion corridor;
+  // Obstacles the gripper may touch, each region `margin` wider (the robot's padding and half a
+  // voxel's diagonal): the fruit and a 2 cm shell round it where the finger pads close, and its
+  // stem and spur, a column 2.5 cm in radius from the centre up to 6.5 cm above the fruit (the
+  // longest stem plus the longest spur). Wood anywhere else, however close, stays an obstacle.
+  std::vector<AllowedRegion> allowed;
 };
 PickPoses PickPosesFor(const Eigen::Vector3d& c, const Eigen::Vector3d& a, double r, double margin);
 // How far a voxel of a map of `resolution` m leaves reaches beyond its centre point, plus the

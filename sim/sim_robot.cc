@@ -269,7 +269,8 @@ SimRobot::SimRobot(World& world, const RobotModel& model, const Eigen::Isometry3
     m.static_parts.visuals.push_back(v);
   }
   bin_.extend(X_WB * base.bin_inside.min());
-  bin_.extend(X_WB * base.bin_inside.max());
+  // Fruit resting on the bin's contents, up to one large fruit over its rim, are in it too.
+  bin_.extend(X_WB * base.bin_inside.max() + Eigen::Vector3d(0, 0, 0.09));
   w.robots.push_back(this);
 }
 

@@ -71,7 +71,7 @@ class SimRobot : public Robot {
   Eigen::VectorXd JointVelocities() const;
   const RobotContacts& contacts() const { return contacts_; }
   void ResetContacts() { contacts_ = {}; }
-  // The bin's inside, world frame.
+  // The bin's inside (and up to 9 cm over its rim), world frame.
   const Eigen::AlignedBox3d& bin() const { return bin_; }
   const KinematicChain& arm() const { return arm_; }
   const Eigen::Isometry3d& base_pose() const { return X_WB_; }

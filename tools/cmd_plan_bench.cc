@@ -27,7 +27,7 @@ namespace {
 struct Query {
   int fruit = 0;
   Eigen::Isometry3d X_BT;  // pre-grasp flange pose
-  AllowedRegion allowed;   // the fruit and its approach corridor
+  std::vector<AllowedRegion> allowed;  // the fruit, its stem and spur
 };
 
 struct PlannerStats {
@@ -155,7 +155,7 @@ void AddPlanBenchCommand(CLI::App& app, int& code) {
       Query query;
       query.fruit = f.id;
       query.X_BT = poses.pre_grasp;
-      query.allowed = poses.corridor;
+      query.allowed = poses.allowed;
       queries.push_back(query);
     }
 
@@ -166,7 +166,7 @@ void AddPlanBenchCommand(CLI::App& app, int& code) {
     ProgressBar bar("plan-bench", "queries");
     for (size_t qi = 0; qi < queries.size(); ++qi) {
       const Query& query = queries[qi];
-      world.SetObstaclePoints(points, s.map.resolution, {query.allowed});
+      world.SetObstaclePoints(points, s.map.resolution, query.allowed);
       // A query counts as IK-feasible when its pre-grasp pose has a collision-free IK solution
       // (goal_in_collision ones are the orchard's fault, not the planner's; they are counted).
       bool feasible = false;

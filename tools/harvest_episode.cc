@@ -207,7 +207,7 @@ EpisodeResult RunEpisode(const Scenario& s, int index, std::unique_ptr<Renderer>
       const GraspLabel g = GroundTruthGrasp(orchard, start[i], f.radius, BaseCameraPose(s));
       const PickPoses poses = PickPosesFor(X_BW * start[i], X_BW.linear() * g.approach_world, f.radius,
                                            VoxelMargin(s.map.resolution, s.planner.padding_m));
-      truth.SetObstaclePoints(points, s.map.resolution, {poses.corridor});
+      truth.SetObstaclePoints(points, s.map.resolution, poses.allowed);
       for (const Vector6d& q : ik.Solve(poses.pre_grasp, home)) {
         if (truth.IsValid(q)) reachable[i] = true;
       }
