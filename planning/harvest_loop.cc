@@ -13,7 +13,7 @@ namespace {
 
 constexpr double kNeighbourhood = 0.3;   // m, obstacle points handed to the grasp estimator
 constexpr double kMapMargin = 0.35;      // m beyond the reach that the map keeps
-constexpr double kApproachSpeed = 0.5;   // fraction of the joint limits on the final approach
+constexpr double kApproachSpeed = 1.0;   // fraction of the joint limits on the final approach
 constexpr double kPullSpeed = 1.0;       // and on the pull
 constexpr double kClusterRadius = 0.15;  // m, fruit this close to the target are its cluster
 constexpr double kTwistAngle = M_PI / 2.0;  // rad the wrist turns during the pull
@@ -175,11 +175,20 @@ PickAttempt HarvestLoop::Pick(const TrackedFruit& target, int attempt) {
   const Eigen::Isometry3d& grasp = poses.grasp;
   const Eigen::Isometry3d& pre = poses.pre_grasp;
 
-  // Near the approach line (after a local view along it): straight in, else plan.
-  PlanResult transit;
-  if ((ik_.Forward(q0).translation() - pre.translation()).norm() < 0.4) transit = planner_.CartesianSegment(q0, pre);
-  if (!transit.ok() && !pre_goal.empty()) transit = planner_.PlanToConfigurations(q0, pre_goal, options_);
-  if (!transit.ok()) transit = planner_.PlanToPose(q0, pre, options_);
+  // Near the approach line (after a local view along it): straight in; else (or when the
+  // straight approach from there is blocked) plan to the checked pre-grasp configuration, else
+  // to any collision-free IK solution of the pre-grasp pose.
+  PlanResult transit, approach;
+  auto approach_from = [&](const PlanResult& t) {
+    if (t.ok()) approach = planner_.CartesianSegment(t.path.back(), grasp);
+    return t.ok() && approach.ok();
+  };
+  bool ready = false;
+  if ((ik_.Forward(q0).translation() - pre.translation()).norm() < 0.4) {
+    ready = approach_from(transit = planner_.CartesianSegment(q0, pre));
+  }
+  if (!ready && !pre_goal.empty()) ready = approach_from(transit = planner_.PlanToConfigurations(q0, pre_goal, options_));
+  if (!ready && !transit.ok()) ready = approach_from(transit = planner_.PlanToPose(q0, pre, options_));
   if (!transit.ok()) {
     out.status = transit.status == PlanStatus::kNoIk || transit.status == PlanStatus::kGoalInCollision
                      ? "no_ik"
@@ -187,8 +196,7 @@ PickAttempt HarvestLoop::Pick(const TrackedFruit& target, int attempt) {
     out.detail = std::string(ToString(transit.status)) + ": " + transit.detail;
     return out;
   }
-  const PlanResult approach = planner_.CartesianSegment(transit.path.back(), grasp);
-  if (!approach.ok()) {
+  if (!ready) {
     out.status = "no_path";
     out.detail = std::string("approach ") + ToString(approach.status) + ": " + approach.detail;
     return out;

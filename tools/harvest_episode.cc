@@ -251,9 +251,10 @@ EpisodeResult RunEpisode(const Scenario& s, int index, std::unique_ptr<Renderer>
     std::string hit;
     if (c.max_wood_impulse > kCollisionImpulse) {
       ++out.branch_collisions;
-      char what[160];
-      std::snprintf(what, sizeof what, "%s struck %s (%.2f N s) %.0f mm from the fruit centre", c.worst_part.c_str(),
-                    c.worst_struck.c_str(), c.max_wood_impulse, 1000.0 * (c.worst_point - near).norm());
+      char what[200];
+      std::snprintf(what, sizeof what, "%s struck %s (%.2f N s) at (%.2f, %.2f, %.2f) m, %.0f mm from the fruit centre",
+                    c.worst_part.c_str(), c.worst_struck.c_str(), c.max_wood_impulse, c.worst_point.x(), c.worst_point.y(),
+                    c.worst_point.z(), 1000.0 * (c.worst_point - near).norm());
       hit = what;
     }
     robot.ResetContacts();
