@@ -207,7 +207,7 @@ PickAttempt HarvestLoop::Pick(const TrackedFruit& target, int attempt) {
   Execute(transit.path, 1.0);
   Execute(approach.path, kApproachSpeed);
   if (cb_.grasping) cb_.grasping();
-  robot_.SetGripper(true, 0.7);  // 0.4 s let more fruit slip (3 episodes: 36 against 38 harvested)
+  robot_.SetGripper(true, 0.5);
   // Pull back along the approach line, the wrist turning by kTwistAngle on the way.
   std::vector<Vector6d> back(approach.path.rbegin(), approach.path.rend());
   const double twist = back.front()[5] > 0.0 ? -kTwistAngle : kTwistAngle;  // towards mid-range

@@ -313,8 +313,8 @@ void SimRobot::StartTrajectory(const JointTrajectory& trajectory) {
 
 void SimRobot::Execute(const JointTrajectory& trajectory) {
   StartTrajectory(trajectory);
-  // The servo settles within a few steps of the end (sub-millimetre tracking); 0.1 s to spare.
-  const int steps = static_cast<int>(std::ceil((trajectory.duration() + 0.1) / world_.dt()));
+  // The servo settles within a few steps of the end (sub-millimetre tracking); 0.05 s to spare.
+  const int steps = static_cast<int>(std::ceil((trajectory.duration() + 0.05) / world_.dt()));
   world_.Step(steps);
 }
 
