@@ -69,6 +69,7 @@ add_test(NAME cli.render.no_egl COMMAND ${CMAKE_COMMAND} -E env
 add_executable(pomona_planning_tests
   planning/collision_world_test.cc
   planning/motion_planner_test.cc
+  planning/pick_geometry_test.cc
   planning/trajectory_timing_test.cc
   planning/urdf_loader_test.cc
   planning/ur5_ik_test.cc

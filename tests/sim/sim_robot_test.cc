@@ -109,6 +109,15 @@ TEST_F(SimRobotTest, RecordsWoodImpulsesAndCountsLeavesSeparately) {
     PushForward(dut, world);
     EXPECT_GT(dut.contacts().wood_steps, 0);
     EXPECT_GT(dut.contacts().max_wood_impulse, 0.0);
+    // The hardest contact: a gripper part (the tool pushes forward into the branch), on wood,
+    // on the branch's surface (2 cm radius, 5 mm for contact margins).
+    const RobotContacts& c = dut.contacts();
+    EXPECT_TRUE(c.worst_part.rfind("finger", 0) == 0 || c.worst_part == "gripper_palm") << c.worst_part;
+    EXPECT_EQ(c.worst_struck, "wood");
+    EXPECT_GT(c.worst_impulse, 0.0);
+    EXPECT_LE(c.worst_impulse, c.max_wood_impulse + 1e-12);
+    const Vector3d d = c.worst_point - ahead;
+    EXPECT_NEAR((d - d.dot(across) * across).norm(), 0.02, 0.005);
   }
   {
     World world(with_leaf, physics_);
