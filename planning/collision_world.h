@@ -25,8 +25,8 @@ class OcTree;
 namespace pomona {
 
 struct AllowedRegion {
-  // A capsule in B whose obstacle points are ignored: the target fruit and the corridor of the
-  // final approach (the gripper must reach it).
+  // A capsule in B whose obstacle points are ignored: the target fruit and what the gripper must
+  // touch on its way in (its pad shell, its stem and spur).
   Eigen::Vector3d p0 = Eigen::Vector3d::Zero(), p1 = Eigen::Vector3d::Zero();
   double radius = 0.0;
 };

@@ -100,12 +100,12 @@ void HarvestLoop::Execute(const std::vector<Vector6d>& path, double speed) {
 std::vector<Eigen::Vector3d> HarvestLoop::FruitInBase(int except) const {
   const TrackedFruit* target = except ? tracker_.Find(except) : nullptr;
   // The fruit still hanging block the arm as wood does (an arm or gripper swinging through them
-  // knocks them off), even in a pick's corridor: the leaf at each one's centre (a soft finger may
+  // knocks them off), even in a pick's allowed regions: the leaf at each one's centre (a soft finger may
   // brush the rest of a neighbour).
   std::vector<Eigen::Vector3d> out;
   for (const TrackedFruit& t : tracker_.tracks()) {
     if (t.id == except || picked_.count(t.id)) continue;
-    // The target's own cluster is left to the corridor: its fingers part them.
+    // The target's own cluster is left out: its fingers part them.
     if (target && (t.best.centre_W - target->best.centre_W).norm() < kClusterRadius) continue;
     out.push_back(X_BW_ * t.best.centre_W);
   }
@@ -256,10 +256,15 @@ void HarvestLoop::Run(const Callbacks& cb) {
   if (kind == "local") {
     // A 4 x 3 grid of views facing the row, 5 cm in front of the arm (3 x 3 at 0.2 m: 24
     // fruit detected in 3 episodes, this: 33).
+    // A view the arm cannot take there (the middle row folds the wrist onto the upper arm, the
+    // bottom one meets the platform) is taken 0.25 m further out instead.
     for (double z : {-0.4, 0.05, 0.5}) {
       for (double x : {-0.45, -0.15, 0.15, 0.45}) {
-        if (MoveToPose(GraspToolPose(Eigen::Vector3d(x, 0.05, z), Eigen::Vector3d::UnitY())).empty()) {
-          Observe(robot_.Capture("wrist"), robot_.JointPositions());
+        for (double y : {0.05, 0.3}) {
+          if (MoveToPose(GraspToolPose(Eigen::Vector3d(x, y, z), Eigen::Vector3d::UnitY())).empty()) {
+            Observe(robot_.Capture("wrist"), robot_.JointPositions());
+            break;
+          }
         }
       }
     }

@@ -7,23 +7,26 @@
 // Strategies (strategy.kind):
 //   global           one base-camera frame; every fruit is picked from those estimates.
 //   local            a sweep of twelve wrist-camera views over the workspace (a 4 x 3 grid
-//                    facing the row); picks from their fused estimates.
+//                    facing the row, 5 cm in front of the arm, or 30 cm where the arm cannot
+//                    take the view there); picks from their fused estimates.
 //   global_to_local  the base-camera frame gives the targets and the first map; before each pick
 //                    the wrist camera is moved to view_distance_m from the target along its
 //                    estimated approach, and that frame refines the estimate and the map.
 // The planner's obstacles: the OctoMap's occupied leaves, the fruit seen and not yet picked
-// (but not the target, whose corridor is allowed), and the robot's own parts. Each frame: the
+// (but not the target and its cluster), and the robot's own parts; during a pick the target,
+// the shell where the pads close and its stem column are allowed (PickPosesFor). Each frame: the
 // detector's fruit, the grasp estimator on each fruit's points and the obstacle
 // points within 0.3 m of it, the tracker (nearest view wins); the obstacle points, cut to the
 // arm's reach + 0.35 m and cleared of the robot's own shapes at the capture's joint state, go
 // into the OctoMap from the camera's origin.
 // Target order: nearest and lowest first, (horizontal distance to the shoulder) + 0.3 z
 // ascending: the fruit in front are out of the way before the arm reaches deeper (3 episodes,
-// oracle: 35 harvested against 32 lowest first). A pick: plan to the pre-grasp pose (every
-// collision-free IK solution a goal, the target and its approach corridor allowed), straight
-// approach, close, pull straight back along the approach, then with the fruit
-// attached plan to a pose over the bin and open (moves to a pose plan to its nearest
-// collision-free IK solution first, then to any). A target whose planning fails is tried again
+// oracle: 35 harvested against 32 lowest first). A pick: the estimated approach, or the nearest
+// one within 45 deg of it whose pre-grasp configuration and straight approach are free; plan to
+// that configuration, straight approach, close, pull back along the approach turning the wrist
+// 90 deg, then with the fruit attached plan to a pose over the next of nine spots of the bin,
+// open, and shake a stuck fruit loose (moves to a pose plan to its nearest collision-free IK
+// solution first, then to any). A target whose planning fails is tried again
 // (strategy.max_attempts in all), from the arm's side: the approach turned by up to 45 deg
 // towards the line from the shoulder to the fruit; one that was grasped at, or has run out of
 // tries, is closed in the tracker.

@@ -29,7 +29,7 @@ struct PickPoses {
 };
 PickPoses PickPosesFor(const Eigen::Vector3d& c, const Eigen::Vector3d& a, double r, double margin);
 // How far a voxel of a map of `resolution` m leaves reaches beyond its centre point, plus the
-// robot's `padding` m: the margin for the corridor, and for clearing the space the robot is in.
+// robot's `padding` m: the margin for the allowed regions, and for clearing the space the robot is in.
 inline double VoxelMargin(double resolution, double padding) { return padding + 0.87 * resolution; }
 
 // A folded pose facing the row (+y of the arm base), found by IK.
