@@ -20,8 +20,8 @@ constexpr double kTwistAngle = M_PI / 2.0;  // rad the wrist turns during the pu
 // m, the flange over the bin's rim at release: the fingertips stay clear of a pile in it (at
 // 0.12 m they struck the pile and flung fruit out: 10 of 108 harvested fruit lost, 10 episodes).
 constexpr double kReleaseHeight = 0.22;
-constexpr size_t kCandidateStride = 8;
-constexpr double kShakeAngle = 1.0;         // rad the wrist turns to shake a stuck fruit loose      // every 8th of ApproachCandidates' 240 (30 tried)
+constexpr size_t kCandidateStride = 8;      // every 8th of ApproachCandidates' 240 (30 tried)
+constexpr double kShakeAngle = 1.0;         // rad the wrist turns to shake a stuck fruit loose
 
 }  // namespace
 
@@ -255,9 +255,9 @@ void HarvestLoop::Run(const Callbacks& cb) {
   const std::string& kind = s_.strategy.kind;
   if (kind == "local") {
     // A 4 x 3 grid of views facing the row, 5 cm in front of the arm (3 x 3 at 0.2 m: 24
-    // fruit detected in 3 episodes, this: 33).
-    // A view the arm cannot take there (the middle row folds the wrist onto the upper arm, the
-    // bottom one meets the platform) is taken 0.25 m further out instead.
+    // fruit detected in 3 episodes, this: 33); a view the arm cannot take there (the middle row
+    // folds the wrist onto the upper arm, the bottom one meets the platform) is taken 0.3 m
+    // in front of it instead (10 episodes, oracle: 141 fruit detected against 122).
     for (double z : {-0.4, 0.05, 0.5}) {
       for (double x : {-0.45, -0.15, 0.15, 0.45}) {
         for (double y : {0.05, 0.3}) {
