@@ -256,11 +256,13 @@ void HarvestLoop::Run(const Callbacks& cb) {
   if (kind == "local") {
     // A 4 x 3 grid of views facing the row, 5 cm in front of the arm (3 x 3 at 0.2 m: 24
     // fruit detected in 3 episodes, this: 33); a view the arm cannot take there (the middle row
-    // folds the wrist onto the upper arm, the bottom one meets the platform) is taken 0.3 m
-    // in front of it instead (10 episodes, oracle: 141 fruit detected against 122).
+    // folds the wrist onto the upper arm, the bottom one meets the platform) is taken 0.15 m,
+    // else 0.3 m in front of it (10 episodes, oracle: 146 fruit detected against 122, 106
+    // harvested against 76; at 0.3 m alone the camera came within its minimum range of the
+    // wood nearest the robot, which stayed out of the map: 91 harvested, 38 collisions).
     for (double z : {-0.4, 0.05, 0.5}) {
       for (double x : {-0.45, -0.15, 0.15, 0.45}) {
-        for (double y : {0.05, 0.3}) {
+        for (double y : {0.05, 0.15, 0.3}) {
           if (MoveToPose(GraspToolPose(Eigen::Vector3d(x, y, z), Eigen::Vector3d::UnitY())).empty()) {
             Observe(robot_.Capture("wrist"), robot_.JointPositions());
             break;

@@ -7,8 +7,8 @@
 // Strategies (strategy.kind):
 //   global           one base-camera frame; every fruit is picked from those estimates.
 //   local            a sweep of twelve wrist-camera views over the workspace (a 4 x 3 grid
-//                    facing the row, 5 cm in front of the arm, or 30 cm where the arm cannot
-//                    take the view there); picks from their fused estimates.
+//                    facing the row, 5 cm in front of the arm, or 15 or 30 cm where the arm
+//                    cannot take the view there); picks from their fused estimates.
 //   global_to_local  the base-camera frame gives the targets and the first map; before each pick
 //                    the wrist camera is moved to view_distance_m from the target along its
 //                    estimated approach, and that frame refines the estimate and the map.
