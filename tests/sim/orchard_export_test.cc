@@ -48,6 +48,10 @@ TEST_F(OrchardExportTest, JsonHoldsEveryFruitWithItsStem) {
   EXPECT_DOUBLE_EQ(j["mass"].get<double>(), f.mass);
   EXPECT_DOUBLE_EQ(j["pull_threshold_n"].get<double>(), f.pull_threshold_n);
   EXPECT_DOUBLE_EQ(j["twist_threshold_nm"].get<double>(), f.twist_threshold_nm);
+  // The stem's swing, from the scenario's stem keys (45 deg, 0.05 and 0.5 N m / rad by default).
+  EXPECT_NEAR(j["bend_limit_rad"].get<double>(), M_PI / 4.0, 1e-12);
+  EXPECT_DOUBLE_EQ(j["bend_stiffness_nm_per_rad"].get<double>(), 0.05);
+  EXPECT_DOUBLE_EQ(j["twist_stiffness_nm_per_rad"].get<double>(), 0.5);
 }
 
 TEST_F(OrchardExportTest, MeshesReloadWithTheSameGeometry) {
