@@ -69,6 +69,7 @@ add_test(NAME cli.render.no_egl COMMAND ${CMAKE_COMMAND} -E env
 add_executable(pomona_planning_tests
   planning/collision_world_test.cc
   planning/motion_planner_test.cc
+  planning/harvest_loop_test.cc
   planning/pick_geometry_test.cc
   planning/trajectory_timing_test.cc
   planning/urdf_loader_test.cc
@@ -76,6 +77,7 @@ add_executable(pomona_planning_tests
 )
 find_package(Threads REQUIRED)
 target_link_libraries(pomona_planning_tests PRIVATE pomona::planning GTest::gtest_main Threads::Threads)
+target_compile_definitions(pomona_planning_tests PRIVATE POMONA_SOURCE_DIR="${POMONA_SOURCE_DIR}")
 gtest_discover_tests(pomona_planning_tests)
 
 add_executable(pomona_tools_tests tools/harvest_episode_test.cc tools/harvest_report_test.cc tools/oracle_pick_test.cc)

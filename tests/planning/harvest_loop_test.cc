@@ -1,0 +1,182 @@
+#include "planning/harvest_loop.h"
+
+#include <gtest/gtest.h>
+
+#include "planning/motion_planner.h"
+#include "planning/pick_geometry.h"
+#include "planning/urdf_loader.h"
+
+namespace pomona {
+namespace {
+
+using Eigen::Vector3d;
+
+// Two fruit hanging 0.65 m in front of the arm, 0.3 m apart, no wood: the loop's own logic
+// (order, retries, release spots, shaking) against a robot that does what it is told.
+const Vector3d kArmBase(0.0, -1.0, 1.3);
+const std::vector<Vector3d> kFruit = {{-0.15, -0.35, 1.3}, {0.15, -0.35, 1.35}};
+
+// Executes every trajectory exactly; holds a fruit after every close unless told to miss; the
+// first `stuck` moves after a release still report fingers on the fruit.
+class FakeRobot : public Robot {
+ public:
+  FakeRobot(const Ur5Ik& ik, const Vector6d& q0, int stuck, bool miss) : ik_(ik), q_(q0), stuck_(stuck), miss_(miss) {}
+  Eigen::VectorXd JointPositions() const override { return q_; }
+  void Execute(const JointTrajectory& t) override {
+    ASSERT_FALSE(t.positions.empty());
+    trajectories.push_back(t);
+    q_ = t.positions.back();
+    if (!closed_ && stuck_now_ > 0) --stuck_now_;
+  }
+  void SetGripper(bool closed, double) override {
+    if (closed_ && !closed) {
+      releases.push_back(ik_.Forward(q_).translation());
+      release_at.push_back(trajectories.size());
+      stuck_now_ = stuck_;
+    }
+    closed_ = closed;
+  }
+  GraspState grasp_state() const override {
+    GraspState g;
+    g.holding = closed_ && !miss_;
+    g.fingers_in_contact = g.holding ? 3 : (stuck_now_ > 0 ? 2 : 0);
+    return g;
+  }
+  RgbdFrame Capture(const std::string& camera) override {
+    // A 40 x 30 frame; each fruit is a 4 x 4 patch with depth (the fake detector's masks).
+    RgbdFrame f;
+    f.camera = camera;
+    f.intrinsics = CameraIntrinsics::FromHorizontalFov(40, 30, 1.0);
+    f.X_WC.translation() = kArmBase + Vector3d(0.0, 0.0, 0.3);
+    f.depth = Image<float>(40, 30, 1);
+    for (int k = 0; k < static_cast<int>(kFruit.size()); ++k) {
+      for (int y = 0; y < 4; ++y) {
+        for (int x = 0; x < 4; ++x) f.depth.data[(y + 4) * 40 + x + 10 * k] = 1.0f;
+      }
+    }
+    return f;
+  }
+  std::vector<JointTrajectory> trajectories;
+  std::vector<Vector3d> releases;   // tool position (B) at each release
+  std::vector<size_t> release_at;   // trajectories executed before it
+
+ private:
+  const Ur5Ik& ik_;
+  Eigen::VectorXd q_;
+  int stuck_, stuck_now_ = 0;
+  bool miss_;
+  bool closed_ = false;
+};
+
+class FakeDetector : public Detector {
+ public:
+  std::vector<Detection> Detect(const RgbdFrame&) const override {
+    std::vector<Detection> out;
+    for (int k = 0; k < static_cast<int>(kFruit.size()); ++k) {
+      Detection d;
+      for (int y = 0; y < 4; ++y) {
+        for (int x = 0; x < 4; ++x) d.pixels.push_back((y + 4) * 40 + x + 10 * k);
+      }
+      d.label = k;
+      d.score = 1.0;
+      out.push_back(d);
+    }
+    return out;
+  }
+  std::vector<int> ObstaclePixels(const RgbdFrame&, const std::vector<Detection>&, bool) const override { return {}; }
+};
+
+class FakeEstimator : public GraspEstimator {
+ public:
+  GraspEstimate Estimate(const GraspInput& in) override {
+    GraspEstimate e;
+    e.ok = true;
+    e.centre_W = kFruit[in.detection->label];
+    e.approach_W = Vector3d::UnitY();
+    e.radius = 0.04;
+    e.view_distance_m = 1.0;
+    e.camera = in.frame->camera;
+    return e;
+  }
+};
+
+class HarvestLoopTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    s_ = LoadScenario(std::string(POMONA_SOURCE_DIR) + "/scenarios/quickstart.yaml");
+    s_.strategy.kind = "global";
+    s_.planner.max_iterations = 20000;
+    s_.planner.time_limit_s = 30.0;
+    model_ = LoadUrdfFile(Ur5UrdfPath());
+    setup_.X_WB = Eigen::Translation3d(kArmBase) * Eigen::Isometry3d::Identity();
+    setup_.base = RobotBaseShapes(kArmBase.z(), Vector3d(-0.35, -1.35, 1.45));
+    MotionPlanner::Seed(1);
+  }
+  Scenario s_;
+  RobotModel model_;
+  Ur5Ik ik_;
+  HarvestSetup setup_;
+  FakeDetector detector_;
+  FakeEstimator estimator_;
+};
+
+TEST_F(HarvestLoopTest, PicksEachFruitAndReleasesThemAtDifferentSpotsOverTheBin) {
+  FakeRobot robot(ik_, HomeConfiguration(ik_), 0, false);
+  HarvestLoop loop(robot, detector_, estimator_, model_, ik_, s_, setup_);
+  loop.Run({});
+  ASSERT_EQ(loop.attempts().size(), 2u);
+  for (const PickAttempt& a : loop.attempts()) EXPECT_EQ(a.status, "picked") << a.detail;
+  // Nearest first: the lower fruit (key: horizontal distance + 0.3 z).
+  EXPECT_NEAR(loop.attempts()[0].estimate.centre_W.z(), kFruit[0].z(), 1e-12);
+  ASSERT_EQ(robot.releases.size(), 2u);
+  const Eigen::AlignedBox3d& bin = setup_.base.bin_inside;
+  for (const Vector3d& p : robot.releases) {
+    EXPECT_GT(p.x(), bin.min().x());
+    EXPECT_LT(p.x(), bin.max().x());
+    EXPECT_GT(p.y(), bin.min().y());
+    EXPECT_LT(p.y(), bin.max().y());
+    EXPECT_GT(p.z(), bin.max().z() + 0.15);  // the fingertips clear a pile at the rim
+  }
+  // Two spots of the 3 x 3 grid (0.3 of the bin's width apart at least).
+  EXPECT_GT((robot.releases[0] - robot.releases[1]).head<2>().norm(), 0.3 * bin.sizes().x() - 1e-9);
+}
+
+TEST_F(HarvestLoopTest, AFruitStuckInTheOpenGripperIsShakenLoose) {
+  // Still touching the fingers for two moves after each release: two shakes (the last wrist
+  // joint out by 1 rad and back), then on to the next fruit.
+  FakeRobot robot(ik_, HomeConfiguration(ik_), 2, false);
+  HarvestLoop loop(robot, detector_, estimator_, model_, ik_, s_, setup_);
+  loop.Run({});
+  ASSERT_EQ(robot.releases.size(), 2u);
+  const size_t first = robot.release_at[0];
+  ASSERT_GT(robot.trajectories.size(), first + 2);
+  for (size_t k = first; k < first + 2; ++k) {
+    const JointTrajectory& t = robot.trajectories[k];
+    double out = 0.0;
+    for (const Eigen::VectorXd& q : t.positions) {
+      EXPECT_NEAR((q - t.positions.front()).head<5>().norm(), 0.0, 1e-9);  // only the last joint
+      out = std::max(out, std::abs(q[5] - t.positions.front()[5]));
+    }
+    EXPECT_GT(out, 0.9);  // the timing's blends may round the turn-back a little
+    EXPECT_LT(out, 1.0 + 1e-6);
+    EXPECT_NEAR((t.positions.back() - t.positions.front()).norm(), 0.0, 1e-9);  // back where it was
+  }
+  // The move after them is a real one (to the next pick), not a third shake.
+  const JointTrajectory& next = robot.trajectories[first + 2];
+  EXPECT_GT((next.positions.back() - next.positions.front()).head<5>().norm(), 0.01);
+  EXPECT_EQ(loop.attempts().size(), 2u);
+}
+
+TEST_F(HarvestLoopTest, AMissedGraspIsNotCarriedToTheBin) {
+  FakeRobot robot(ik_, HomeConfiguration(ik_), 0, true);
+  HarvestLoop loop(robot, detector_, estimator_, model_, ik_, s_, setup_);
+  loop.Run({});
+  ASSERT_EQ(loop.attempts().size(), 2u);
+  for (const PickAttempt& a : loop.attempts()) EXPECT_EQ(a.status, "not_held");
+  // Each release happens where the pull ended, in front of the arm, not over the bin.
+  ASSERT_EQ(robot.releases.size(), 2u);
+  for (const Vector3d& p : robot.releases) EXPECT_GT(p.y(), 0.2);
+}
+
+}  // namespace
+}  // namespace pomona
