@@ -244,21 +244,13 @@ EpisodeResult RunEpisode(const Scenario& s, int index, std::unique_ptr<Renderer>
     }
     return best;
   };
-  // Counts the contacts since the last call; returns what struck what if it was a collision.
-  auto tally_contacts = [&](const Eigen::Vector3d& near) -> std::string {
-    const RobotContacts& c = robot.contacts();
+  // Counts the contacts since the last call and returns them.
+  auto tally_contacts = [&] {
+    const RobotContacts c = robot.contacts();
     out.leaf_contacts += c.leaf_steps;
-    std::string hit;
-    if (c.max_wood_impulse > kCollisionImpulse) {
-      ++out.branch_collisions;
-      char what[200];
-      std::snprintf(what, sizeof what, "%s struck %s (%.2f N s) at (%.2f, %.2f, %.2f) m, %.0f mm from the fruit centre",
-                    c.worst_part.c_str(), c.worst_struck.c_str(), c.max_wood_impulse, c.worst_point.x(), c.worst_point.y(),
-                    c.worst_point.z(), 1000.0 * (c.worst_point - near).norm());
-      hit = what;
-    }
+    out.branch_collisions += c.max_wood_impulse > kCollisionImpulse;
     robot.ResetContacts();
-    return hit;
+    return c;
   };
   HarvestLoop::Callbacks cb;
   cb.clock = [&] { return world.time(); };
@@ -266,7 +258,7 @@ EpisodeResult RunEpisode(const Scenario& s, int index, std::unique_ptr<Renderer>
     if (recorder && f.camera == "base") recorder->Still("base", "_base_view");
   };
   cb.pick_start = [&](const PickAttempt& a) {
-    tally_contacts(a.estimate.centre_W);  // the moves before this pick
+    tally_contacts();  // the moves before this pick
     target = nearest_attached(a.estimate.centre_W);
     pick_times.push_back({world.time(), 1e18, target});
     ++pick_count;
@@ -289,12 +281,18 @@ EpisodeResult RunEpisode(const Scenario& s, int index, std::unique_ptr<Renderer>
                             {"time_s", world.time()}});
     if (a.status == "picked" || a.status == "not_held") {
       pick_times.back().end = world.time();
-      const std::string hit = tally_contacts(a.estimate.centre_W);
+      const RobotContacts c = tally_contacts();
       if (target >= 0) {
         PickInfo& p = picks[target];
         p.executed = true;
-        if (!hit.empty() && !p.collided) p.collision = hit;
-        p.collided = p.collided || !hit.empty();
+        if (c.max_wood_impulse > kCollisionImpulse && !p.collided) {
+          p.collided = true;
+          char what[200];
+          std::snprintf(what, sizeof what, "%s struck %s (%.2f N s) at (%.2f, %.2f, %.2f) m, %.0f mm from the fruit centre",
+                        c.worst_part.c_str(), c.worst_struck.c_str(), c.max_wood_impulse, c.worst_point.x(),
+                        c.worst_point.y(), c.worst_point.z(), 1000.0 * (c.worst_point - a.estimate.centre_W).norm());
+          p.collision = what;
+        }
         p.held = p.held || a.status == "picked";
         cycle_end[target] = world.time() - last_end;
       }
@@ -307,7 +305,7 @@ EpisodeResult RunEpisode(const Scenario& s, int index, std::unique_ptr<Renderer>
   };
   status("episode " + std::to_string(index) + ": scanning");
   loop.Run(cb);
-  tally_contacts(Eigen::Vector3d::Zero());
+  tally_contacts();
   world.SetStepObserver({});
   out.hit_time_limit = !loop.timed_out().empty();
 

@@ -38,7 +38,7 @@ struct FruitRecord {
   int id = 0;
   int episode = 0;
   std::string outcome;
-  std::string detail;               // more on a dropped or slipped fruit
+  std::string detail;               // more on a collision, a dropped or a slipped fruit
   bool reachable = false;           // a collision-free IK solution of its true pre-grasp pose
   bool detected = false;
   bool in_bin = false;              // where it lay when the episode ended

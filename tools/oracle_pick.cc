@@ -121,7 +121,7 @@ PickResult OraclePick(World& world, SimRobot& robot, const Ur5Ik& ik, const Orch
   const Eigen::Vector3d centre = world.FruitPosition(index);
   const GraspLabel grasp = GroundTruthGrasp(orchard, centre, f.radius, BaseCameraPose(s));
   const Eigen::Vector3d a = grasp.approach_world;
-  const PickPoses poses = PickPosesFor(centre, a, f.radius, 0.0);  // no planner: no corridor
+  const PickPoses poses = PickPosesFor(centre, a, f.radius, 0.0);  // no planner: no allowed regions
   const Eigen::Isometry3d& grasp_pose = poses.grasp;
   const Eigen::Isometry3d& pre_grasp = poses.pre_grasp;
   const Eigen::Isometry3d X_BW = robot.base_pose().inverse();

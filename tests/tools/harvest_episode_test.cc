@@ -32,7 +32,9 @@ TEST(HarvestEpisodeTest, AShortEpisodeIsConsistentWithTheWorld) {
       EXPECT_GT(f.cycle_time_s, 0.0);
       EXPECT_LT(f.centre_error_cm, 1.0);  // oracle: the true centre at the time of the view
     }
-    if (!f.detected) EXPECT_EQ(f.outcome, "not_detected");
+    if (!f.detected) {
+      EXPECT_EQ(f.outcome, "not_detected");
+    }
   }
   int total = 0;
   for (const auto& [name, n] : outcomes) total += n;
