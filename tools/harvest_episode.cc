@@ -331,7 +331,6 @@ EpisodeResult RunEpisode(const Scenario& s, int index, std::unique_ptr<Renderer>
     }
   }
 
-  const StemConfig& st = s.orchard.stem;
   for (int i : workspace) {
     const Fruit& f = orchard.fruits[i];
     FruitRecord r;
@@ -363,11 +362,7 @@ EpisodeResult RunEpisode(const Scenario& s, int index, std::unique_ptr<Renderer>
       r.outcome = p->second.held ? "dropped" : "slip";
       r.detail = p->second.held ? "held after the pull, not in the bin at the end" : "came off the stem but not with the gripper";
     } else if (executed) {
-      const StemLoad& peak = world.stem_peak(i);
-      const double pull = std::max(0.0, peak.tension_n) / st.pull_threshold_n.lo;
-      const double twist = peak.twist_nm / st.twist_threshold_nm.lo;
-      const double bend = peak.bend_nm / st.bend_threshold_nm.lo;
-      r.outcome = pull * pull + twist * twist + bend * bend >= 1.0 ? "detach_failed" : "slip";
+      r.outcome = StillAttachedOutcome(world.stem_peak(i), s.orchard.stem);
     } else if (detached) {
       r.outcome = "dropped";
       r.detail = "fell while the arm moved between picks";

@@ -81,6 +81,13 @@ Eigen::Isometry3d ArmBasePose(const Scenario& s) {
   return X;
 }
 
+const char* StillAttachedOutcome(const StemLoad& peak, const StemConfig& st) {
+  const double pull = std::max(0.0, peak.tension_n) / st.pull_threshold_n.lo;
+  const double twist = peak.twist_nm / st.twist_threshold_nm.lo;
+  const double bend = peak.bend_nm / st.bend_threshold_nm.lo;
+  return pull * pull + twist * twist + bend * bend >= 1.0 ? "detach_failed" : "slip";
+}
+
 void SetScenarioCameras(SimRobot& robot, Renderer& renderer, const Orchard& orchard, const Scenario& s) {
   renderer.SetScene(orchard);
   renderer.SetLighting(MakeLighting(s.render));
@@ -148,15 +155,10 @@ PickResult OraclePick(World& world, SimRobot& robot, const Ur5Ik& ik, const Orch
   LinearMove(robot, ik, here, back);
 
   if (world.IsAttached(index)) {
-    // Did the gripper deliver what detaches the scenario's weakest stems?
-    const StemLoad& peak = world.stem_peak(index);
-    const StemConfig& st = s.orchard.stem;
-    const double pull = std::max(0.0, peak.tension_n) / st.pull_threshold_n.lo;
-    const double twist = peak.twist_nm / st.twist_threshold_nm.lo;
-    const double bend = peak.bend_nm / st.bend_threshold_nm.lo;
+    const char* outcome = StillAttachedOutcome(world.stem_peak(index), s.orchard.stem);
     robot.SetGripper(false, 0.3);
     MoveTo(robot, Vec(HomeConfiguration(ik)), dt);
-    return finish(pull * pull + twist * twist + bend * bend >= 1.0 ? "detach_failed" : "slip");
+    return finish(outcome);
   }
 
   // 6. To the bin: home, then over the bin pointing down, release.

@@ -47,6 +47,9 @@ struct PickResult {
 Eigen::Isometry3d ArmBasePose(const Scenario& scenario);
 // The base camera's mount as SimRobot takes it (cameras.base.mount_xyz_m).
 Eigen::Vector3d MastMount(const Scenario& scenario);
+// What a pick left on the tree failed at: "detach_failed" if the stem's peak load would have
+// detached the scenario's weakest stems (the gripper delivered enough), else "slip".
+const char* StillAttachedOutcome(const StemLoad& peak, const StemConfig& stem);
 // Gives `robot` its cameras as the scenario has them, rendered by `renderer` showing `orchard`
 // under the scenario's lighting.
 void SetScenarioCameras(SimRobot& robot, Renderer& renderer, const Orchard& orchard, const Scenario& scenario);
