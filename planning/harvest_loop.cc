@@ -14,7 +14,6 @@ namespace {
 constexpr double kNeighbourhood = 0.3;   // m, obstacle points handed to the grasp estimator
 constexpr double kMapMargin = 0.35;      // m beyond the reach that the map keeps
 constexpr double kApproachSpeed = 1.0;   // fraction of the joint limits on the final approach
-constexpr double kPullSpeed = 1.0;       // and on the pull
 constexpr double kClusterRadius = 0.15;  // m, fruit this close to the target are its cluster
 constexpr double kTwistAngle = M_PI / 2.0;  // rad the wrist turns during the pull
 // m, the flange over the bin's rim at release: the fingertips stay clear of a pile in it (at
@@ -22,6 +21,8 @@ constexpr double kTwistAngle = M_PI / 2.0;  // rad the wrist turns during the pu
 constexpr double kReleaseHeight = 0.22;
 constexpr size_t kCandidateStride = 8;      // every 8th of ApproachCandidates' 240 (30 tried)
 constexpr double kShakeAngle = 1.0;         // rad the wrist turns to shake a stuck fruit loose
+constexpr double kSeenCloseAngle = 30.0 * M_PI / 180.0;  // a wrist view this near the approach will do
+constexpr double kRunOnAngle = 10.0 * M_PI / 180.0;  // a straight transit this near the approach runs on
 
 }  // namespace
 
@@ -113,20 +114,58 @@ std::vector<Eigen::Vector3d> HarvestLoop::FruitInBase(int except) const {
 }
 
 std::string HarvestLoop::MoveToPose(const Eigen::Isometry3d& X_BT, const std::vector<AllowedRegion>& allowed) {
-  world_.SetObstaclePoints(ObstaclesInBase(), s_.map.resolution, allowed, FruitInBase());
-  const Vector6d q0 = robot_.JointPositions();
-  // The nearest collision-free IK solution first (a path to a far one, e.g. with the wrist
-  // flipped, is long), then all of them.
-  PlanResult r;
-  for (const Vector6d& g : ik_.Solve(X_BT, q0)) {
-    if (!world_.IsValid(g)) continue;
-    r = planner_.PlanToConfigurations(q0, {g}, options_);
-    break;
-  }
-  if (!r.ok()) r = planner_.PlanToPose(q0, X_BT, options_);
+  const std::vector<Vector6d> goals = ik_.Solve(X_BT, robot_.JointPositions());
+  if (goals.empty()) return "no_ik: no IK solution for the pose";
+  return MoveToNearest(goals, allowed);
+}
+
+std::string HarvestLoop::MoveToNearest(const std::vector<Vector6d>& goals, const std::vector<AllowedRegion>& allowed) {
+  const PlanResult r = PlanToNearest(robot_.JointPositions(), goals, allowed);
   if (!r.ok()) return std::string(ToString(r.status)) + ": " + r.detail;
   Execute(r.path, 1.0);
   return "";
+}
+
+PlanResult HarvestLoop::PlanToNearest(const Vector6d& q0, const std::vector<Vector6d>& goals,
+                                      const std::vector<AllowedRegion>& allowed) {
+  world_.SetObstaclePoints(ObstaclesInBase(), s_.map.resolution, allowed, FruitInBase());
+  std::vector<Vector6d> free;
+  for (const Vector6d& g : goals) {
+    if (world_.IsValid(g)) free.push_back(g);
+  }
+  if (free.empty()) {
+    PlanResult r;
+    r.status = PlanStatus::kGoalInCollision;
+    r.detail = "every goal configuration collides";
+    return r;
+  }
+  // The nearest first (in time: the largest joint move; a path to a far one, e.g. with the wrist
+  // flipped, is long), then all of them.
+  std::stable_sort(free.begin(), free.end(), [&](const Vector6d& a, const Vector6d& b) {
+    return (a - q0).cwiseAbs().maxCoeff() < (b - q0).cwiseAbs().maxCoeff();
+  });
+  PlanResult r = planner_.PlanToConfigurations(q0, {free.front()}, options_);
+  if (!r.ok() && free.size() > 1) r = planner_.PlanToConfigurations(q0, free, options_);
+  return r;
+}
+
+std::vector<Vector6d> HarvestLoop::ReleaseConfigurations(const Eigen::Vector3d& spot, double held,
+                                                          const Vector6d& q0) const {
+  // Pointing down, or tilted by 30 or 50 deg towards any of eight sides: an open gripper drops
+  // the fruit either way, and a tilted one saves the wrist a long turn. The roll about the tool
+  // axis (the last joint) is kept where it is.
+  std::vector<Vector6d> out;
+  for (double tilt : {0.0, 30.0, 50.0}) {
+    for (int side = 0; side < (tilt > 0.0 ? 8 : 1); ++side) {
+      const Eigen::Vector3d axis(std::cos(side * M_PI / 4.0), std::sin(side * M_PI / 4.0), 0.0);
+      const Eigen::Vector3d z = Eigen::AngleAxisd(tilt * M_PI / 180.0, axis) * -Eigen::Vector3d::UnitZ();
+      for (Vector6d q : ik_.Solve(GraspToolPose(spot - z * held, z), q0)) {
+        q[5] = q0[5];
+        out.push_back(q);
+      }
+    }
+  }
+  return out;
 }
 
 std::string HarvestLoop::MoveTo(const Vector6d& q) {
@@ -156,21 +195,28 @@ PickAttempt HarvestLoop::Pick(const TrackedFruit& target, int attempt) {
     }
   }
   // The estimated approach if its pre-grasp pose has a collision-free IK solution from which the
-  // straight approach is free, else the nearest such direction within kApproachCone of it.
+  // straight approach is free, else the nearest such direction within kApproachCone of it:
+  // first with no wood allowed in the shell where the pads close (the fingertips struck wood
+  // there), then with it allowed.
   const double margin = VoxelMargin(s_.map.resolution, s_.planner.padding_m);
-  PickPoses poses = PickPosesFor(c, a, e.radius, margin);
-  world_.SetObstaclePoints(ObstaclesInBase(), s_.map.resolution, poses.allowed, FruitInBase(target.id));
+  const std::vector<Eigen::Vector3d> obstacles = ObstaclesInBase(), fruit = FruitInBase(target.id);
   const Vector6d q0 = robot_.JointPositions();
-  std::vector<Vector6d> pre_goal;
   const std::vector<Eigen::Vector3d> directions = ApproachCandidates(a);
-  for (size_t k = 0; k < directions.size() && pre_goal.empty(); k += k == 0 ? 1 : kCandidateStride) {
-    const PickPoses p = PickPosesFor(c, directions[k], e.radius, margin);
-    for (const Vector6d& q : ik_.Solve(p.pre_grasp, q0)) {
-      if (!world_.IsValid(q) || !planner_.CartesianSegment(q, p.grasp).ok()) continue;
-      poses = p;
-      pre_goal = {q};
-      break;
+  PickPoses poses;
+  std::vector<Vector6d> pre_goal;
+  for (double shell : {0.0, kPadShell}) {
+    poses = PickPosesFor(c, a, e.radius, margin, shell);
+    world_.SetObstaclePoints(obstacles, s_.map.resolution, poses.allowed, fruit);
+    for (size_t k = 0; k < directions.size() && pre_goal.empty(); k += k == 0 ? 1 : kCandidateStride) {
+      const PickPoses p = PickPosesFor(c, directions[k], e.radius, margin, shell);
+      for (const Vector6d& q : ik_.Solve(p.pre_grasp, q0)) {
+        if (!world_.IsValid(q) || !planner_.CartesianSegment(q, p.grasp).ok()) continue;
+        poses = p;
+        pre_goal = {q};
+        break;
+      }
     }
+    if (!pre_goal.empty()) break;
   }
   const Eigen::Isometry3d& grasp = poses.grasp;
   const Eigen::Isometry3d& pre = poses.pre_grasp;
@@ -187,6 +233,7 @@ PickAttempt HarvestLoop::Pick(const TrackedFruit& target, int attempt) {
   if ((ik_.Forward(q0).translation() - pre.translation()).norm() < 0.4) {
     ready = approach_from(transit = planner_.CartesianSegment(q0, pre));
   }
+  const bool straight = ready;
   if (!ready && !pre_goal.empty()) ready = approach_from(transit = planner_.PlanToConfigurations(q0, pre_goal, options_));
   if (!ready && !transit.ok()) ready = approach_from(transit = planner_.PlanToPose(q0, pre, options_));
   if (!transit.ok()) {
@@ -204,36 +251,54 @@ PickAttempt HarvestLoop::Pick(const TrackedFruit& target, int attempt) {
   out.path = transit.path;
   if (cb_.pick_start) cb_.pick_start(out);
   robot_.SetGripper(false, 0.0);
-  Execute(transit.path, 1.0);
-  Execute(approach.path, kApproachSpeed);
+  // A straight transit that runs on into the approach (from a close view along it) is one
+  // motion; else the arm stops at the pre-grasp pose, which a blended corner would cut.
+  const Eigen::Vector3d in = pre.translation() - ik_.Forward(transit.path.front()).translation();
+  if (straight && in.norm() > 1e-3 && in.normalized().dot(grasp.translation() - pre.translation()) >
+                              std::cos(kRunOnAngle) * (grasp.translation() - pre.translation()).norm()) {
+    std::vector<Vector6d> both = transit.path;
+    both.insert(both.end(), approach.path.begin() + 1, approach.path.end());
+    Execute(both, 1.0);
+  } else {
+    Execute(transit.path, 1.0);
+    Execute(approach.path, kApproachSpeed);
+  }
   if (cb_.grasping) cb_.grasping();
   robot_.SetGripper(true, 0.5);
-  // Pull back along the approach line, the wrist turning by kTwistAngle on the way.
-  std::vector<Vector6d> back(approach.path.rbegin(), approach.path.rend());
-  const double twist = back.front()[5] > 0.0 ? -kTwistAngle : kTwistAngle;  // towards mid-range
-  for (size_t k = 0; k < back.size(); ++k) back[k][5] += twist * k / std::max<size_t>(1, back.size() - 1);
-  back.front() = robot_.JointPositions();
-  Execute(back, kPullSpeed);
-
-  if (!robot_.grasp_state().holding) {
-    robot_.SetGripper(false, 0.3);
-    out.status = "not_held";
-    return out;
-  }
-  // To the bin with the fruit as part of the robot.
+  // Pull back along the approach line, the wrist turning by kTwistAngle on the way, and on to
+  // the bin without stopping (the move planned from the pull's end with the fruit as part of the
+  // robot; a fruit not held at the bin was not picked).
+  std::vector<Vector6d> motion(approach.path.rbegin(), approach.path.rend());
+  const double twist = motion.front()[5] > 0.0 ? -kTwistAngle : kTwistAngle;  // towards mid-range
+  for (size_t k = 0; k < motion.size(); ++k) motion[k][5] += twist * k / std::max<size_t>(1, motion.size() - 1);
+  motion.front() = robot_.JointPositions();
   picked_.insert(target.id);
-  world_.AttachSphere(e.radius, Eigen::Vector3d(0, 0, kPalmToFruit + e.radius));
-  // Over the bin, pointing down, at one of nine spots in turn (a 3 x 3 grid: dropped in one
-  // place the fruit stack up over the rim), else the next one the arm can reach.
+  const double held = kPalmToFruit + e.radius;  // flange to the held fruit's centre
+  world_.AttachSphere(e.radius, Eigen::Vector3d(0, 0, held));
+  // Over the bin at one of nine spots in turn (a 3 x 3 grid: dropped in one place the fruit
+  // stack up over the rim), else the next one the arm can reach.
   const Eigen::AlignedBox3d& bin = setup_.base.bin_inside;
+  const Vector6d pulled = motion.back();
   std::string to_bin;
   for (size_t k = 0; k < 9; ++k) {
     const size_t spot = (picked_.size() + 4 * k) % 9;  // 4 is coprime to 9: every spot once
     const Eigen::Vector3d over(bin.center().x() + 0.3 * (static_cast<double>(spot % 3) - 1.0) * bin.sizes().x(),
                                bin.center().y() + 0.3 * (static_cast<double>(spot / 3) - 1.0) * bin.sizes().y(),
-                               bin.max().z() + kReleaseHeight);
-    to_bin = MoveToPose(GraspToolPose(over, -Eigen::Vector3d::UnitZ()), poses.allowed);
-    if (to_bin.empty()) break;
+                               bin.max().z() + kReleaseHeight - held);
+    const PlanResult carry = PlanToNearest(pulled, ReleaseConfigurations(over, held, pulled), poses.allowed);
+    to_bin = carry.ok() ? "" : std::string(ToString(carry.status)) + ": " + carry.detail;
+    if (carry.ok()) {
+      motion.insert(motion.end(), carry.path.begin() + 1, carry.path.end());
+      break;
+    }
+  }
+  Execute(motion, 1.0);
+  if (!robot_.grasp_state().holding) {
+    picked_.erase(target.id);
+    world_.AttachSphere(0.0, Eigen::Vector3d::Zero());
+    robot_.SetGripper(false, 0.3);
+    out.status = "not_held";
+    return out;
   }
   if (!to_bin.empty()) out.detail = "no path to the bin (" + to_bin + "); released where it was";
   world_.AttachSphere(0.0, Eigen::Vector3d::Zero());
@@ -288,7 +353,13 @@ void HarvestLoop::Run(const Callbacks& cb) {
     const TrackedFruit* next = *std::min_element(
         open.begin(), open.end(), [&](const TrackedFruit* a, const TrackedFruit* b) { return key(a) < key(b); });
     int id = next->id;
-    if (kind == "global_to_local" && tries[id] == 0) {
+    // A fruit already seen by the wrist camera from about where its own close view would be
+    // (within 0.1 m of the view distance and 30 deg of its approach: a neighbour's view) is
+    // not looked at again.
+    const GraspEstimate& b = next->best;
+    const bool seen_close = b.camera == "wrist" && b.view_distance_m < s_.strategy.view_distance_m + 0.1 &&
+                            (b.centre_W - b.camera_W).normalized().dot(b.approach_W) > std::cos(kSeenCloseAngle);
+    if (kind == "global_to_local" && tries[id] == 0 && !seen_close) {
       // A close look along the estimated approach; the view's estimate replaces the global one
       // when it is the same fruit. A fruit the close view does not see again is gone (knocked
       // off) or was never one: it is closed as lost.

@@ -11,7 +11,9 @@
 //                    cannot take the view there); picks from their fused estimates.
 //   global_to_local  the base-camera frame gives the targets and the first map; before each pick
 //                    the wrist camera is moved to view_distance_m from the target along its
-//                    estimated approach, and that frame refines the estimate and the map.
+//                    estimated approach, and that frame refines the estimate and the map (a
+//                    target a neighbour's close view already saw from about there is not
+//                    looked at again).
 // The planner's obstacles: the OctoMap's occupied leaves, the fruit seen and not yet picked
 // (but not the target and its cluster), and the robot's own parts; during a pick the target,
 // the shell where the pads close and its stem column are allowed (PickPosesFor). Each frame: the
@@ -22,11 +24,12 @@
 // Target order: nearest and lowest first, (horizontal distance to the shoulder) + 0.3 z
 // ascending: the fruit in front are out of the way before the arm reaches deeper (3 episodes,
 // oracle: 35 harvested against 32 lowest first). A pick: the estimated approach, or the nearest
-// one within 45 deg of it whose pre-grasp configuration and straight approach are free; plan to
-// that configuration, straight approach, close, pull back along the approach turning the wrist
-// 90 deg, then with the fruit attached plan to a pose over the next of nine spots of the bin,
-// open, and shake a stuck fruit loose (moves to a pose plan to its nearest collision-free IK
-// solution first, then to any). A target whose planning fails is tried again
+// one within 45 deg of it whose pre-grasp configuration and straight approach are free (first
+// with wood in the pads' shell counted, then not); plan to that configuration, straight
+// approach, close, pull back along the approach turning the wrist 90 deg and on without stopping
+// to the next of nine spots over the bin (planned from the pull's end with the fruit attached,
+// the gripper down or tilted up to 50 deg), open, and shake a stuck fruit loose (moves plan to
+// the nearest collision-free goal configuration first, then to any). A target whose planning fails is tried again
 // (strategy.max_attempts in all), from the arm's side: the approach turned by up to 45 deg
 // towards the line from the shoulder to the fruit; one that was grasped at, or has run out of
 // tries, is closed in the tracker.
@@ -58,8 +61,8 @@ struct PickAttempt {
   int track = 0;
   int attempt = 1;          // 1 for the first try of this target
   GraspEstimate estimate;   // what was aimed at
-  // picked: held after the pull and released over the bin; not_held: the gripper closed and
-  // pulled but did not hold the fruit; no_ik: the pre-grasp pose has no collision-free IK
+  // picked: still held over the bin after the pull and released there; not_held: the gripper
+  // closed, pulled and went to the bin without the fruit; no_ik: the pre-grasp pose has no collision-free IK
   // solution; no_path: no path to it, or the straight approach is blocked; lost: the
   // global-to-local close view did not see it again (nothing was tried).
   std::string status;
@@ -94,7 +97,14 @@ class HarvestLoop {
   void Observe(const RgbdFrame& frame, const Vector6d& q_capture);
   // Plans and moves; returns "" or what stopped it.
   std::string MoveToPose(const Eigen::Isometry3d& X_BT, const std::vector<AllowedRegion>& allowed = {});
+  // To the goal configuration nearest the arm's that is collision-free, else to any of them.
+  std::string MoveToNearest(const std::vector<Vector6d>& goals, const std::vector<AllowedRegion>& allowed = {});
+  PlanResult PlanToNearest(const Vector6d& q0, const std::vector<Vector6d>& goals,
+                           const std::vector<AllowedRegion>& allowed);
   std::string MoveTo(const Vector6d& q);
+  // Configurations near q0 that hold a fruit's centre (`held` m along the tool axis) at `spot`
+  // over the bin.
+  std::vector<Vector6d> ReleaseConfigurations(const Eigen::Vector3d& spot, double held, const Vector6d& q0) const;
   void Execute(const std::vector<Vector6d>& path, double speed);
   PickAttempt Pick(const TrackedFruit& target, int attempt);
   bool InReach(const Eigen::Vector3d& p_W) const;

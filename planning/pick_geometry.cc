@@ -5,7 +5,6 @@
 namespace pomona {
 
 namespace {
-constexpr double kPadShell = 0.02;           // m round the fruit where the finger pads close
 constexpr double kStemColumnHeight = 0.065;  // m above the fruit: stem (<= 40 mm) and spur (<= 25 mm)
 constexpr double kStemColumnRadius = 0.025;  // m
 }  // namespace
@@ -23,11 +22,11 @@ Eigen::Isometry3d GraspToolPose(const Eigen::Vector3d& flange, const Eigen::Vect
   return X;
 }
 
-PickPoses PickPosesFor(const Eigen::Vector3d& c, const Eigen::Vector3d& a, double r, double margin) {
+PickPoses PickPosesFor(const Eigen::Vector3d& c, const Eigen::Vector3d& a, double r, double margin, double shell) {
   PickPoses p;
   p.grasp = GraspToolPose(c - a * (r + kPalmToFruit), a);
   p.pre_grasp = GraspToolPose(p.grasp.translation() - a * kPreGraspDistance, a);
-  p.allowed = {{c, c, r + kPadShell + margin},
+  p.allowed = {{c, c, r + shell + margin},
                {c, c + Eigen::Vector3d(0, 0, r + kStemColumnHeight), kStemColumnRadius + margin}};
   return p;
 }

@@ -12,6 +12,7 @@ namespace pomona {
 
 constexpr double kPreGraspDistance = 0.15;  // m from the grasp pose back along the approach
 constexpr double kPalmToFruit = 0.035;      // m, flange to the fruit's surface when grasped
+constexpr double kPadShell = 0.02;          // m round the fruit where the finger pads close
 
 // Tool (flange) pose with its z axis along `approach` and its x axis as far down as it can
 // point, so that no finger sits over the stem.
@@ -22,12 +23,13 @@ Eigen::Isometry3d GraspToolPose(const Eigen::Vector3d& flange, const Eigen::Vect
 struct PickPoses {
   Eigen::Isometry3d grasp, pre_grasp;
   // Obstacles the gripper may touch, each region `margin` wider (the robot's padding and half a
-  // voxel's diagonal): the fruit and a 2 cm shell round it where the finger pads close, and its
+  // voxel's diagonal): the fruit and a `shell` round it where the finger pads close, and its
   // stem and spur, a column 2.5 cm in radius from the centre up to 6.5 cm above the fruit (the
   // longest stem plus the longest spur). Wood anywhere else, however close, stays an obstacle.
   std::vector<AllowedRegion> allowed;
 };
-PickPoses PickPosesFor(const Eigen::Vector3d& c, const Eigen::Vector3d& a, double r, double margin);
+PickPoses PickPosesFor(const Eigen::Vector3d& c, const Eigen::Vector3d& a, double r, double margin,
+                       double shell = kPadShell);
 // How far a voxel of a map of `resolution` m leaves reaches beyond its centre point, plus the
 // robot's `padding` m: the margin for the allowed regions, and for clearing the space the robot is in.
 inline double VoxelMargin(double resolution, double padding) { return padding + 0.87 * resolution; }

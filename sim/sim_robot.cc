@@ -407,6 +407,7 @@ void SimRobot::PostStep(double) {
           contacts_.worst_part = m.PartName(a);
           contacts_.worst_struck = b->getUserIndex() == kWood ? "wood" : (b->getUserIndex() == kPost ? "post" : "wire");
           contacts_.worst_point = ToEigen(pm->getContactPoint(0).getPositionWorldOnA());
+          contacts_.worst_time_s = world_.time();
         }
         break;
       case kLeaf:

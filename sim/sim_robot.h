@@ -30,10 +30,10 @@ struct RobotContacts {
   double max_wood_impulse = 0.0; // N s, largest summed impulse in one step
   int leaf_steps = 0;            // steps with any robot-leaf contact
   // The hardest single robot-part contact with wood, a post or a wire: which part, what it
-  // struck ("wood", "post" or "wire"), where (W) and its impulse (N s).
+  // struck ("wood", "post" or "wire"), where (W), its impulse (N s) and when (simulated s).
   std::string worst_part, worst_struck;
   Eigen::Vector3d worst_point = Eigen::Vector3d::Zero();
-  double worst_impulse = 0.0;
+  double worst_impulse = 0.0, worst_time_s = 0.0;
 };
 
 class SimRobot : public Robot {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <limits>
 #include <cstdio>
 #include <cmath>
 #include <filesystem>
@@ -252,6 +253,7 @@ EpisodeResult RunEpisode(const Scenario& s, int index, std::unique_ptr<Renderer>
     robot.ResetContacts();
     return c;
   };
+  double grasp_time = 0.0;  // of the pick under way
   HarvestLoop::Callbacks cb;
   cb.clock = [&] { return world.time(); };
   cb.frame = [&](const RgbdFrame& f) {
@@ -261,6 +263,7 @@ EpisodeResult RunEpisode(const Scenario& s, int index, std::unique_ptr<Renderer>
     tally_contacts();  // the moves before this pick
     target = nearest_attached(a.estimate.centre_W);
     pick_times.push_back({world.time(), 1e18, target});
+    grasp_time = 1e18;
     ++pick_count;
     status("episode " + std::to_string(index) + ": pick " + std::to_string(pick_count) +
            (target >= 0 ? " (fruit " + std::to_string(orchard.fruits[target].id) + ")" : " (no fruit there)"));
@@ -270,6 +273,7 @@ EpisodeResult RunEpisode(const Scenario& s, int index, std::unique_ptr<Renderer>
     }
   };
   cb.grasping = [&] {
+    grasp_time = world.time();
     if (recorder) recorder->Grasping(pick_count);
   };
   cb.pick_end = [&](const PickAttempt& a) {
@@ -287,10 +291,17 @@ EpisodeResult RunEpisode(const Scenario& s, int index, std::unique_ptr<Renderer>
         p.executed = true;
         if (c.max_wood_impulse > kCollisionImpulse && !p.collided) {
           p.collided = true;
-          char what[200];
-          std::snprintf(what, sizeof what, "%s struck %s (%.2f N s) at (%.2f, %.2f, %.2f) m, %.0f mm from the fruit centre",
-                        c.worst_part.c_str(), c.worst_struck.c_str(), c.max_wood_impulse, c.worst_point.x(),
-                        c.worst_point.y(), c.worst_point.z(), 1000.0 * (c.worst_point - a.estimate.centre_W).norm());
+          char what[320];
+          // Whether the planner knew of what was struck: the nearest occupied leaf of the map.
+          double known = std::numeric_limits<double>::infinity();
+          for (const Eigen::Vector3d& o : loop.map().OccupiedCentres()) known = std::min(known, (o - c.worst_point).norm());
+          const char* phase = c.worst_time_s < grasp_time ? "on the way in" : "after closing (pull, carry or release)";
+          std::snprintf(what, sizeof what,
+                        "%s struck %s %s (%.2f N s) at (%.2f, %.2f, %.2f) m, %.0f mm from the fruit centre, %.0f mm from "
+                        "the nearest map obstacle",
+                        c.worst_part.c_str(), c.worst_struck.c_str(), phase, c.max_wood_impulse, c.worst_point.x(),
+                        c.worst_point.y(), c.worst_point.z(), 1000.0 * (c.worst_point - a.estimate.centre_W).norm(),
+                        1000.0 * known);
           p.collision = what;
         }
         p.held = p.held || a.status == "picked";
@@ -360,7 +371,11 @@ EpisodeResult RunEpisode(const Scenario& s, int index, std::unique_ptr<Renderer>
       r.cycle_time_s = cycle_end[i];
     } else if (executed && detached) {
       r.outcome = p->second.held ? "dropped" : "slip";
-      r.detail = p->second.held ? "held after the pull, not in the bin at the end" : "came off the stem but not with the gripper";
+      const Eigen::Vector3d at = world.FruitPosition(i);
+      char where[96];
+      std::snprintf(where, sizeof where, " (it lies at (%.2f, %.2f, %.2f) m)", at.x(), at.y(), at.z());
+      r.detail = std::string(p->second.held ? "held after the pull, not in the bin at the end"
+                                            : "came off the stem but not with the gripper") + where;
     } else if (executed) {
       r.outcome = StillAttachedOutcome(world.stem_peak(i), s.orchard.stem);
     } else if (detached) {
