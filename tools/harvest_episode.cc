@@ -2,10 +2,10 @@
 
 #include <algorithm>
 #include <chrono>
-#include <limits>
 #include <cstdio>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
@@ -65,7 +65,7 @@ struct PickInfo {
   bool executed = false;
   bool collided = false;
   std::string collision;           // what struck what, when collided
-  bool held = false;               // the loop reported it picked (held after the pull)
+  bool held = false;               // the loop reported it picked (held over the bin)
   std::string planning_failure;    // last planning status when not executed
 };
 
@@ -374,7 +374,7 @@ EpisodeResult RunEpisode(const Scenario& s, int index, std::unique_ptr<Renderer>
       const Eigen::Vector3d at = world.FruitPosition(i);
       char where[96];
       std::snprintf(where, sizeof where, " (it lies at (%.2f, %.2f, %.2f) m)", at.x(), at.y(), at.z());
-      r.detail = std::string(p->second.held ? "held after the pull, not in the bin at the end"
+      r.detail = std::string(p->second.held ? "held over the bin, not in it at the end"
                                             : "came off the stem but not with the gripper") + where;
     } else if (executed) {
       r.outcome = StillAttachedOutcome(world.stem_peak(i), s.orchard.stem);
