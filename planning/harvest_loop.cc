@@ -120,15 +120,14 @@ std::string HarvestLoop::MoveToPose(const Eigen::Isometry3d& X_BT, const std::ve
 }
 
 std::string HarvestLoop::MoveToNearest(const std::vector<Vector6d>& goals, const std::vector<AllowedRegion>& allowed) {
-  const PlanResult r = PlanToNearest(robot_.JointPositions(), goals, allowed);
+  world_.SetObstaclePoints(ObstaclesInBase(), s_.map.resolution, allowed, FruitInBase());
+  const PlanResult r = PlanToNearest(robot_.JointPositions(), goals);
   if (!r.ok()) return std::string(ToString(r.status)) + ": " + r.detail;
   Execute(r.path, 1.0);
   return "";
 }
 
-PlanResult HarvestLoop::PlanToNearest(const Vector6d& q0, const std::vector<Vector6d>& goals,
-                                      const std::vector<AllowedRegion>& allowed) {
-  world_.SetObstaclePoints(ObstaclesInBase(), s_.map.resolution, allowed, FruitInBase());
+PlanResult HarvestLoop::PlanToNearest(const Vector6d& q0, const std::vector<Vector6d>& goals) const {
   std::vector<Vector6d> free;
   for (const Vector6d& g : goals) {
     if (world_.IsValid(g)) free.push_back(g);
@@ -254,11 +253,11 @@ PickAttempt HarvestLoop::Pick(const TrackedFruit& target, int attempt) {
   // A straight transit that runs on into the approach (from a close view along it) is one
   // motion; else the arm stops at the pre-grasp pose, which a blended corner would cut.
   const Eigen::Vector3d in = pre.translation() - ik_.Forward(transit.path.front()).translation();
-  if (straight && in.norm() > 1e-3 && in.normalized().dot(grasp.translation() - pre.translation()) >
-                              std::cos(kRunOnAngle) * (grasp.translation() - pre.translation()).norm()) {
+  const Eigen::Vector3d ahead = grasp.translation() - pre.translation();
+  if (straight && in.norm() > 1e-3 && in.normalized().dot(ahead.normalized()) > std::cos(kRunOnAngle)) {
     std::vector<Vector6d> both = transit.path;
     both.insert(both.end(), approach.path.begin() + 1, approach.path.end());
-    Execute(both, 1.0);
+    Execute(both, std::min(1.0, kApproachSpeed));
   } else {
     Execute(transit.path, 1.0);
     Execute(approach.path, kApproachSpeed);
@@ -279,18 +278,20 @@ PickAttempt HarvestLoop::Pick(const TrackedFruit& target, int attempt) {
   // stack up over the rim), else the next one the arm can reach.
   const Eigen::AlignedBox3d& bin = setup_.base.bin_inside;
   const Vector6d pulled = motion.back();
+  world_.SetObstaclePoints(ObstaclesInBase(), s_.map.resolution, poses.allowed, FruitInBase());
   std::string to_bin;
   for (size_t k = 0; k < 9; ++k) {
     const size_t spot = (picked_.size() + 4 * k) % 9;  // 4 is coprime to 9: every spot once
     const Eigen::Vector3d over(bin.center().x() + 0.3 * (static_cast<double>(spot % 3) - 1.0) * bin.sizes().x(),
                                bin.center().y() + 0.3 * (static_cast<double>(spot / 3) - 1.0) * bin.sizes().y(),
                                bin.max().z() + kReleaseHeight - held);
-    const PlanResult carry = PlanToNearest(pulled, ReleaseConfigurations(over, held, pulled), poses.allowed);
-    to_bin = carry.ok() ? "" : std::string(ToString(carry.status)) + ": " + carry.detail;
+    const PlanResult carry = PlanToNearest(pulled, ReleaseConfigurations(over, held, pulled));
     if (carry.ok()) {
       motion.insert(motion.end(), carry.path.begin() + 1, carry.path.end());
+      to_bin.clear();
       break;
     }
+    to_bin = std::string(ToString(carry.status)) + ": " + carry.detail;
   }
   Execute(motion, 1.0);
   if (!robot_.grasp_state().holding) {

@@ -99,8 +99,8 @@ class HarvestLoop {
   std::string MoveToPose(const Eigen::Isometry3d& X_BT, const std::vector<AllowedRegion>& allowed = {});
   // To the goal configuration nearest the arm's that is collision-free, else to any of them.
   std::string MoveToNearest(const std::vector<Vector6d>& goals, const std::vector<AllowedRegion>& allowed = {});
-  PlanResult PlanToNearest(const Vector6d& q0, const std::vector<Vector6d>& goals,
-                           const std::vector<AllowedRegion>& allowed);
+  // The same plan from q0, against the obstacles world_ holds now.
+  PlanResult PlanToNearest(const Vector6d& q0, const std::vector<Vector6d>& goals) const;
   std::string MoveTo(const Vector6d& q);
   // Configurations near q0 that hold a fruit's centre (`held` m along the tool axis) at `spot`
   // over the bin.
