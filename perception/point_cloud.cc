@@ -1,5 +1,6 @@
 #include "perception/point_cloud.h"
 
+#include <algorithm>
 #include <cmath>
 #include <unordered_map>
 
@@ -45,6 +46,27 @@ Points VoxelDownsample(const Points& points, double voxel) {
   out.reserve(cells.size());
   for (const Cell& c : cells) out.push_back(c.sum / c.n);
   return out;
+}
+
+bool SeenThrough(const RgbdFrame& f, const Eigen::Vector3d& c_W, double r) {
+  const Eigen::Vector3d p = f.X_WC.inverse() * c_W;
+  if (p.z() <= r) return false;
+  const Eigen::Vector2d uv = f.intrinsics.Project(p);
+  const double rad = 0.5 * f.intrinsics.fx * r / p.z();
+  const int u0 = std::max(0, static_cast<int>(std::floor(uv.x() - rad)));
+  const int u1 = std::min(f.depth.width - 1, static_cast<int>(std::ceil(uv.x() + rad)));
+  const int v0 = std::max(0, static_cast<int>(std::floor(uv.y() - rad)));
+  const int v1 = std::min(f.depth.height - 1, static_cast<int>(std::ceil(uv.y() + rad)));
+  int beyond = 0, total = 0;
+  for (int v = v0; v <= v1; ++v) {
+    for (int u = u0; u <= u1; ++u) {
+      const float z = f.depth.data[static_cast<size_t>(v) * f.depth.width + u];
+      if (z <= 0.0f || std::hypot(u - uv.x(), v - uv.y()) > rad) continue;
+      ++total;
+      beyond += z > p.z() + r;
+    }
+  }
+  return total > 0 && 2 * beyond > total;
 }
 
 }  // namespace pomona

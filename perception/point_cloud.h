@@ -23,4 +23,10 @@ Points Neighbourhood(const Points& points, const Eigen::Vector3d& centre, double
 // the voxels are first met (deterministic).
 Points VoxelDownsample(const Points& points, double voxel);
 
+// Whether `frame` shows the place of a fruit (centre c_W, radius r, m, world) empty: most of the
+// depth pixels within half its projected radius of the centre lie beyond its far side (a fruit
+// knocked off, or never there). One hidden by something nearer, out of the picture, or with no
+// depth there is not seen through.
+bool SeenThrough(const RgbdFrame& frame, const Eigen::Vector3d& c_W, double r);
+
 }  // namespace pomona

@@ -22,6 +22,7 @@ constexpr double kReleaseHeight = 0.22;
 constexpr size_t kCandidateStride = 8;      // every 8th of ApproachCandidates' 240 (30 tried)
 constexpr double kShakeAngle = 1.0;         // rad the wrist turns to shake a stuck fruit loose
 constexpr double kSeenCloseAngle = 30.0 * M_PI / 180.0;  // a wrist view this near the approach will do
+constexpr double kSeenCloseDistance = 0.2;  // m beyond view_distance_m that such a view may be
 constexpr double kRunOnAngle = 10.0 * M_PI / 180.0;  // a straight transit this near the approach runs on
 
 }  // namespace
@@ -74,6 +75,7 @@ void HarvestLoop::Observe(const RgbdFrame& frame, const Vector6d& q) {
   for (Eigen::Vector3d& p : obstacles) p = setup_.X_WB * p;
   map_.Insert(obstacles, frame.X_WC.translation());
 
+  const Points mapped = map_.OccupiedCentres();
   for (const Detection& d : fruit) {
     GraspInput in;
     in.frame = &frame;
@@ -83,7 +85,7 @@ void HarvestLoop::Observe(const RgbdFrame& frame, const Vector6d& q) {
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
     for (const Eigen::Vector3d& p : in.fruit_W) mean += p;
     mean /= static_cast<double>(in.fruit_W.size());
-    in.obstacles_W = Neighbourhood(obstacles, mean, kNeighbourhood);
+    in.obstacles_W = Neighbourhood(mapped, mean, kNeighbourhood);
     const GraspEstimate e = estimator_.Estimate(in);
     if (!e.ok || !InReach(e.centre_W)) continue;
     const int id = tracker_.Update(e);
@@ -355,22 +357,25 @@ void HarvestLoop::Run(const Callbacks& cb) {
         open.begin(), open.end(), [&](const TrackedFruit* a, const TrackedFruit* b) { return key(a) < key(b); });
     int id = next->id;
     // A fruit already seen by the wrist camera from about where its own close view would be
-    // (within 0.1 m of the view distance and 30 deg of its approach: a neighbour's view) is
-    // not looked at again.
+    // (within kSeenCloseDistance of the view distance and 30 deg of its approach: a neighbour's
+    // view) is not looked at again (0.1 m: 74 close views in 10 episodes, 8.2 s median cycle;
+    // 0.2 m: 48, 8.0 s, as many fruit harvested).
     const GraspEstimate& b = next->best;
-    const bool seen_close = b.camera == "wrist" && b.view_distance_m < s_.strategy.view_distance_m + 0.1 &&
+    const bool seen_close = b.camera == "wrist" && b.view_distance_m < s_.strategy.view_distance_m + kSeenCloseDistance &&
                             (b.centre_W - b.camera_W).normalized().dot(b.approach_W) > std::cos(kSeenCloseAngle);
     if (kind == "global_to_local" && tries[id] == 0 && !seen_close) {
       // A close look along the estimated approach; the view's estimate replaces the global one
-      // when it is the same fruit. A fruit the close view does not see again is gone (knocked
-      // off) or was never one: it is closed as lost.
+      // when it is the same fruit. A fruit the close view does not see again, with the depth at
+      // its place beyond it, is gone (knocked off) or was never one: it is closed as lost. One
+      // hidden there (a leaf in front) is picked from the estimate it had.
       const GraspEstimate g = next->best;
       const int seen_before = next->observations;
       const Eigen::Vector3d a = X_BW_.linear() * g.approach_W;
       const Eigen::Vector3d view = X_BW_ * g.centre_W - a * s_.strategy.view_distance_m;
       if (MoveToPose(GraspToolPose(view, a)).empty()) {
-        Observe(robot_.Capture("wrist"), robot_.JointPositions());
-        if (tracker_.Find(id)->observations == seen_before) {
+        const RgbdFrame close = robot_.Capture("wrist");
+        Observe(close, robot_.JointPositions());
+        if (tracker_.Find(id)->observations == seen_before && SeenThrough(close, g.centre_W, g.radius)) {
           PickAttempt lost;
           lost.track = id;
           lost.estimate = g;

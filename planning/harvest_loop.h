@@ -12,15 +12,16 @@
 //   global_to_local  the base-camera frame gives the targets and the first map; before each pick
 //                    the wrist camera is moved to view_distance_m from the target along its
 //                    estimated approach, and that frame refines the estimate and the map (a
-//                    target a neighbour's close view already saw from about there is not
-//                    looked at again).
+//                    target a neighbour's close view already saw from within 0.2 m of that
+//                    distance and 30 deg of its approach is not looked at again).
 // The planner's obstacles: the OctoMap's occupied leaves, the fruit seen and not yet picked
 // (but not the target and its cluster), and the robot's own parts; during a pick the target,
 // the shell where the pads close and its stem column are allowed (PickPosesFor). Each frame: the
-// detector's fruit, the grasp estimator on each fruit's points and the obstacle
-// points within 0.3 m of it, the tracker (nearest view wins); the obstacle points, cut to the
-// arm's reach + 0.35 m and cleared of the robot's own shapes at the capture's joint state, go
-// into the OctoMap from the camera's origin.
+// detector's fruit; the obstacle points, cut to the arm's reach + 0.35 m and cleared of the
+// robot's own shapes at the capture's joint state, go into the OctoMap from the camera's origin;
+// the grasp estimator gets each fruit's points and the map's occupied leaves within 0.3 m of it
+// (every view so far, stray pixels left out: 10 episodes, classical, global: orientation RMSE
+// 21.2 deg against 27.5 with the frame's own points); then the tracker (nearest view wins).
 // Target order: nearest and lowest first, (horizontal distance to the shoulder) + 0.3 z
 // ascending: the fruit in front are out of the way before the arm reaches deeper (3 episodes,
 // oracle: 35 harvested against 32 lowest first). A pick: the estimated approach, or the nearest
@@ -64,7 +65,8 @@ struct PickAttempt {
   // picked: still held over the bin after the pull and released there; not_held: the gripper
   // closed, pulled and went to the bin without the fruit; no_ik: the pre-grasp pose has no collision-free IK
   // solution; no_path: no path to it, or the straight approach is blocked; lost: the
-  // global-to-local close view did not see it again (nothing was tried).
+  // global-to-local close view did not see it again and showed its place empty (nothing was
+  // tried).
   std::string status;
   std::string detail;
   std::vector<Vector6d> path;  // the planned transit to the pre-grasp pose (for drawing)

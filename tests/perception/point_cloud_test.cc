@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 namespace pomona {
 namespace {
 
@@ -41,6 +43,36 @@ TEST(PointCloudTest, NeighbourhoodIsABall) {
   const Points out = Neighbourhood(p, Vector3d::Zero(), 0.3);
   ASSERT_EQ(out.size(), 2u);
   EXPECT_EQ(out[1].x(), 0.29);
+}
+
+TEST(PointCloudTest, SeenThroughWhenTheDepthAtAFruitsPlaceLiesBeyondIt) {
+  // A 4 cm fruit 1 m in front of the camera, which looks along +z from the origin: 12.8 px in
+  // radius (fx 320), the disc tested 6.4 px.
+  RgbdFrame f;
+  f.intrinsics = CameraIntrinsics::FromHorizontalFov(640, 480, M_PI / 2.0);
+  const Vector3d c(0.0, 0.0, 1.0);
+  auto with_depth = [&](float z) {
+    f.depth = Image<float>(640, 480, 1, z);
+    return SeenThrough(f, c, 0.04);
+  };
+  EXPECT_TRUE(with_depth(1.5f));    // the canopy behind it: the fruit is gone
+  EXPECT_FALSE(with_depth(0.97f));  // its own surface
+  EXPECT_FALSE(with_depth(0.5f));   // a leaf in front of it
+  EXPECT_FALSE(with_depth(0.0f));   // no depth: nothing known
+  // Just beyond its far side (1.05 m) counts; about 30 % of the disc hidden does not matter,
+  // about 70 % does.
+  const int cx = static_cast<int>(std::lround(f.intrinsics.cx));
+  for (int edge : {cx - 2, cx + 2}) {
+    f.depth = Image<float>(640, 480, 1, 1.05f);
+    for (int v = 0; v < 480; ++v) {
+      for (int u = 0; u < edge; ++u) f.depth.at(u, v) = 0.5f;
+    }
+    EXPECT_EQ(SeenThrough(f, c, 0.04), edge < cx) << edge;
+  }
+  // Out of the picture, or behind the camera: not seen through.
+  f.depth = Image<float>(640, 480, 1, 1.5f);
+  EXPECT_FALSE(SeenThrough(f, Vector3d(3.0, 0.0, 1.0), 0.04));
+  EXPECT_FALSE(SeenThrough(f, Vector3d(0.0, 0.0, -1.0), 0.04));
 }
 
 }  // namespace
