@@ -43,10 +43,16 @@ class FakeRobot : public Robot {
     return g;
   }
   RgbdFrame Capture(const std::string& camera) override {
-    // A 40 x 30 frame; each fruit is a 4 x 4 patch with depth (the fake detector's masks).
+    // A 40 x 30 frame; each fruit is a 4 x 4 patch with depth (the fake detector's masks). With
+    // wrist_depth set, a wrist frame looks at the fruit from 0.45 m and has that depth all over.
     RgbdFrame f;
     f.camera = camera;
     f.intrinsics = CameraIntrinsics::FromHorizontalFov(40, 30, 1.0);
+    if (camera == "wrist" && wrist_depth > 0.0f) {
+      f.X_WC = LookAt(kArmBase + Vector3d(0.0, 0.2, 0.0), 0.5 * (kFruit[0] + kFruit[1]));
+      f.depth = Image<float>(40, 30, 1, wrist_depth);
+      return f;
+    }
     f.X_WC.translation() = kArmBase + Vector3d(0.0, 0.0, 0.3);
     f.depth = Image<float>(40, 30, 1);
     for (int k = 0; k < static_cast<int>(kFruit.size()); ++k) {
@@ -56,6 +62,7 @@ class FakeRobot : public Robot {
     }
     return f;
   }
+  float wrist_depth = 0.0f;
   std::vector<JointTrajectory> trajectories;
   std::vector<Vector3d> releases;   // where a held fruit's centre is (B) at each release
   std::vector<size_t> release_at;   // trajectories executed before it
@@ -70,8 +77,9 @@ class FakeRobot : public Robot {
 
 class FakeDetector : public Detector {
  public:
-  std::vector<Detection> Detect(const RgbdFrame&) const override {
+  std::vector<Detection> Detect(const RgbdFrame& frame) const override {
     std::vector<Detection> out;
+    if (frame.camera == "wrist" && blind_wrist) return out;
     for (int k = 0; k < static_cast<int>(kFruit.size()); ++k) {
       Detection d;
       for (int y = 0; y < 4; ++y) {
@@ -84,6 +92,7 @@ class FakeDetector : public Detector {
     return out;
   }
   std::vector<int> ObstaclePixels(const RgbdFrame&, const std::vector<Detection>&, bool) const override { return {}; }
+  bool blind_wrist = false;  // the wrist camera sees no fruit
 };
 
 class FakeEstimator : public GraspEstimator {
@@ -178,6 +187,23 @@ TEST_F(HarvestLoopTest, AMissedGraspIsNotPickedAndNotTriedAgain) {
   ASSERT_EQ(robot.releases.size(), 2u);
   // No shaking: nothing touches the open fingers.
   EXPECT_EQ(robot.trajectories.size(), robot.release_at.back() + 0u);
+}
+
+TEST_F(HarvestLoopTest, ACloseViewThatMissesItsTargetClosesItAsLostOnlyWhereItSeesThroughItsPlace) {
+  // global_to_local, and no close view sees a fruit again: where the depth at a target's place
+  // lies beyond it (3 m), it is gone and closed as lost (nothing grasped); where something
+  // nearer hides it (0.2 m: a leaf in front of the camera), it is picked from the base view.
+  s_.strategy.kind = "global_to_local";
+  detector_.blind_wrist = true;
+  for (float depth : {3.0f, 0.2f}) {
+    FakeRobot robot(ik_, HomeConfiguration(ik_), 0, false);
+    robot.wrist_depth = depth;
+    HarvestLoop loop(robot, detector_, estimator_, model_, ik_, s_, setup_);
+    loop.Run({});
+    ASSERT_EQ(loop.attempts().size(), 2u) << depth;
+    for (const PickAttempt& a : loop.attempts()) EXPECT_EQ(a.status, depth > 1.0f ? "lost" : "picked") << depth;
+    EXPECT_EQ(robot.releases.size(), depth > 1.0f ? 0u : 2u);
+  }
 }
 
 }  // namespace
