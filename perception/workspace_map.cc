@@ -72,6 +72,15 @@ Points WorkspaceMap::OccupiedCentres() const {
   return out;
 }
 
+Points WorkspaceMap::InOccupied(const Points& points_W) const {
+  Points out;
+  for (const Eigen::Vector3d& p : points_W) {
+    const octomap::OcTreeNode* n = tree_->search(p.x(), p.y(), p.z());
+    if (n && tree_->isNodeOccupied(n)) out.push_back(p);
+  }
+  return out;
+}
+
 void WorkspaceMap::Write(const std::string& path) const {
   std::ostringstream s;
   if (!tree_->writeBinaryConst(s)) throw std::runtime_error("cannot encode the workspace map for " + path);

@@ -31,6 +31,8 @@ class WorkspaceMap {
   void ClearSphere(const Eigen::Vector3d& centre, double radius);
   // Centres of the occupied leaves at the map's resolution (pruned nodes expanded), m, world.
   Points OccupiedCentres() const;
+  // The points (world) that lie in occupied leaves, in their order.
+  Points InOccupied(const Points& points_W) const;
   double resolution() const { return resolution_; }
   // Writes the OctoMap binary format (.bt) atomically; throws std::runtime_error on failure.
   void Write(const std::string& path) const;

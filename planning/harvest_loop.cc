@@ -75,7 +75,6 @@ void HarvestLoop::Observe(const RgbdFrame& frame, const Vector6d& q) {
   for (Eigen::Vector3d& p : obstacles) p = setup_.X_WB * p;
   map_.Insert(obstacles, frame.X_WC.translation());
 
-  const Points mapped = map_.OccupiedCentres();
   for (const Detection& d : fruit) {
     GraspInput in;
     in.frame = &frame;
@@ -85,7 +84,7 @@ void HarvestLoop::Observe(const RgbdFrame& frame, const Vector6d& q) {
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
     for (const Eigen::Vector3d& p : in.fruit_W) mean += p;
     mean /= static_cast<double>(in.fruit_W.size());
-    in.obstacles_W = Neighbourhood(mapped, mean, kNeighbourhood);
+    in.obstacles_W = map_.InOccupied(Neighbourhood(obstacles, mean, kNeighbourhood));
     const GraspEstimate e = estimator_.Estimate(in);
     if (!e.ok || !InReach(e.centre_W)) continue;
     const int id = tracker_.Update(e);

@@ -50,6 +50,18 @@ TEST(WorkspaceMapTest, ClearSphereFreesAPickedFruitsPlace) {
   EXPECT_TRUE(Near(after, Vector3d(0.175, 1, 0.175), 0.05));  // the corner stays
 }
 
+TEST(WorkspaceMapTest, InOccupiedKeepsThePointsInOccupiedLeavesOnly) {
+  WorkspaceMap dut(0.05, 2.0);
+  dut.Insert(Wall(), Vector3d::Zero());
+  // On the wall, in front of it (a ray cleared it), beside it (never seen), and a picked
+  // fruit's place on it.
+  const Points probe = {{0.01, 1.01, 0.01}, {0.0, 0.5, 0.0}, {1.0, 1.01, 0.0}, {0.16, 1.01, 0.16}};
+  dut.ClearSphere(Vector3d(0.16, 1.01, 0.16), 0.03);
+  const Points out = dut.InOccupied(probe);
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0], probe[0]);
+}
+
 TEST(WorkspaceMapTest, WritesAnOctoMapFileThatReadsBack) {
   WorkspaceMap dut(0.05, 2.0);
   dut.Insert(Wall(), Vector3d::Zero());
