@@ -328,6 +328,11 @@ struct StrategyConfig {
   double view_distance_m = 0.4;          // global_to_local: wrist camera to target (0.3 - 0.5)
   int max_attempts = 2;                  // planning tries per target before it is given up
   double episode_time_limit_s = 600.0;   // simulated; targets not tried by then time out
+  // A pick: how long the gripper closes on the fruit, and how far the wrist turns during the
+  // pull (30 oracle episodes: 0.5 s and 90 deg harvested 375 fruit with an 8.06 s median cycle,
+  // these 370 with 7.74 s; 9 fruit more stayed on the tree).
+  double grasp_close_s = 0.4;
+  double pull_twist_deg = 80.0;
 
   template <class V>
   void Visit(V& v) {
@@ -335,6 +340,8 @@ struct StrategyConfig {
     v.Field("view_distance_m", view_distance_m, Range{0.2, 1.0});
     v.Field("max_attempts", max_attempts, Range{1, 10});
     v.Field("episode_time_limit_s", episode_time_limit_s, Range{1.0, 36000.0});
+    v.Field("grasp_close_s", grasp_close_s, Range{0.05, 5.0});
+    v.Field("pull_twist_deg", pull_twist_deg, Range{0.0, 180.0});
   }
 };
 

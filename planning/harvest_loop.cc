@@ -15,7 +15,6 @@ constexpr double kNeighbourhood = 0.3;   // m, obstacle points handed to the gra
 constexpr double kMapMargin = 0.35;      // m beyond the reach that the map keeps
 constexpr double kApproachSpeed = 1.0;   // fraction of the joint limits on the final approach
 constexpr double kClusterRadius = 0.15;  // m, fruit this close to the target are its cluster
-constexpr double kTwistAngle = M_PI / 2.0;  // rad the wrist turns during the pull
 // m, the flange over the bin's rim at release: the fingertips stay clear of a pile in it (at
 // 0.12 m they struck the pile and flung fruit out: 10 of 108 harvested fruit lost, 10 episodes).
 constexpr double kReleaseHeight = 0.22;
@@ -264,12 +263,13 @@ PickAttempt HarvestLoop::Pick(const TrackedFruit& target, int attempt) {
     Execute(approach.path, kApproachSpeed);
   }
   if (cb_.grasping) cb_.grasping();
-  robot_.SetGripper(true, 0.5);
-  // Pull back along the approach line, the wrist turning by kTwistAngle on the way, and on to
+  robot_.SetGripper(true, s_.strategy.grasp_close_s);
+  // Pull back along the approach line, the wrist turning by pull_twist_deg on the way, and on to
   // the bin without stopping (the move planned from the pull's end with the fruit as part of the
   // robot; a fruit not held at the bin was not picked).
   std::vector<Vector6d> motion(approach.path.rbegin(), approach.path.rend());
-  const double twist = motion.front()[5] > 0.0 ? -kTwistAngle : kTwistAngle;  // towards mid-range
+  const double turn = s_.strategy.pull_twist_deg * M_PI / 180.0;
+  const double twist = motion.front()[5] > 0.0 ? -turn : turn;  // towards mid-range
   for (size_t k = 0; k < motion.size(); ++k) motion[k][5] += twist * k / std::max<size_t>(1, motion.size() - 1);
   motion.front() = robot_.JointPositions();
   picked_.insert(target.id);

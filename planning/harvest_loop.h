@@ -28,7 +28,8 @@
 // oracle: 35 harvested against 32 lowest first). A pick: the estimated approach, or the nearest
 // one within 45 deg of it whose pre-grasp configuration and straight approach are free (first
 // with wood in the pads' shell counted, then not); plan to that configuration, straight
-// approach, close, pull back along the approach turning the wrist 90 deg and on without stopping
+// approach, close (strategy.grasp_close_s), pull back along the approach turning the wrist by
+// strategy.pull_twist_deg and on without stopping
 // to the next of nine spots over the bin (planned from the pull's end with the fruit attached,
 // the gripper down or tilted up to 50 deg), open, and shake a stuck fruit loose (moves plan to
 // the nearest collision-free goal configuration first, then to any). A target whose planning fails is tried again

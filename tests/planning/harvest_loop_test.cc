@@ -148,6 +148,11 @@ TEST_F(HarvestLoopTest, PicksEachFruitAndReleasesThemAtDifferentSpotsOverTheBin)
   }
   // Two spots of the 3 x 3 grid (0.3 of the bin's width apart at least).
   EXPECT_GT((robot.releases[0] - robot.releases[1]).head<2>().norm(), 0.3 * bin.sizes().x() - 1e-9);
+  // The pull and carry before each release: the wrist ends turned by strategy.pull_twist_deg.
+  for (size_t k : robot.release_at) {
+    const JointTrajectory& t = robot.trajectories[k - 1];
+    EXPECT_NEAR(std::abs(t.positions.back()[5] - t.positions.front()[5]), s_.strategy.pull_twist_deg * M_PI / 180.0, 1e-6);
+  }
 }
 
 TEST_F(HarvestLoopTest, AFruitStuckInTheOpenGripperIsShakenLoose) {
