@@ -95,7 +95,14 @@ void HarvestLoop::Execute(const std::vector<Vector6d>& path, double speed) {
   std::vector<Eigen::VectorXd> waypoints(path.begin(), path.end());
   TimingOptions timing;
   timing.dt = 1.0 / s_.physics.rate_hz;
-  robot_.Execute(TimeOptimalTrajectory(waypoints, speed * vmax_, speed * amax_, timing));
+  const JointTrajectory t = TimeOptimalTrajectory(waypoints, speed * vmax_, speed * amax_, timing);
+  phase_s_[phase_] += t.duration();
+  robot_.Execute(t);
+}
+
+void HarvestLoop::Grip(bool closed, double settle_s, const char* phase) {
+  if (settle_s > 0.0) phase_s_[phase] += settle_s;
+  robot_.SetGripper(closed, settle_s);
 }
 
 std::vector<Eigen::Vector3d> HarvestLoop::FruitInBase(int except) const {
@@ -249,7 +256,7 @@ PickAttempt HarvestLoop::Pick(const TrackedFruit& target, int attempt) {
   }
   out.path = transit.path;
   if (cb_.pick_start) cb_.pick_start(out);
-  robot_.SetGripper(false, 0.0);
+  Grip(false, 0.0, "");
   // A straight transit that runs on into the approach (from a close view along it) is one
   // motion; else the arm stops at the pre-grasp pose, which a blended corner would cut.
   const Eigen::Vector3d in = pre.translation() - ik_.Forward(transit.path.front()).translation();
@@ -257,13 +264,16 @@ PickAttempt HarvestLoop::Pick(const TrackedFruit& target, int attempt) {
   if (straight && in.norm() > 1e-3 && in.normalized().dot(ahead.normalized()) > std::cos(kRunOnAngle)) {
     std::vector<Vector6d> both = transit.path;
     both.insert(both.end(), approach.path.begin() + 1, approach.path.end());
+    phase_ = "transit";
     Execute(both, std::min(1.0, kApproachSpeed));
   } else {
+    phase_ = "transit";
     Execute(transit.path, 1.0);
+    phase_ = "approach";
     Execute(approach.path, kApproachSpeed);
   }
   if (cb_.grasping) cb_.grasping();
-  robot_.SetGripper(true, s_.strategy.grasp_close_s);
+  Grip(true, s_.strategy.grasp_close_s, "close");
   // Pull back along the approach line, the wrist turning by pull_twist_deg on the way, and on to
   // the bin without stopping (the move planned from the pull's end with the fruit as part of the
   // robot; a fruit not held at the bin was not picked).
@@ -294,17 +304,19 @@ PickAttempt HarvestLoop::Pick(const TrackedFruit& target, int attempt) {
     }
     to_bin = std::string(ToString(carry.status)) + ": " + carry.detail;
   }
+  phase_ = "pull_carry";
   Execute(motion, 1.0);
   if (!robot_.grasp_state().holding) {
     picked_.erase(target.id);
     world_.AttachSphere(0.0, Eigen::Vector3d::Zero());
-    robot_.SetGripper(false, 0.3);
+    Grip(false, 0.3, "release");
     out.status = "not_held";
     return out;
   }
   if (!to_bin.empty()) out.detail = "no path to the bin (" + to_bin + "); released where it was";
   world_.AttachSphere(0.0, Eigen::Vector3d::Zero());
-  robot_.SetGripper(false, 0.3);
+  Grip(false, 0.3, "release");
+  phase_ = "shake";
   // A fruit wedged between the open fingers is shaken loose: the last wrist joint turns to and
   // fro (fruit stuck in the open gripper were carried into the next pick).
   for (int shake = 0; shake < 3 && robot_.grasp_state().fingers_in_contact > 0; ++shake) {
@@ -362,6 +374,8 @@ void HarvestLoop::Run(const Callbacks& cb) {
     const GraspEstimate& b = next->best;
     const bool seen_close = b.camera == "wrist" && b.view_distance_m < s_.strategy.view_distance_m + kSeenCloseDistance &&
                             (b.centre_W - b.camera_W).normalized().dot(b.approach_W) > std::cos(kSeenCloseAngle);
+    phase_s_.clear();
+    phase_ = "view";
     if (kind == "global_to_local" && tries[id] == 0 && !seen_close) {
       // A close look along the estimated approach; the view's estimate replaces the global one
       // when it is the same fruit. A fruit the close view does not see again, with the depth at
@@ -380,6 +394,7 @@ void HarvestLoop::Run(const Callbacks& cb) {
           lost.estimate = g;
           lost.status = "lost";
           lost.detail = "the close view did not see it again";
+          lost.phase_s = phase_s_;
           attempts_.push_back(lost);
           if (cb_.pick_end) cb_.pick_end(lost);
           tracker_.Close(id);
@@ -389,6 +404,8 @@ void HarvestLoop::Run(const Callbacks& cb) {
     }
     const TrackedFruit target = *tracker_.Find(id);
     PickAttempt attempt = Pick(target, ++tries[id]);
+    attempt.phase_s = phase_s_;
+    phase_ = "move";
     attempts_.push_back(attempt);
     if (cb_.pick_end) cb_.pick_end(attempt);
     const bool planning_failed = attempt.status == "no_ik" || attempt.status == "no_path";

@@ -72,6 +72,10 @@ struct PickAttempt {
   std::string status;
   std::string detail;
   std::vector<Vector6d> path;  // the planned transit to the pre-grasp pose (for drawing)
+  // Simulated seconds of this attempt's motions and gripper waits, by phase: view (the move to
+  // the close view), transit, approach, close, pull_carry (the pull running on to the bin),
+  // release, shake; only those it had.
+  std::map<std::string, double> phase_s;
 };
 
 class HarvestLoop {
@@ -109,7 +113,10 @@ class HarvestLoop {
   // Configurations near q0 that hold a fruit's centre (`held` m along the tool axis) at `spot`
   // over the bin.
   std::vector<Vector6d> ReleaseConfigurations(const Eigen::Vector3d& spot, double held, const Vector6d& q0) const;
+  // Times and runs a path, its duration counted to phase_.
   void Execute(const std::vector<Vector6d>& path, double speed);
+  // Opens or closes the gripper, waiting `settle_s` (counted to `phase`).
+  void Grip(bool closed, double settle_s, const char* phase);
   PickAttempt Pick(const TrackedFruit& target, int attempt);
   bool InReach(const Eigen::Vector3d& p_W) const;
   std::vector<Eigen::Vector3d> ObstaclesInBase() const;
@@ -134,6 +141,8 @@ class HarvestLoop {
   std::vector<PickAttempt> attempts_;
   std::vector<GraspEstimate> timed_out_;
   std::set<int> picked_;  // tracks taken to the bin
+  std::string phase_ = "move";             // what Execute's motions count as
+  std::map<std::string, double> phase_s_;  // the attempt under way's phases
 };
 
 }  // namespace pomona

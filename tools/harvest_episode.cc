@@ -282,7 +282,8 @@ EpisodeResult RunEpisode(const Scenario& s, int index, std::unique_ptr<Renderer>
                             {"attempt", a.attempt},
                             {"status", a.status},
                             {"detail", a.detail},
-                            {"time_s", world.time()}});
+                            {"time_s", world.time()},
+                            {"phase_s", a.phase_s}});
     if (a.status == "picked" || a.status == "not_held") {
       pick_times.back().end = world.time();
       const RobotContacts c = tally_contacts();

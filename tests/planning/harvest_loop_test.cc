@@ -148,6 +148,16 @@ TEST_F(HarvestLoopTest, PicksEachFruitAndReleasesThemAtDifferentSpotsOverTheBin)
   }
   // Two spots of the 3 x 3 grid (0.3 of the bin's width apart at least).
   EXPECT_GT((robot.releases[0] - robot.releases[1]).head<2>().norm(), 0.3 * bin.sizes().x() - 1e-9);
+  // Each attempt's phases: its motions (all but the first, the scan's) and gripper waits.
+  double motions = 0.0, phases = 0.0;
+  for (size_t k = 1; k < robot.trajectories.size(); ++k) motions += robot.trajectories[k].duration();
+  for (const PickAttempt& a : loop.attempts()) {
+    EXPECT_DOUBLE_EQ(a.phase_s.at("close"), s_.strategy.grasp_close_s);
+    EXPECT_DOUBLE_EQ(a.phase_s.at("release"), 0.3);
+    for (const char* phase : {"transit", "approach", "pull_carry"}) EXPECT_GT(a.phase_s.at(phase), 0.1) << phase;
+    for (const auto& [phase, t] : a.phase_s) phases += phase == "close" || phase == "release" ? 0.0 : t;
+  }
+  EXPECT_NEAR(phases, motions, 1e-9);
   // The pull and carry before each release: the wrist ends turned by strategy.pull_twist_deg.
   for (size_t k : robot.release_at) {
     const JointTrajectory& t = robot.trajectories[k - 1];
