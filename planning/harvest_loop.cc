@@ -74,6 +74,9 @@ void HarvestLoop::Observe(const RgbdFrame& frame, const Vector6d& q) {
   for (Eigen::Vector3d& p : obstacles) p = setup_.X_WB * p;
   map_.Insert(obstacles, frame.X_WC.translation());
 
+  // The estimator's obstacle points: those in occupied leaves (stray pixels, and what another
+  // view saw through, left out).
+  const Points mapped = map_.InOccupied(obstacles);
   for (const Detection& d : fruit) {
     GraspInput in;
     in.frame = &frame;
@@ -83,7 +86,7 @@ void HarvestLoop::Observe(const RgbdFrame& frame, const Vector6d& q) {
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
     for (const Eigen::Vector3d& p : in.fruit_W) mean += p;
     mean /= static_cast<double>(in.fruit_W.size());
-    in.obstacles_W = map_.InOccupied(Neighbourhood(obstacles, mean, kNeighbourhood));
+    in.obstacles_W = Neighbourhood(mapped, mean, kNeighbourhood);
     const GraspEstimate e = estimator_.Estimate(in);
     if (!e.ok || !InReach(e.centre_W)) continue;
     const int id = tracker_.Update(e);
@@ -174,14 +177,6 @@ std::vector<Vector6d> HarvestLoop::ReleaseConfigurations(const Eigen::Vector3d& 
   return out;
 }
 
-std::string HarvestLoop::MoveTo(const Vector6d& q) {
-  world_.SetObstaclePoints(ObstaclesInBase(), s_.map.resolution, {}, FruitInBase());
-  const PlanResult r = planner_.PlanToConfigurations(Vector6d(robot_.JointPositions()), {q}, options_);
-  if (!r.ok()) return std::string(ToString(r.status)) + ": " + r.detail;
-  Execute(r.path, 1.0);
-  return "";
-}
-
 PickAttempt HarvestLoop::Pick(const TrackedFruit& target, int attempt) {
   PickAttempt out;
   out.track = target.id;
@@ -261,13 +256,12 @@ PickAttempt HarvestLoop::Pick(const TrackedFruit& target, int attempt) {
   // motion; else the arm stops at the pre-grasp pose, which a blended corner would cut.
   const Eigen::Vector3d in = pre.translation() - ik_.Forward(transit.path.front()).translation();
   const Eigen::Vector3d ahead = grasp.translation() - pre.translation();
+  phase_ = "transit";
   if (straight && in.norm() > 1e-3 && in.normalized().dot(ahead.normalized()) > std::cos(kRunOnAngle)) {
     std::vector<Vector6d> both = transit.path;
     both.insert(both.end(), approach.path.begin() + 1, approach.path.end());
-    phase_ = "transit";
     Execute(both, std::min(1.0, kApproachSpeed));
   } else {
-    phase_ = "transit";
     Execute(transit.path, 1.0);
     phase_ = "approach";
     Execute(approach.path, kApproachSpeed);
@@ -350,7 +344,7 @@ void HarvestLoop::Run(const Callbacks& cb) {
       }
     }
   } else {
-    MoveTo(ScanConfiguration());
+    MoveToNearest({ScanConfiguration()});
     Observe(robot_.Capture("base"), robot_.JointPositions());
   }
 

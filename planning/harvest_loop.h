@@ -109,7 +109,6 @@ class HarvestLoop {
   std::string MoveToNearest(const std::vector<Vector6d>& goals, const std::vector<AllowedRegion>& allowed = {});
   // The same plan from q0, against the obstacles world_ holds now.
   PlanResult PlanToNearest(const Vector6d& q0, const std::vector<Vector6d>& goals) const;
-  std::string MoveTo(const Vector6d& q);
   // Configurations near q0 that hold a fruit's centre (`held` m along the tool axis) at `spot`
   // over the bin.
   std::vector<Vector6d> ReleaseConfigurations(const Eigen::Vector3d& spot, double held, const Vector6d& q0) const;
