@@ -138,8 +138,11 @@ std::string HarvestLoop::MoveToNearest(const std::vector<Vector6d>& goals, const
 }
 
 PlanResult HarvestLoop::PlanToNearest(const Vector6d& q0, const std::vector<Vector6d>& goals) const {
+  // Each goal as the planner will reach it (the nearest 2 pi-equivalent of each joint), then
+  // checked: one outside the joint limits until turned a full turn back is not dropped.
   std::vector<Vector6d> free;
-  for (const Vector6d& g : goals) {
+  for (const Vector6d& goal : goals) {
+    const Vector6d g = planner_.NearestEquivalent(q0, goal);
     if (world_.IsValid(g)) free.push_back(g);
   }
   if (free.empty()) {

@@ -133,6 +133,14 @@ PlanResult MotionPlanner::PlanToPose(const Vector6d& start, const Eigen::Isometr
   return PlanToConfigurations(start, goals, options);
 }
 
+Vector6d MotionPlanner::NearestEquivalent(const Vector6d& start, Vector6d goal) const {
+  for (int k = 0; k < 6; ++k) {
+    const double w = start[k] + std::remainder(goal[k] - start[k], 2.0 * M_PI);
+    if (w >= world_.lower()[k] && w <= world_.upper()[k]) goal[k] = w;
+  }
+  return goal;
+}
+
 PlanResult MotionPlanner::PlanToConfigurations(const Vector6d& start,
                                                const std::vector<Vector6d>& goals,
                                                const PlannerOptions& options) const {
@@ -143,12 +151,8 @@ PlanResult MotionPlanner::PlanToConfigurations(const Vector6d& start,
     return r;
   }
   std::vector<Vector6d> valid;
-  for (Vector6d g : goals) {
-    // The 2 pi-equivalent of each joint nearest the start, so that it lies in the search bounds.
-    for (int k = 0; k < 6; ++k) {
-      const double w = start[k] + std::remainder(g[k] - start[k], 2.0 * M_PI);
-      if (w >= world_.lower()[k] && w <= world_.upper()[k]) g[k] = w;
-    }
+  for (const Vector6d& goal : goals) {
+    const Vector6d g = NearestEquivalent(start, goal);  // so that it lies in the search bounds
     if (!world_.IsValid(g)) continue;
     valid.push_back(g);
     // A joint with more than one turn of range can also reach its goal the other way round.

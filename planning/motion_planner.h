@@ -65,6 +65,11 @@ class MotionPlanner {
   PlanResult CartesianSegment(const Vector6d& start, const Eigen::Isometry3d& X_BT,
                               double step_m = 0.01) const;
 
+  // `goal` with each joint moved to its 2 pi-equivalent nearest `start` where that lies within
+  // the joint limits: the configuration a plan from `start` ends in (PlanToConfigurations does
+  // this to every goal before it checks it).
+  Vector6d NearestEquivalent(const Vector6d& start, Vector6d goal) const;
+
   static const std::vector<std::string>& PlannerNames();
   // Seeds OMPL's process-wide random numbers; effective only before the first planner exists.
   static void Seed(std::uint64_t seed);

@@ -136,6 +136,35 @@ TEST_F(MotionPlannerTest, GoesTheLongWayRoundWhenTheShortWayIsWalled) {
   for (size_t i = 1; i < r.path.size(); ++i) ASSERT_TRUE(dut.SegmentValid(r.path[i - 1], r.path[i]));
 }
 
+TEST_F(MotionPlannerTest, NearestEquivalentTurnsEachJointAsLittleAsTheLimitsAllow) {
+  const MotionPlanner dut(*world_, ik_);
+  const Vector6d& lo = world_->lower();
+  const Vector6d& hi = world_->upper();
+  Vector6d start = Home();
+  start[0] = hi[0] - 0.5;  // near the top of the base joint's range
+  Vector6d goal = start;
+  goal[1] += 2.0 * M_PI - 0.3;  // a turn back: -0.3 rad from the start (if within the limits)
+  goal[3] -= 2.0 * M_PI + 0.2;  // +- a turn: 0.2 rad below the start
+  goal[0] -= 2.0 * M_PI;        // the same angle one turn down: the start's own
+  goal[5] = start[5] + 0.4;     // already nearest: unchanged
+  const Vector6d w = dut.NearestEquivalent(start, goal);
+  for (int k = 0; k < 6; ++k) {
+    ASSERT_GE(w[k], lo[k]) << k;
+    ASSERT_LE(w[k], hi[k]) << k;
+    EXPECT_LE(std::abs(w[k] - start[k]), M_PI + 1e-9) << k;
+    EXPECT_NEAR(std::remainder(w[k] - goal[k], 2.0 * M_PI), 0.0, 1e-9) << k;  // the same angle
+  }
+  EXPECT_NEAR(w[0], start[0], 1e-9);
+  EXPECT_NEAR(w[1], start[1] - 0.3, 1e-9);
+  EXPECT_NEAR(w[3], start[3] - 0.2, 1e-9);
+  EXPECT_NEAR(w[5], start[5] + 0.4, 1e-12);
+
+  // Where the nearest equivalent lies outside the limits the joint keeps its given angle.
+  Vector6d far = start;
+  far[0] = start[0] - 2.0 * M_PI + 1.0;  // nearest: start + 1.0, beyond the upper limit
+  EXPECT_NEAR(dut.NearestEquivalent(start, far)[0], far[0], 1e-12);
+}
+
 // Plans in a fresh child process seeded with `seed`; returns the path flattened.
 std::vector<double> PlanInChild(const CollisionWorld& world, const Ur5Ik& ik, const Vector6d& goal,
                                 std::uint64_t seed) {
