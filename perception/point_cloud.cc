@@ -18,6 +18,44 @@ Points BackProject(const RgbdFrame& frame, const std::vector<int>& pixels) {
   return out;
 }
 
+std::vector<int> DepthConsistent(const RgbdFrame& frame, const std::vector<int>& pixels, int min_agreeing,
+                                 double tolerance) {
+  const int w = frame.depth.width, h = frame.depth.height;
+  std::vector<int> out;
+  out.reserve(pixels.size());
+  for (int i : pixels) {
+    const float z = frame.depth.data[i];
+    if (!(z > 0.0f)) continue;
+    const int x = i % w, y = i / w;
+    int agreeing = 0;
+    for (int dy = -1; dy <= 1; ++dy) {
+      for (int dx = -1; dx <= 1; ++dx) {
+        const int nx = x + dx, ny = y + dy;
+        if ((dx == 0 && dy == 0) || nx < 0 || nx >= w || ny < 0 || ny >= h) continue;
+        const float zn = frame.depth.data[ny * w + nx];
+        agreeing += zn > 0.0f && std::abs(zn - z) <= tolerance * z;
+      }
+    }
+    if (agreeing >= min_agreeing) out.push_back(i);
+  }
+  return out;
+}
+
+Points OutsideSpheres(const Points& points, const std::vector<Eigen::Vector3d>& centres,
+                      const std::vector<double>& radii, double margin) {
+  Points out;
+  out.reserve(points.size());
+  for (const Eigen::Vector3d& p : points) {
+    bool outside = true;
+    for (size_t k = 0; k < centres.size() && outside; ++k) {
+      const double r = radii[k] + margin;
+      outside = (p - centres[k]).squaredNorm() > r * r;
+    }
+    if (outside) out.push_back(p);
+  }
+  return out;
+}
+
 Points Neighbourhood(const Points& points, const Eigen::Vector3d& centre, double radius) {
   Points out;
   const double r2 = radius * radius;

@@ -16,6 +16,16 @@ using Points = std::vector<Eigen::Vector3d>;
 // depth are skipped.
 Points BackProject(const RgbdFrame& frame, const std::vector<int>& pixels);
 
+// The pixels of `pixels` whose depth at least `min_agreeing` of their 8 neighbours share (within
+// `tolerance` times the depth): a surface's pixels, not the flying pixels a depth camera leaves
+// between a near edge and what lies behind it.
+std::vector<int> DepthConsistent(const RgbdFrame& frame, const std::vector<int>& pixels, int min_agreeing = 2,
+                                 double tolerance = 0.02);
+
+// The points farther than `margin` from the surface of every sphere (centres, radii; m).
+Points OutsideSpheres(const Points& points, const std::vector<Eigen::Vector3d>& centres,
+                      const std::vector<double>& radii, double margin);
+
 // The points within `radius` (m) of `centre`.
 Points Neighbourhood(const Points& points, const Eigen::Vector3d& centre, double radius);
 

@@ -14,6 +14,7 @@ namespace {
 constexpr double kNeighbourhood = 0.3;   // m, obstacle points handed to the grasp estimator
 constexpr double kMapMargin = 0.35;      // m beyond the reach that the map keeps
 constexpr double kApproachSpeed = 1.0;   // fraction of the joint limits on the final approach
+constexpr double kOnFruit = 0.01;  // m from a fruit's fitted surface: an obstacle point there is fruit
 constexpr double kClusterRadius = 0.15;  // m, fruit this close to the target are its cluster
 // m, the flange over the bin's rim at release: the fingertips stay clear of a pile in it (at
 // 0.12 m they struck the pile and flung fruit out: 10 of 108 harvested fruit lost, 10 episodes).
@@ -66,28 +67,47 @@ void HarvestLoop::Observe(const RgbdFrame& frame, const Vector6d& q) {
   if (cb_.frame) cb_.frame(frame);
   const std::vector<Detection> fruit = detector_.Detect(frame);
   // Obstacles: 1 cm points within the map's reach, without the robot's own shapes.
-  Points obstacles = Neighbourhood(
-      VoxelDownsample(BackProject(frame, detector_.ObstaclePixels(frame, fruit, s_.map.ignore_foliage)), 0.01),
-      shoulder_W_, s_.robot.reach_m + kMapMargin);
-  for (Eigen::Vector3d& p : obstacles) p = X_BW_ * p;
-  obstacles = world_.RemoveRobotPoints(q, obstacles, 0.03);
-  for (Eigen::Vector3d& p : obstacles) p = setup_.X_WB * p;
-  map_.Insert(obstacles, frame.X_WC.translation());
+  const std::vector<int> pixels = detector_.ObstaclePixels(frame, fruit, s_.map.ignore_foliage);
+  auto points_of = [&](const std::vector<int>& px) {
+    Points out = Neighbourhood(VoxelDownsample(BackProject(frame, px), 0.01), shoulder_W_, s_.robot.reach_m + kMapMargin);
+    for (Eigen::Vector3d& p : out) p = X_BW_ * p;
+    out = world_.RemoveRobotPoints(q, out, 0.03);
+    for (Eigen::Vector3d& p : out) p = setup_.X_WB * p;
+    return out;
+  };
+  map_.Insert(points_of(pixels), frame.X_WC.translation());
 
-  // The estimator's obstacle points: those in occupied leaves (stray pixels, and what another
-  // view saw through, left out).
-  const Points mapped = map_.InOccupied(obstacles);
+  // The estimator's obstacle points: of the pixels whose depth their neighbours share (not the
+  // flying pixels between an edge and what lies behind it), those in occupied leaves (stray
+  // pixels, and what another view saw through, left out) and, once each detection has its
+  // sphere, not on any of the frame's fruit (their shaded rims fall outside the colour masks).
+  // The map keeps every point: thin wood is mostly edge.
+  Points mapped = map_.InOccupied(points_of(DepthConsistent(frame, pixels)));
+  std::vector<GraspInput> inputs;
   for (const Detection& d : fruit) {
     GraspInput in;
     in.frame = &frame;
     in.detection = &d;
     in.fruit_W = BackProject(frame, d.pixels);
-    if (in.fruit_W.size() < 8) continue;
+    if (in.fruit_W.size() >= 8) inputs.push_back(std::move(in));
+  }
+  auto estimate = [&](GraspInput& in) {
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
     for (const Eigen::Vector3d& p : in.fruit_W) mean += p;
     mean /= static_cast<double>(in.fruit_W.size());
     in.obstacles_W = Neighbourhood(mapped, mean, kNeighbourhood);
-    const GraspEstimate e = estimator_.Estimate(in);
+    return estimator_.Estimate(in);
+  };
+  std::vector<GraspEstimate> estimates;
+  std::vector<Eigen::Vector3d> centres;
+  std::vector<double> radii;
+  for (GraspInput& in : inputs) {
+    estimates.push_back(estimate(in));
+    if (estimates.back().ok) centres.push_back(estimates.back().centre_W), radii.push_back(estimates.back().radius);
+  }
+  mapped = OutsideSpheres(mapped, centres, radii, kOnFruit);
+  for (size_t k = 0; k < inputs.size(); ++k) estimates[k] = estimate(inputs[k]);
+  for (const GraspEstimate& e : estimates) {
     if (!e.ok || !InReach(e.centre_W)) continue;
     const int id = tracker_.Update(e);
     seen_[id] = tracker_.Find(id)->best;

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace pomona {
@@ -43,6 +44,50 @@ TEST(PointCloudTest, NeighbourhoodIsABall) {
   const Points out = Neighbourhood(p, Vector3d::Zero(), 0.3);
   ASSERT_EQ(out.size(), 2u);
   EXPECT_EQ(out[1].x(), 0.29);
+}
+
+TEST(PointCloudTest, DepthConsistentKeepsSurfacesAndDropsFlyingPixels) {
+  RgbdFrame f;
+  f.intrinsics = CameraIntrinsics::FromHorizontalFov(20, 10, 1.2);
+  f.depth = Image<float>(20, 10, 1, 3.0f);  // a wall 3 m away
+  for (int y = 0; y < 10; ++y) {
+    for (int x = 0; x < 8; ++x) f.depth.at(x, y) = 1.0f + 0.002f * x;  // a slanted board in front, x < 8
+  }
+  for (int y = 0; y < 10; ++y) f.depth.at(14, y) = 0.8f;  // a twig one pixel wide
+  f.depth.at(8, 4) = 2.0f;   // a flying pixel between board and wall
+  f.depth.at(8, 5) = 1.6f;   // and another beside it, at a depth of its own
+  f.depth.at(3, 3) = 0.0f;   // a hole in the board
+  std::vector<int> all;
+  for (int i = 0; i < 200; ++i) all.push_back(i);
+  const std::vector<int> kept = DepthConsistent(f, all);  // 2 of 8 neighbours within 2 %
+  auto has = [&](int x, int y) { return std::count(kept.begin(), kept.end(), y * 20 + x) == 1; };
+  EXPECT_TRUE(has(0, 0));   // the board's corner: 3 neighbours, all on the board
+  EXPECT_TRUE(has(7, 4));   // its edge
+  EXPECT_TRUE(has(14, 5));   // the twig: a neighbour above and below
+  EXPECT_FALSE(has(14, 0));  // its ends: one neighbour along it
+  EXPECT_TRUE(has(10, 5));  // the wall
+  EXPECT_TRUE(has(9, 4));   // the wall beside the flying pixels (4 wall neighbours left)
+  EXPECT_FALSE(has(8, 4));
+  EXPECT_FALSE(has(8, 5));
+  EXPECT_FALSE(has(3, 3));  // no depth
+  EXPECT_EQ(kept.size(), 195u);  // 199 with depth, less 2 flying pixels and the twig's 2 ends
+  // Asking for more agreeing neighbours drops the twig (2 at most) and the corners (3).
+  const std::vector<int> strict = DepthConsistent(f, all, 4);
+  EXPECT_EQ(std::count(strict.begin(), strict.end(), 5 * 20 + 14), 0);
+  EXPECT_EQ(std::count(strict.begin(), strict.end(), 0), 0);
+  EXPECT_EQ(std::count(strict.begin(), strict.end(), 5 * 20 + 10), 1);
+  // Only the pixels asked about are judged.
+  EXPECT_EQ(DepthConsistent(f, {4 * 20 + 8, 4 * 20 + 9}), std::vector<int>{4 * 20 + 9});
+}
+
+TEST(PointCloudTest, OutsideSpheresDropsPointsOnOrNearAnySphere) {
+  const Points p{{0, 0, 0}, {0.045, 0, 0}, {0.055, 0, 0}, {0.3, 0, 0}, {0.3, 0.051, 0}, {1, 1, 1}};
+  const Points out = OutsideSpheres(p, {{0, 0, 0}, {0.3, 0, 0}}, {0.04, 0.04}, 0.01);
+  ASSERT_EQ(out.size(), 3u);
+  EXPECT_EQ(out[0], p[2]);
+  EXPECT_EQ(out[1], p[4]);
+  EXPECT_EQ(out[2], p[5]);
+  EXPECT_EQ(OutsideSpheres(p, {}, {}, 0.01).size(), p.size());
 }
 
 TEST(PointCloudTest, SeenThroughWhenTheDepthAtAFruitsPlaceLiesBeyondIt) {

@@ -221,5 +221,113 @@ TEST_F(HarvestLoopTest, ACloseViewThatMissesItsTargetClosesItAsLostOnlyWhereItSe
   }
 }
 
+// The base camera looks at the two fruit from beside the arm: each fruit's front as a 3 x 3
+// mask, a ring of rim pixels round the second fruit outside its mask (on its surface, but not
+// fruit-coloured), a flying pixel in front of the first, and a wall 0.2 m behind both.
+class ViewRobot : public FakeRobot {
+ public:
+  using FakeRobot::FakeRobot;
+  static Eigen::Isometry3d Camera() { return LookAt(kArmBase + Vector3d(0.0, 0.3, 0.2), 0.5 * (kFruit[0] + kFruit[1])); }
+  static Eigen::Vector2i PixelOf(const Vector3d& p_W, double& z) {
+    const Vector3d p_C = Camera().inverse() * p_W;
+    z = p_C.z();
+    const Eigen::Vector2d uv = Intrinsics().Project(p_C);
+    return {static_cast<int>(std::lround(uv.x())), static_cast<int>(std::lround(uv.y()))};
+  }
+  static CameraIntrinsics Intrinsics() { return CameraIntrinsics::FromHorizontalFov(40, 30, 1.0); }
+  RgbdFrame Capture(const std::string& camera) override {
+    if (camera != "base") return FakeRobot::Capture(camera);
+    RgbdFrame f;
+    f.camera = camera;
+    f.intrinsics = Intrinsics();
+    f.X_WC = Camera();
+    double z0, z1;
+    const Eigen::Vector2i c0 = PixelOf(kFruit[0], z0), c1 = PixelOf(kFruit[1], z1);
+    f.depth = Image<float>(40, 30, 1, static_cast<float>(0.5 * (z0 + z1) + 0.2));
+    for (int dy = -2; dy <= 2; ++dy) {
+      for (int dx = -2; dx <= 2; ++dx) {
+        const bool mask = std::abs(dx) <= 1 && std::abs(dy) <= 1;
+        if (mask) f.depth.at(c0.x() + dx, c0.y() + dy) = static_cast<float>(z0 - 0.035);
+        f.depth.at(c1.x() + dx, c1.y() + dy) = static_cast<float>(z1 - (mask ? 0.035 : 0.02));
+      }
+    }
+    f.depth.at(c0.x() - 4, c0.y()) = static_cast<float>(z0 - 0.1);  // the flying pixel
+    return f;
+  }
+};
+
+// Each fruit's mask: the 3 x 3 pixels round its projection in the base view; every other pixel
+// with depth is an obstacle pixel.
+class ViewDetector : public FakeDetector {
+ public:
+  std::vector<Detection> Detect(const RgbdFrame& frame) const override {
+    if (frame.camera != "base") return FakeDetector::Detect(frame);
+    std::vector<Detection> out;
+    for (int k = 0; k < 2; ++k) {
+      double z;
+      const Eigen::Vector2i c = ViewRobot::PixelOf(kFruit[k], z);
+      Detection d;
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dx = -1; dx <= 1; ++dx) d.pixels.push_back((c.y() + dy) * 40 + c.x() + dx);
+      }
+      d.label = k;
+      d.score = 1.0;
+      out.push_back(d);
+    }
+    return out;
+  }
+  std::vector<int> ObstaclePixels(const RgbdFrame& frame, const std::vector<Detection>& fruit, bool) const override {
+    std::vector<bool> taken(frame.depth.data.size(), false);
+    for (const Detection& d : fruit) {
+      for (int i : d.pixels) taken[i] = true;
+    }
+    std::vector<int> out;
+    for (size_t i = 0; i < taken.size(); ++i) {
+      if (!taken[i] && frame.depth.data[i] > 0.0f) out.push_back(static_cast<int>(i));
+    }
+    return out;
+  }
+};
+
+// Approaches along +y from clean inputs and along -y from inputs with an obstacle point within
+// 5 cm of a fruit's centre (on a fruit) or within 3 cm of the flying pixel's place; counts both.
+class CheckingEstimator : public FakeEstimator {
+ public:
+  GraspEstimate Estimate(const GraspInput& in) override {
+    GraspEstimate e = FakeEstimator::Estimate(in);
+    if (in.frame->camera != "base") return e;
+    double z;
+    const Eigen::Vector2i c = ViewRobot::PixelOf(kFruit[0], z);
+    const Vector3d flying =
+        in.frame->X_WC * in.frame->intrinsics.Backproject(c.x() - 4, c.y(), static_cast<float>(z - 0.1));
+    bool dirty = false;
+    for (const Vector3d& p : in.obstacles_W) {
+      const bool on = (p - kFruit[0]).norm() < 0.05 || (p - kFruit[1]).norm() < 0.05;
+      const bool fly = (p - flying).norm() < 0.03;
+      on_fruit += on;
+      flying_seen += fly;
+      dirty = dirty || on || fly;
+    }
+    wall_points = std::min(wall_points, static_cast<int>(in.obstacles_W.size()));
+    if (dirty) e.approach_W = -Vector3d::UnitY();
+    return e;
+  }
+  int on_fruit = 0, flying_seen = 0, wall_points = 1 << 30;
+};
+
+TEST_F(HarvestLoopTest, TheEstimatorGetsNoObstaclePointsOnTheFramesFruitNorFlyingPixels) {
+  s_.map.min_points = 1;  // one frame's single points are occupied: only the loop's filters drop any
+  ViewRobot robot(ik_, HomeConfiguration(ik_), 0, false);
+  ViewDetector detector;
+  CheckingEstimator estimator;
+  HarvestLoop loop(robot, detector, estimator, model_, ik_, s_, setup_);
+  loop.Run({});
+  ASSERT_EQ(loop.seen().size(), 2u);
+  for (const auto& [id, e] : loop.seen()) EXPECT_GT(e.approach_W.y(), 0.5) << id;  // from clean inputs
+  EXPECT_GT(estimator.on_fruit, 0);       // the first estimates (before the spheres were known) had the rim
+  EXPECT_EQ(estimator.flying_seen, 0);    // never: it has no neighbour at its depth
+  EXPECT_GT(estimator.wall_points, 20);   // the wall stays, in every input
+}
+
 }  // namespace
 }  // namespace pomona
