@@ -14,7 +14,7 @@ namespace {
 constexpr double kNeighbourhood = 0.3;   // m, obstacle points handed to the grasp estimator
 constexpr double kMapMargin = 0.35;      // m beyond the reach that the map keeps
 constexpr double kApproachSpeed = 1.0;   // fraction of the joint limits on the final approach
-constexpr double kOnFruit = 0.01;  // m from a fruit's fitted surface: an obstacle point there is fruit
+constexpr double kOnFruit = 0.01;        // m from a fitted fruit surface: obstacle points there are fruit
 constexpr double kClusterRadius = 0.15;  // m, fruit this close to the target are its cluster
 // m, the flange over the bin's rim at release: the fingertips stay clear of a pile in it (at
 // 0.12 m they struck the pile and flung fruit out: 10 of 108 harvested fruit lost, 10 episodes).

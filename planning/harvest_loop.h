@@ -20,9 +20,12 @@
 // detector's fruit; the obstacle points, cut to the arm's reach + 0.35 m and cleared of the
 // robot's own shapes at the capture's joint state, go into the OctoMap from the camera's origin;
 // the grasp estimator gets each fruit's points and the frame's obstacle points within 0.3 m of
-// it that lie in occupied leaves of the map (stray and flying pixels, and whatever another view
-// saw through, left out: 10 episodes, classical, global: orientation RMSE 17.8 deg against 27.5
-// with all of them, 21.2 with the leaves' centres instead); then the tracker (nearest view wins).
+// it that lie in occupied leaves of the map (stray pixels, and whatever another view saw
+// through, left out: 10 episodes, classical, global: orientation RMSE 17.8 deg against 27.5
+// with all of them, 21.2 with the leaves' centres instead), whose depth their pixel neighbours
+// share (no flying pixels) and that lie off every fruit the frame's detections fitted (their
+// shaded rims), the estimates made again once those spheres are known (local 18.5 -> 15.0 deg,
+// global 17.8 -> 16.8); then the tracker (nearest view wins).
 // Target order: nearest and lowest first, (horizontal distance to the shoulder) + 0.3 z
 // ascending: the fruit in front are out of the way before the arm reaches deeper (3 episodes,
 // oracle: 35 harvested against 32 lowest first). A pick: the estimated approach, or the nearest
