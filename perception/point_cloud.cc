@@ -21,6 +21,8 @@ Points BackProject(const RgbdFrame& frame, const std::vector<int>& pixels) {
 std::vector<int> DepthConsistent(const RgbdFrame& frame, const std::vector<int>& pixels, int min_agreeing,
                                  double tolerance) {
   const int w = frame.depth.width, h = frame.depth.height;
+  std::vector<bool> given(frame.depth.data.size(), false);
+  for (int i : pixels) given[i] = true;
   std::vector<int> out;
   out.reserve(pixels.size());
   for (int i : pixels) {
@@ -31,7 +33,7 @@ std::vector<int> DepthConsistent(const RgbdFrame& frame, const std::vector<int>&
     for (int dy = -1; dy <= 1; ++dy) {
       for (int dx = -1; dx <= 1; ++dx) {
         const int nx = x + dx, ny = y + dy;
-        if ((dx == 0 && dy == 0) || nx < 0 || nx >= w || ny < 0 || ny >= h) continue;
+        if ((dx == 0 && dy == 0) || nx < 0 || nx >= w || ny < 0 || ny >= h || !given[ny * w + nx]) continue;
         const float zn = frame.depth.data[ny * w + nx];
         agreeing += zn > 0.0f && std::abs(zn - z) <= tolerance * z;
       }

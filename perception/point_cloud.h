@@ -16,9 +16,10 @@ using Points = std::vector<Eigen::Vector3d>;
 // depth are skipped.
 Points BackProject(const RgbdFrame& frame, const std::vector<int>& pixels);
 
-// The pixels of `pixels` whose depth at least `min_agreeing` of their 8 neighbours share (within
-// `tolerance` times the depth): a surface's pixels, not the flying pixels a depth camera leaves
-// between a near edge and what lies behind it.
+// The pixels of `pixels` whose depth at least `min_agreeing` of their 8 neighbours that are also
+// in `pixels` share (within `tolerance` times the depth): a surface's pixels, not the flying
+// pixels a depth camera leaves between a near edge and what lies behind it, nor those that took
+// the depth of another class's surface beside them (a leaf or fruit in front of the wood).
 std::vector<int> DepthConsistent(const RgbdFrame& frame, const std::vector<int>& pixels, int min_agreeing = 2,
                                  double tolerance = 0.02);
 

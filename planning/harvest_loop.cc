@@ -77,8 +77,8 @@ void HarvestLoop::Observe(const RgbdFrame& frame, const Vector6d& q) {
   };
   map_.Insert(points_of(pixels), frame.X_WC.translation());
 
-  // The estimator's obstacle points: of the pixels whose depth their neighbours share (not the
-  // flying pixels between an edge and what lies behind it), those in occupied leaves (stray
+  // The estimator's obstacle points: of the pixels whose depth their obstacle neighbours share
+  // (not the flying pixels between an edge and what lies behind it), those in occupied leaves (stray
   // pixels, and what another view saw through, left out) and, once each detection has its
   // sphere, not on any of the frame's fruit (their shaded rims fall outside the colour masks).
   // The map keeps every point: thin wood is mostly edge.

@@ -22,10 +22,10 @@
 // the grasp estimator gets each fruit's points and the frame's obstacle points within 0.3 m of
 // it that lie in occupied leaves of the map (stray pixels, and whatever another view saw
 // through, left out: 10 episodes, classical, global: orientation RMSE 17.8 deg against 27.5
-// with all of them, 21.2 with the leaves' centres instead), whose depth their pixel neighbours
-// share (no flying pixels) and that lie off every fruit the frame's detections fitted (their
-// shaded rims), the estimates made again once those spheres are known (local 18.5 -> 15.0 deg,
-// global 17.8 -> 16.8); then the tracker (nearest view wins).
+// with all of them, 21.2 with the leaves' centres instead), whose depth their neighbouring
+// obstacle pixels share (no flying pixels) and that lie off every fruit the frame's detections
+// fitted (their shaded rims), the estimates made again once those spheres are known (local
+// 18.5 -> 13.3 deg, global 17.8 -> 16.8); then the tracker (nearest view wins).
 // Target order: nearest and lowest first, (horizontal distance to the shoulder) + 0.3 z
 // ascending: the fruit in front are out of the way before the arm reaches deeper (3 episodes,
 // oracle: 35 harvested against 32 lowest first). A pick: the estimated approach, or the nearest

@@ -76,8 +76,19 @@ TEST(PointCloudTest, DepthConsistentKeepsSurfacesAndDropsFlyingPixels) {
   EXPECT_EQ(std::count(strict.begin(), strict.end(), 5 * 20 + 14), 0);
   EXPECT_EQ(std::count(strict.begin(), strict.end(), 0), 0);
   EXPECT_EQ(std::count(strict.begin(), strict.end(), 5 * 20 + 10), 1);
-  // Only the pixels asked about are judged.
-  EXPECT_EQ(DepthConsistent(f, {4 * 20 + 8, 4 * 20 + 9}), std::vector<int>{4 * 20 + 9});
+  // Only the pixels asked about are judged, against the neighbours asked about: of the wall's
+  // pixels (x >= 8) the one beside the board that has the board's depth agrees with the board
+  // only, which is not asked about.
+  std::vector<int> wall;
+  for (int y = 0; y < 10; ++y) {
+    for (int x = 8; x < 20; ++x) wall.push_back(y * 20 + x);
+  }
+  f.depth.at(8, 7) = f.depth.at(7, 7);
+  const std::vector<int> of_wall = DepthConsistent(f, wall);
+  EXPECT_EQ(std::count(of_wall.begin(), of_wall.end(), 7 * 20 + 8), 0);
+  EXPECT_EQ(std::count(of_wall.begin(), of_wall.end(), 6 * 20 + 8), 1);
+  const std::vector<int> of_all = DepthConsistent(f, all);  // with the board's pixels asked about too
+  EXPECT_EQ(std::count(of_all.begin(), of_all.end(), 7 * 20 + 8), 1);
 }
 
 TEST(PointCloudTest, OutsideSpheresDropsPointsOnOrNearAnySphere) {
