@@ -84,29 +84,31 @@ void HarvestLoop::Observe(const RgbdFrame& frame, const Vector6d& q) {
   // The map keeps every point: thin wood is mostly edge.
   Points mapped = map_.InOccupied(points_of(DepthConsistent(frame, pixels)));
   std::vector<GraspInput> inputs;
+  std::vector<Eigen::Vector3d> means;  // of each input's fruit points
   for (const Detection& d : fruit) {
     GraspInput in;
     in.frame = &frame;
     in.detection = &d;
     in.fruit_W = BackProject(frame, d.pixels);
-    if (in.fruit_W.size() >= 8) inputs.push_back(std::move(in));
-  }
-  auto estimate = [&](GraspInput& in) {
+    if (in.fruit_W.size() < 8) continue;
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
     for (const Eigen::Vector3d& p : in.fruit_W) mean += p;
-    mean /= static_cast<double>(in.fruit_W.size());
-    in.obstacles_W = Neighbourhood(mapped, mean, kNeighbourhood);
-    return estimator_.Estimate(in);
+    means.push_back(mean / static_cast<double>(in.fruit_W.size()));
+    inputs.push_back(std::move(in));
+  }
+  auto estimate = [&](size_t k) {
+    inputs[k].obstacles_W = Neighbourhood(mapped, means[k], kNeighbourhood);
+    return estimator_.Estimate(inputs[k]);
   };
   std::vector<GraspEstimate> estimates;
   std::vector<Eigen::Vector3d> centres;
   std::vector<double> radii;
-  for (GraspInput& in : inputs) {
-    estimates.push_back(estimate(in));
-    if (estimates.back().ok) centres.push_back(estimates.back().centre_W), radii.push_back(estimates.back().radius);
+  for (size_t k = 0; k < inputs.size(); ++k) {
+    const GraspEstimate e = estimate(k);
+    if (e.ok) centres.push_back(e.centre_W), radii.push_back(e.radius);
   }
   mapped = OutsideSpheres(mapped, centres, radii, kOnFruit);
-  for (size_t k = 0; k < inputs.size(); ++k) estimates[k] = estimate(inputs[k]);
+  for (size_t k = 0; k < inputs.size(); ++k) estimates.push_back(estimate(k));
   for (const GraspEstimate& e : estimates) {
     if (!e.ok || !InReach(e.centre_W)) continue;
     const int id = tracker_.Update(e);
