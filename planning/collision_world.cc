@@ -15,6 +15,8 @@ namespace {
 
 using Geometry = std::shared_ptr<fcl::CollisionGeometryd>;
 
+constexpr double kMaxSelfPadding = 0.01;  // m between the robot's own parts
+
 Geometry MakeGeometry(const CollisionShape& s, double pad) {
   switch (s.type) {
     case CollisionShape::Type::kBox:
@@ -102,6 +104,7 @@ struct CollisionWorld::Impl {
     int pose = -1;  // index into the arm chain's link poses, -1 = the base
     Eigen::Isometry3d X_PL = Eigen::Isometry3d::Identity();
     std::vector<std::pair<Geometry, Eigen::Isometry3d>> shapes;  // geometry, pose in the link
+    std::vector<std::pair<Geometry, Eigen::Isometry3d>> self_shapes;  // padded by self_padding
   };
   KinematicChain arm;
   std::vector<Part> parts;
@@ -112,17 +115,17 @@ struct CollisionWorld::Impl {
   VoxelCounts voxels;
   std::vector<std::pair<Geometry, Eigen::Isometry3d>> boxes;
   Part attached;
-  double padding = 0.0;
+  double padding = 0.0, self_padding = 0.0;
 
-  // World-frame collision objects of every part at q.
-  std::vector<std::vector<fcl::CollisionObjectd>> Objects(const Vector6d& q) const {
+  // World-frame collision objects of every part at q (`self`: the shapes for self-collision).
+  std::vector<std::vector<fcl::CollisionObjectd>> Objects(const Vector6d& q, bool self = false) const {
     const std::vector<Eigen::Isometry3d> poses = RobotModel::LinkPoses(arm, q);
     std::vector<std::vector<fcl::CollisionObjectd>> out;
     auto place = [&](const Part& p) {
       std::vector<fcl::CollisionObjectd> objs;
       const Eigen::Isometry3d X_BL =
           (p.pose < 0 ? Eigen::Isometry3d::Identity() : poses[p.pose]) * p.X_PL;
-      for (const auto& [geometry, X_LS] : p.shapes) {
+      for (const auto& [geometry, X_LS] : self ? p.self_shapes : p.shapes) {
         objs.emplace_back(geometry, fcl::Transform3d((X_BL * X_LS).matrix()));
       }
       return objs;
@@ -171,6 +174,9 @@ CollisionWorld::CollisionWorld(const RobotModel& model, double padding,
     : impl_(new Impl) {
   Impl& m = *impl_;
   m.padding = padding;
+  // The robot knows its own shapes: the padding against an uncertain world is not needed between
+  // its parts (at 1.5 cm the shoulder met the base in every configuration and nothing planned).
+  m.self_padding = std::min(padding, kMaxSelfPadding);
   const std::string root = model.root();
   m.arm = model.Chain(root, arm_tip);
   if (m.arm.dof() != 6) throw std::invalid_argument("CollisionWorld: the arm needs 6 joints");
@@ -211,6 +217,7 @@ CollisionWorld::CollisionWorld(const RobotModel& model, double padding,
     }
     for (const CollisionShape& s : link.collisions) {
       if (Geometry g = MakeGeometry(s, padding)) part.shapes.emplace_back(g, s.X_LS);
+      if (Geometry g = MakeGeometry(s, m.self_padding)) part.self_shapes.emplace_back(g, s.X_LS);
     }
     if (!part.shapes.empty()) m.parts.push_back(part);
   }
@@ -230,7 +237,7 @@ CollisionWorld::CollisionWorld(const RobotModel& model, double padding,
     samples.push_back(q);
   }
   std::vector<std::vector<std::vector<fcl::CollisionObjectd>>> placed;
-  for (const Vector6d& q : samples) placed.push_back(m.Objects(q));
+  for (const Vector6d& q : samples) placed.push_back(m.Objects(q, true));
   for (size_t a = 0; a < m.parts.size(); ++a) {
     for (size_t b = a + 1; b < m.parts.size(); ++b) {
       const Impl::Part &pa = m.parts[a], &pb = m.parts[b];
@@ -308,8 +315,9 @@ bool CollisionWorld::IsValid(const Vector6d& q) const {
   for (const auto& o : objs) {
     if (m.HitsObstacles(o)) return false;
   }
+  const auto self = m.self_padding == m.padding ? objs : m.Objects(q, true);
   for (const auto& [a, b] : m.self_pairs) {
-    if (m.PartsCollide(objs[a], objs[b])) return false;
+    if (m.PartsCollide(self[a], self[b])) return false;
   }
   return true;
 }
@@ -325,8 +333,9 @@ std::string CollisionWorld::Explain(const Vector6d& q) const {
       return (i < m.parts.size() ? m.parts[i].link : std::string("attached")) + " - obstacles";
     }
   }
+  const auto self = m.self_padding == m.padding ? objs : m.Objects(q, true);
   for (const auto& [a, b] : m.self_pairs) {
-    if (m.PartsCollide(objs[a], objs[b])) return m.parts[a].link + " - " + m.parts[b].link;
+    if (m.PartsCollide(self[a], self[b])) return m.parts[a].link + " - " + m.parts[b].link;
   }
   return "";
 }

@@ -34,7 +34,8 @@ struct AllowedRegion {
 class CollisionWorld {
  public:
   // `arm_tip` ends the 6-joint arm chain; other links fixed below it (the gripper) move with it
-  // at `gripper_open` (finger joint angles, rad). `padding` inflates every robot shape (m).
+  // at `gripper_open` (finger joint angles, rad). `padding` inflates every robot shape (m)
+  // against obstacles; between the robot's own parts the padding is at most 1 cm.
   CollisionWorld(const RobotModel& model, double padding = 0.01,
                  const std::string& arm_tip = "tool0", double gripper_open = -0.3);
   ~CollisionWorld();

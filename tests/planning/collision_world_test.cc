@@ -54,6 +54,33 @@ TEST_F(CollisionWorldTest, SelfCollisionPairsAreComputed) {
   EXPECT_FALSE(dut.IsValid(out_of_limits));
 }
 
+TEST_F(CollisionWorldTest, ALargePaddingKeepsObstaclesFartherButNotTheArmFromItself) {
+  // At 1.5 cm of padding the shoulder met the base in every configuration: the padding is for
+  // obstacles; the robot's own parts keep at most 1 cm.
+  const CollisionWorld padded(model_, 0.05), plain(model_, 0.01);
+  EXPECT_EQ(padded.excluded_pairs(), plain.excluded_pairs());
+  Rng rng(7, "padding");
+  int valid_plain = 0, valid_padded = 0;
+  for (int n = 0; n < 200; ++n) {
+    Vector6d q;
+    for (int k = 0; k < 6; ++k) q[k] = rng.Uniform(-M_PI, M_PI);
+    valid_plain += plain.IsValid(q);
+    valid_padded += padded.IsValid(q);
+    if (padded.IsValid(q)) EXPECT_TRUE(plain.IsValid(q));
+  }
+  EXPECT_EQ(valid_padded, valid_plain);  // no obstacles: the same configurations are free
+  EXPECT_GT(valid_plain, 50);
+  // An obstacle 3 cm from the flange's side: clear of the plain arm, not of the padded one.
+  const Vector6d q = Home();
+  const Eigen::Isometry3d X = Tool(q);
+  const std::vector<Vector3d> wall = Wall(X.translation() - 0.12 * X.linear().col(1), X.linear().col(1), 0.04);
+  CollisionWorld near_plain(model_, 0.0), near_padded(model_, 0.05);
+  near_plain.SetObstaclePoints(wall, 0.01);
+  near_padded.SetObstaclePoints(wall, 0.01);
+  EXPECT_TRUE(near_plain.IsValid(q)) << near_plain.Explain(q);
+  EXPECT_FALSE(near_padded.IsValid(q));
+}
+
 TEST_F(CollisionWorldTest, ObstaclesPaddingAllowedRegionsAndAttachedFruit) {
   const Vector6d q = Home();
   const Eigen::Isometry3d X = Tool(q);
