@@ -221,6 +221,82 @@ TEST_F(HarvestLoopTest, ACloseViewThatMissesItsTargetClosesItAsLostOnlyWhereItSe
   }
 }
 
+// Counts the wrist views and the trajectories executed before each.
+class ViewCounter : public FakeRobot {
+ public:
+  using FakeRobot::FakeRobot;
+  RgbdFrame Capture(const std::string& camera) override {
+    if (camera == "wrist") wrist_views.push_back(trajectories.size());
+    return FakeRobot::Capture(camera);
+  }
+  std::vector<size_t> wrist_views;
+};
+
+// The fake estimates, with the camera that made them and its distance.
+class ViewEstimator : public FakeEstimator {
+ public:
+  GraspEstimate Estimate(const GraspInput& in) override {
+    GraspEstimate e = FakeEstimator::Estimate(in);
+    e.camera_W = in.frame->X_WC.translation();
+    e.view_distance_m = (e.centre_W - e.camera_W).norm();
+    return e;
+  }
+};
+
+TEST_F(HarvestLoopTest, ATargetAWristViewAlreadySawFromNearItsOwnCloseViewGetsNoViewOfItsOwn) {
+  // global_to_local; every wrist frame comes from 0.2 m in front of the arm, about 0.475 m from
+  // both fruit and 18 deg off their approach (+y). After the first target's close view, the
+  // second was seen from within view_distance_m + 0.2 m and 30 deg: at view_distance_m 0.4 it
+  // gets no close view of its own, at 0.25 (limit 0.45 m) it does.
+  ViewEstimator estimator;
+  s_.strategy.kind = "global_to_local";
+  for (double view : {0.4, 0.25}) {
+    s_.strategy.view_distance_m = view;
+    ViewCounter robot(ik_, HomeConfiguration(ik_), 0, false);
+    robot.wrist_depth = 0.45f;
+    HarvestLoop loop(robot, detector_, estimator, model_, ik_, s_, setup_);
+    loop.Run({});
+    ASSERT_EQ(loop.attempts().size(), 2u) << view;
+    for (const PickAttempt& a : loop.attempts()) EXPECT_EQ(a.status, "picked") << view << " " << a.detail;
+    const bool skipped = view > 0.3;
+    EXPECT_EQ(robot.wrist_views.size(), skipped ? 1u : 2u) << view;
+    EXPECT_GT(loop.attempts()[0].phase_s.count("view"), 0u) << view;
+    EXPECT_EQ(loop.attempts()[1].phase_s.count("view"), skipped ? 0u : 1u) << view;
+  }
+}
+
+TEST_F(HarvestLoopTest, FromACloseViewOnTheApproachLineTheArmGoesStraightOnIntoTheGrasp) {
+  // The close view lies view_distance_m back along the approach: the transit to the pre-grasp
+  // pose is straight and runs on into the approach as one motion, the flange on the line from
+  // the view to the grasp pose (within 1 mm) and ending at the grasp pose.
+  ViewEstimator estimator;
+  s_.strategy.kind = "global_to_local";
+  ViewCounter robot(ik_, HomeConfiguration(ik_), 0, false);
+  robot.wrist_depth = 0.45f;
+  HarvestLoop loop(robot, detector_, estimator, model_, ik_, s_, setup_);
+  loop.Run({});
+  ASSERT_FALSE(loop.attempts().empty());
+  const PickAttempt& first = loop.attempts()[0];
+  EXPECT_EQ(first.status, "picked") << first.detail;
+  EXPECT_GT(first.phase_s.count("view"), 0u);
+  EXPECT_GT(first.phase_s.count("transit"), 0u);
+  EXPECT_EQ(first.phase_s.count("approach"), 0u);  // no separate approach motion
+  ASSERT_FALSE(robot.wrist_views.empty());
+  ASSERT_GT(robot.trajectories.size(), robot.wrist_views[0]);
+  const JointTrajectory& in = robot.trajectories[robot.wrist_views[0]];
+  auto flange = [&](const Eigen::VectorXd& q) -> Vector3d { return setup_.X_WB * ik_.Forward(Vector6d(q)).translation(); };
+  const Vector3d c = first.estimate.centre_W, a = first.estimate.approach_W;
+  const Vector3d view = c - a * s_.strategy.view_distance_m;
+  const Vector3d grasp = c - a * (first.estimate.radius + kPalmToFruit);
+  EXPECT_NEAR((flange(in.positions.front()) - view).norm(), 0.0, 1e-3);
+  EXPECT_NEAR((flange(in.positions.back()) - grasp).norm(), 0.0, 1e-3);
+  const Vector3d line = (grasp - view).normalized();
+  for (const Eigen::VectorXd& q : in.positions) {
+    const Vector3d d = flange(q) - view;
+    EXPECT_LT((d - d.dot(line) * line).norm(), 1e-3);
+  }
+}
+
 // The base camera looks at the two fruit from beside the arm: each fruit's front as a 3 x 3
 // mask, a ring of rim pixels round the second fruit outside its mask (on its surface, but not
 // fruit-coloured), a flying pixel in front of the first, and a wall 0.2 m behind both.
