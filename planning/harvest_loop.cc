@@ -23,6 +23,7 @@ constexpr size_t kCandidateStride = 8;      // every 8th of ApproachCandidates' 
 constexpr double kShakeAngle = 1.0;         // rad the wrist turns to shake a stuck fruit loose
 constexpr double kSeenCloseAngle = 30.0 * M_PI / 180.0;  // a wrist view this near the approach will do
 constexpr double kSeenCloseDistance = 0.2;  // m beyond view_distance_m that such a view may be
+constexpr double kUpperRow = 0.5;         // m above the arm base: the wrist views over the upper canopy
 constexpr double kRunOnAngle = 10.0 * M_PI / 180.0;  // a straight transit this near the approach runs on
 
 }  // namespace
@@ -348,6 +349,17 @@ PickAttempt HarvestLoop::Pick(const TrackedFruit& target, int attempt) {
   return out;
 }
 
+void HarvestLoop::Sweep(double z, const std::vector<double>& xs) {
+  for (double x : xs) {
+    for (double y : {0.05, 0.15, 0.3}) {
+      if (MoveToPose(GraspToolPose(Eigen::Vector3d(x, y, z), Eigen::Vector3d::UnitY())).empty()) {
+        Observe(robot_.Capture("wrist"), robot_.JointPositions());
+        break;
+      }
+    }
+  }
+}
+
 void HarvestLoop::Run(const Callbacks& cb) {
   cb_ = cb;
   const std::string& kind = s_.strategy.kind;
@@ -358,19 +370,15 @@ void HarvestLoop::Run(const Callbacks& cb) {
     // else 0.3 m in front of it (10 episodes, oracle: 146 fruit detected against 122, 106
     // harvested against 76; at 0.3 m alone the camera came within its minimum range of the
     // wood nearest the robot, which stayed out of the map: 91 harvested, 38 collisions).
-    for (double z : {-0.4, 0.05, 0.5}) {
-      for (double x : {-0.45, -0.15, 0.15, 0.45}) {
-        for (double y : {0.05, 0.15, 0.3}) {
-          if (MoveToPose(GraspToolPose(Eigen::Vector3d(x, y, z), Eigen::Vector3d::UnitY())).empty()) {
-            Observe(robot_.Capture("wrist"), robot_.JointPositions());
-            break;
-          }
-        }
-      }
-    }
+    for (double z : {-0.4, 0.05, 0.5}) Sweep(z, {-0.45, -0.15, 0.15, 0.45});
   } else {
     MoveToNearest({ScanConfiguration()});
     Observe(robot_.Capture("base"), robot_.JointPositions());
+    // The base camera sees the canopy up to about 1.8 m; the arm reaches 0.5 m higher, where
+    // thin wood no camera had seen struck its links on the way to and from high fruit. Four
+    // wrist views along the local sweep's top row map it first, from the scan pose's side
+    // (30 episodes, oracle: 390 harvested against 364, collisions 30 against 37).
+    if (kind == "global_to_local") Sweep(kUpperRow, {0.45, 0.15, -0.15, -0.45});
   }
 
   std::map<int, int> tries;

@@ -9,7 +9,9 @@
 //   local            a sweep of twelve wrist-camera views over the workspace (a 4 x 3 grid
 //                    facing the row, 5 cm in front of the arm, or 15 or 30 cm where the arm
 //                    cannot take the view there); picks from their fused estimates.
-//   global_to_local  the base-camera frame gives the targets and the first map; before each pick
+//   global_to_local  the base-camera frame gives the targets and the first map, and four wrist
+//                    views along the local sweep's top row add the upper canopy the base camera
+//                    does not see (and any fruit there); before each pick
 //                    the wrist camera is moved to view_distance_m from the target along its
 //                    estimated approach, and that frame refines the estimate and the map (a
 //                    target a neighbour's close view already saw from within 0.2 m of that
@@ -120,6 +122,9 @@ class HarvestLoop {
   // Opens or closes the gripper, waiting `settle_s` (counted to `phase`).
   void Grip(bool closed, double settle_s, const char* phase);
   PickAttempt Pick(const TrackedFruit& target, int attempt);
+  // Wrist views facing the row at height z (arm base frame) at each x in turn, 5 cm in front
+  // of the arm, else 15 or 30 cm where the arm cannot take the view there.
+  void Sweep(double z, const std::vector<double>& xs);
   bool InReach(const Eigen::Vector3d& p_W) const;
   std::vector<Eigen::Vector3d> ObstaclesInBase() const;
   std::vector<Eigen::Vector3d> FruitInBase(int except = 0) const;

@@ -221,15 +221,29 @@ TEST_F(HarvestLoopTest, ACloseViewThatMissesItsTargetClosesItAsLostOnlyWhereItSe
   }
 }
 
-// Counts the wrist views and the trajectories executed before each.
+// Counts the wrist views and the trajectories executed before each; the global-to-local upper
+// sweep's views (the flange 0.5 m above the arm base, facing the row) have no depth: they see
+// nothing, and are counted apart.
 class ViewCounter : public FakeRobot {
  public:
-  using FakeRobot::FakeRobot;
+  ViewCounter(const Ur5Ik& ik, const Vector6d& q0) : FakeRobot(ik, q0, 0, false), ik_(ik) {}
   RgbdFrame Capture(const std::string& camera) override {
-    if (camera == "wrist") wrist_views.push_back(trajectories.size());
-    return FakeRobot::Capture(camera);
+    RgbdFrame f = FakeRobot::Capture(camera);
+    if (camera != "wrist") return f;
+    const Eigen::Isometry3d X = ik_.Forward(Vector6d(JointPositions()));
+    if (std::abs(X.translation().z() - 0.5) < 1e-3 && X.linear().col(2).y() > 1.0 - 1e-6) {
+      f.depth = Image<float>(f.depth.width, f.depth.height, 1);
+      sweep_views.push_back(X.translation());
+    } else {
+      wrist_views.push_back(trajectories.size());
+    }
+    return f;
   }
   std::vector<size_t> wrist_views;
+  std::vector<Vector3d> sweep_views;  // flange positions, arm base frame
+
+ private:
+  const Ur5Ik& ik_;
 };
 
 // The fake estimates, with the camera that made them and its distance.
@@ -252,7 +266,7 @@ TEST_F(HarvestLoopTest, ATargetAWristViewAlreadySawFromNearItsOwnCloseViewGetsNo
   s_.strategy.kind = "global_to_local";
   for (double view : {0.4, 0.25}) {
     s_.strategy.view_distance_m = view;
-    ViewCounter robot(ik_, HomeConfiguration(ik_), 0, false);
+    ViewCounter robot(ik_, HomeConfiguration(ik_));
     robot.wrist_depth = 0.45f;
     HarvestLoop loop(robot, detector_, estimator, model_, ik_, s_, setup_);
     loop.Run({});
@@ -260,6 +274,9 @@ TEST_F(HarvestLoopTest, ATargetAWristViewAlreadySawFromNearItsOwnCloseViewGetsNo
     for (const PickAttempt& a : loop.attempts()) EXPECT_EQ(a.status, "picked") << view << " " << a.detail;
     const bool skipped = view > 0.3;
     EXPECT_EQ(robot.wrist_views.size(), skipped ? 1u : 2u) << view;
+    // First the upper sweep: four views 0.3 m apart along the row, from the scan pose's side.
+    ASSERT_EQ(robot.sweep_views.size(), 4u) << view;
+    for (size_t k = 0; k < 4; ++k) EXPECT_NEAR(robot.sweep_views[k].x(), 0.45 - 0.3 * k, 1e-3) << view;
     EXPECT_GT(loop.attempts()[0].phase_s.count("view"), 0u) << view;
     EXPECT_EQ(loop.attempts()[1].phase_s.count("view"), skipped ? 0u : 1u) << view;
   }
@@ -271,7 +288,7 @@ TEST_F(HarvestLoopTest, FromACloseViewOnTheApproachLineTheArmGoesStraightOnIntoT
   // the view to the grasp pose (within 1 mm) and ending at the grasp pose.
   ViewEstimator estimator;
   s_.strategy.kind = "global_to_local";
-  ViewCounter robot(ik_, HomeConfiguration(ik_), 0, false);
+  ViewCounter robot(ik_, HomeConfiguration(ik_));
   robot.wrist_depth = 0.45f;
   HarvestLoop loop(robot, detector_, estimator, model_, ik_, s_, setup_);
   loop.Run({});
