@@ -315,7 +315,8 @@ bool CollisionWorld::IsValid(const Vector6d& q) const {
   for (const auto& o : objs) {
     if (m.HitsObstacles(o)) return false;
   }
-  const auto self = m.self_padding == m.padding ? objs : m.Objects(q, true);
+  std::vector<std::vector<fcl::CollisionObjectd>> own;
+  const auto& self = m.self_padding == m.padding ? objs : (own = m.Objects(q, true));
   for (const auto& [a, b] : m.self_pairs) {
     if (m.PartsCollide(self[a], self[b])) return false;
   }
@@ -333,7 +334,8 @@ std::string CollisionWorld::Explain(const Vector6d& q) const {
       return (i < m.parts.size() ? m.parts[i].link : std::string("attached")) + " - obstacles";
     }
   }
-  const auto self = m.self_padding == m.padding ? objs : m.Objects(q, true);
+  std::vector<std::vector<fcl::CollisionObjectd>> own;
+  const auto& self = m.self_padding == m.padding ? objs : (own = m.Objects(q, true));
   for (const auto& [a, b] : m.self_pairs) {
     if (m.PartsCollide(self[a], self[b])) return m.parts[a].link + " - " + m.parts[b].link;
   }
