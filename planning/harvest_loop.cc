@@ -23,7 +23,7 @@ constexpr size_t kCandidateStride = 8;      // every 8th of ApproachCandidates' 
 constexpr double kShakeAngle = 1.0;         // rad the wrist turns to shake a stuck fruit loose
 constexpr double kSeenCloseAngle = 30.0 * M_PI / 180.0;  // a wrist view this near the approach will do
 constexpr double kSeenCloseDistance = 0.2;  // m beyond view_distance_m that such a view may be
-constexpr double kUpperRow = 0.5;         // m above the arm base: the wrist views over the upper canopy
+constexpr double kUpperRow = 0.5;           // m above the arm base: the sweeps' top row of wrist views
 constexpr double kRunOnAngle = 10.0 * M_PI / 180.0;  // a straight transit this near the approach runs on
 
 }  // namespace
@@ -370,14 +370,14 @@ void HarvestLoop::Run(const Callbacks& cb) {
     // else 0.3 m in front of it (10 episodes, oracle: 146 fruit detected against 122, 106
     // harvested against 76; at 0.3 m alone the camera came within its minimum range of the
     // wood nearest the robot, which stayed out of the map: 91 harvested, 38 collisions).
-    for (double z : {-0.4, 0.05, 0.5}) Sweep(z, {-0.45, -0.15, 0.15, 0.45});
+    for (double z : {-0.4, 0.05, kUpperRow}) Sweep(z, {-0.45, -0.15, 0.15, 0.45});
   } else {
     MoveToNearest({ScanConfiguration()});
     Observe(robot_.Capture("base"), robot_.JointPositions());
     // The base camera sees the canopy up to about 1.8 m; the arm reaches 0.5 m higher, where
     // thin wood no camera had seen struck its links on the way to and from high fruit. Four
     // wrist views along the local sweep's top row map it first, from the scan pose's side
-    // (30 episodes, oracle: 390 harvested against 364, collisions 30 against 37).
+    // (30 episodes, oracle: 389 harvested against 364, collisions 28 against 37).
     if (kind == "global_to_local") Sweep(kUpperRow, {0.45, 0.15, -0.15, -0.45});
   }
 
