@@ -101,7 +101,6 @@ void HarvestLoop::Observe(const RgbdFrame& frame, const Vector6d& q) {
     inputs[k].obstacles_W = Neighbourhood(mapped, means[k], kNeighbourhood);
     return estimator_.Estimate(inputs[k]);
   };
-  std::vector<GraspEstimate> estimates;
   std::vector<Eigen::Vector3d> centres;
   std::vector<double> radii;
   for (size_t k = 0; k < inputs.size(); ++k) {
@@ -109,8 +108,8 @@ void HarvestLoop::Observe(const RgbdFrame& frame, const Vector6d& q) {
     if (e.ok) centres.push_back(e.centre_W), radii.push_back(e.radius);
   }
   mapped = OutsideSpheres(mapped, centres, radii, kOnFruit);
-  for (size_t k = 0; k < inputs.size(); ++k) estimates.push_back(estimate(k));
-  for (const GraspEstimate& e : estimates) {
+  for (size_t k = 0; k < inputs.size(); ++k) {
+    const GraspEstimate e = estimate(k);
     if (!e.ok || !InReach(e.centre_W)) continue;
     const int id = tracker_.Update(e);
     seen_[id] = tracker_.Find(id)->best;
