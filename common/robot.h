@@ -35,6 +35,11 @@ struct GraspState {
   bool slipping = false;       // that fruit moves relative to the palm
 };
 
+// kOpen: the fingers at gripper.open_angle_rad (the width the planner checks an approach with);
+// kClose: each finger pushes until it stalls at its force limit; kRelease: the fingers as far
+// open as they go (gripper.release_angle_rad), to let go of a fruit.
+enum class GripperCommand { kOpen, kClose, kRelease };
+
 class Robot {
  public:
   virtual ~Robot() = default;
@@ -42,9 +47,8 @@ class Robot {
   virtual Eigen::VectorXd JointPositions() const = 0;
   // Runs the trajectory to its end (blocking), then holds its last point.
   virtual void Execute(const JointTrajectory& trajectory) = 0;
-  // Closes the gripper until each finger pushes with its force limit, or opens it; waits
-  // `settle_s` seconds.
-  virtual void SetGripper(bool closed, double settle_s) = 0;
+  // Sets the gripper and waits `settle_s` seconds.
+  virtual void SetGripper(GripperCommand command, double settle_s) = 0;
   virtual GraspState grasp_state() const = 0;
   // A frame from a named camera ("base", "wrist").
   virtual RgbdFrame Capture(const std::string& camera) = 0;

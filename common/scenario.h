@@ -186,12 +186,17 @@ struct GripperConfig {
   // Proximal finger angle when open (negative: outwards), rad; the fingertips then stand about
   // 40 + 100 sin(-angle) mm from the gripper's axis.
   double open_angle_rad = -0.2;
+  // Proximal finger angle at a release: the fingers' full range. At open_angle_rad the largest
+  // fruit (radius 40 mm and more) stayed wedged between two fingers over the bin and were
+  // shaken out of it (3 of 21 in one episode, oracle).
+  double release_angle_rad = -0.35;
 
   template <class V>
   void Visit(V& v) {
     v.Field("pad_friction", pad_friction, Range{0.0, 3.0});
     v.Field("grip_force_n", grip_force_n, Range{0.1, 200.0});
     v.Field("open_angle_rad", open_angle_rad, Range{-0.35, 0.0});
+    v.Field("release_angle_rad", release_angle_rad, Range{-0.35, 0.0});
   }
 };
 

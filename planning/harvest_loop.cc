@@ -125,9 +125,9 @@ void HarvestLoop::Execute(const std::vector<Vector6d>& path, double speed) {
   robot_.Execute(t);
 }
 
-void HarvestLoop::Grip(bool closed, double settle_s, const char* phase) {
+void HarvestLoop::Grip(GripperCommand command, double settle_s, const char* phase) {
   if (settle_s > 0.0) phase_s_[phase] += settle_s;
-  robot_.SetGripper(closed, settle_s);
+  robot_.SetGripper(command, settle_s);
 }
 
 std::vector<Eigen::Vector3d> HarvestLoop::FruitInBase(int except) const {
@@ -276,7 +276,7 @@ PickAttempt HarvestLoop::Pick(const TrackedFruit& target, int attempt) {
   }
   out.path = transit.path;
   if (cb_.pick_start) cb_.pick_start(out);
-  Grip(false, 0.0, "");
+  Grip(GripperCommand::kOpen, 0.0, "");
   // A straight transit that runs on into the approach (from a close view along it) is one
   // motion; else the arm stops at the pre-grasp pose, which a blended corner would cut.
   const Eigen::Vector3d in = pre.translation() - ik_.Forward(transit.path.front()).translation();
@@ -292,7 +292,7 @@ PickAttempt HarvestLoop::Pick(const TrackedFruit& target, int attempt) {
     Execute(approach.path, kApproachSpeed);
   }
   if (cb_.grasping) cb_.grasping();
-  Grip(true, s_.strategy.grasp_close_s, "close");
+  Grip(GripperCommand::kClose, s_.strategy.grasp_close_s, "close");
   // Pull back along the approach line, the wrist turning by pull_twist_deg on the way, and on to
   // the bin without stopping (the move planned from the pull's end with the fruit as part of the
   // robot; a fruit not held at the bin was not picked).
@@ -328,13 +328,14 @@ PickAttempt HarvestLoop::Pick(const TrackedFruit& target, int attempt) {
   if (!robot_.grasp_state().holding) {
     picked_.erase(target.id);
     world_.AttachSphere(0.0, Eigen::Vector3d::Zero());
-    Grip(false, 0.3, "release");
+    Grip(GripperCommand::kRelease, 0.3, "release");
+    Grip(GripperCommand::kOpen, 0.0, "");
     out.status = "not_held";
     return out;
   }
   if (!to_bin.empty()) out.detail = "no path to the bin (" + to_bin + "); released where it was";
   world_.AttachSphere(0.0, Eigen::Vector3d::Zero());
-  Grip(false, 0.3, "release");
+  Grip(GripperCommand::kRelease, 0.3, "release");
   phase_ = "shake";
   // A fruit wedged between the open fingers is shaken loose: the last wrist joint turns to and
   // fro (fruit stuck in the open gripper were carried into the next pick).
@@ -344,6 +345,7 @@ PickAttempt HarvestLoop::Pick(const TrackedFruit& target, int attempt) {
     turned[5] += kShakeAngle;
     Execute({q, turned, q}, 1.0);
   }
+  Grip(GripperCommand::kOpen, 0.0, "");  // back to the width the planner checks
   out.status = "picked";
   return out;
 }

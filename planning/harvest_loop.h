@@ -119,8 +119,8 @@ class HarvestLoop {
   std::vector<Vector6d> ReleaseConfigurations(const Eigen::Vector3d& spot, double held, const Vector6d& q0) const;
   // Times and runs a path, its duration counted to phase_.
   void Execute(const std::vector<Vector6d>& path, double speed);
-  // Opens or closes the gripper, waiting `settle_s` (counted to `phase`).
-  void Grip(bool closed, double settle_s, const char* phase);
+  // Sets the gripper, waiting `settle_s` (counted to `phase`).
+  void Grip(GripperCommand command, double settle_s, const char* phase);
   PickAttempt Pick(const TrackedFruit& target, int attempt);
   // Wrist views facing the row at height z (arm base frame) at each x in turn, 5 cm in front
   // of the arm, else 15 or 30 cm where the arm cannot take the view there.

@@ -45,6 +45,7 @@ struct SimRobot::Impl {
   std::vector<Finger> fingers;
   std::map<const btCollisionObject*, int> finger_of;  // collider -> finger index
   GripperConfig gripper;
+  GripperCommand gripper_command = GripperCommand::kOpen;
   bool closed = false;
   JointTrajectory trajectory;
   double trajectory_start = 0.0;
@@ -72,7 +73,8 @@ struct SimRobot::Impl {
   void SetFingerTargets(double dt) {
     for (const Finger& f : fingers) {
       const double force = gripper.grip_force_n;
-      motors[f.proximal]->setPositionTarget(closed ? 1.2 : gripper.open_angle_rad, kFingerKp);
+      const double open = gripper_command == GripperCommand::kRelease ? gripper.release_angle_rad : gripper.open_angle_rad;
+      motors[f.proximal]->setPositionTarget(closed ? 1.2 : open, kFingerKp);
       motors[f.proximal]->setMaxAppliedImpulse(force * kProximalLever * dt);
       motors[f.distal]->setPositionTarget(closed ? 0.35 : 0.0, kFingerKp);
       motors[f.distal]->setMaxAppliedImpulse(0.5 * force * kProximalLever * dt);
@@ -318,8 +320,9 @@ void SimRobot::Execute(const JointTrajectory& trajectory) {
   world_.Step(steps);
 }
 
-void SimRobot::SetGripper(bool closed, double settle_s) {
-  impl_->closed = closed;
+void SimRobot::SetGripper(GripperCommand command, double settle_s) {
+  impl_->gripper_command = command;
+  impl_->closed = command == GripperCommand::kClose;
   impl_->SetFingerTargets(world_.dt());
   world_.Step(static_cast<int>(std::ceil(settle_s / world_.dt())));
 }

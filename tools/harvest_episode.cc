@@ -37,7 +37,7 @@ class SimHarvestRobot : public Robot {
       : robot_(robot), world_(world), orchard_(orchard), s_(s), noise_(seed, "harvest_sensor") {}
   Eigen::VectorXd JointPositions() const override { return robot_.JointPositions(); }
   void Execute(const JointTrajectory& t) override { robot_.Execute(t); }
-  void SetGripper(bool closed, double settle_s) override { robot_.SetGripper(closed, settle_s); }
+  void SetGripper(GripperCommand command, double settle_s) override { robot_.SetGripper(command, settle_s); }
   GraspState grasp_state() const override { return robot_.grasp_state(); }
   RgbdFrame Capture(const std::string& camera) override {
     RgbdFrame frame = robot_.Capture(camera);

@@ -136,14 +136,14 @@ PickResult OraclePick(World& world, SimRobot& robot, const Ur5Ik& ik, const Orch
   if (pre.empty()) return finish("no_ik");
 
   // 1. - 2. Pre-grasp, then the straight approach.
-  robot.SetGripper(false, 0.2);
+  robot.SetGripper(GripperCommand::kOpen, 0.2);
   if (!MoveTo(robot, Vec(pre[0]), dt)) return finish("collision");
   phase("pre_grasp");
   if (!LinearMove(robot, ik, robot.LinkPose("tool0"), grasp_pose)) return finish("no_ik");
   if (robot.contacts().max_wood_impulse > kCollisionImpulse) return finish("collision");
 
   // 3. Grasp, 4. twist, 5. pull back.
-  robot.SetGripper(true, 0.8);
+  robot.SetGripper(GripperCommand::kClose, 0.8);
   r.fingers_in_contact = robot.grasp_state().fingers_in_contact;
   phase("grasped");
   Eigen::VectorXd twisted = robot.JointPositions();
@@ -156,7 +156,7 @@ PickResult OraclePick(World& world, SimRobot& robot, const Ur5Ik& ik, const Orch
 
   if (world.IsAttached(index)) {
     const char* outcome = StillAttachedOutcome(world.stem_peak(index), s.orchard.stem);
-    robot.SetGripper(false, 0.3);
+    robot.SetGripper(GripperCommand::kRelease, 0.3);
     MoveTo(robot, Vec(HomeConfiguration(ik)), dt);
     return finish(outcome);
   }
@@ -170,7 +170,7 @@ PickResult OraclePick(World& world, SimRobot& robot, const Ur5Ik& ik, const Orch
   // Still in the hand at the release? A fruit that slid out on the way was a slip.
   const bool in_hand = (robot.LinkPose("gripper_palm").inverse() * world.FruitPosition(index))
                            .norm() < f.radius + 0.06;
-  robot.SetGripper(false, 1.0);
+  robot.SetGripper(GripperCommand::kRelease, 1.0);
   world.Step(static_cast<int>(1.0 / dt));
   phase("released");
   MoveTo(robot, Vec(HomeConfiguration(ik)), dt);

@@ -28,7 +28,9 @@ class FakeRobot : public Robot {
     q_ = t.positions.back();
     if (!closed_ && stuck_now_ > 0) --stuck_now_;
   }
-  void SetGripper(bool closed, double) override {
+  void SetGripper(GripperCommand command, double) override {
+    commands.push_back({command, trajectories.size()});
+    const bool closed = command == GripperCommand::kClose;
     if (closed_ && !closed) {
       releases.push_back(ik_.Forward(q_) * Vector3d(0.0, 0.0, kPalmToFruit + 0.04));
       release_at.push_back(trajectories.size());
@@ -66,6 +68,7 @@ class FakeRobot : public Robot {
   std::vector<JointTrajectory> trajectories;
   std::vector<Vector3d> releases;   // where a held fruit's centre is (B) at each release
   std::vector<size_t> release_at;   // trajectories executed before it
+  std::vector<std::pair<GripperCommand, size_t>> commands;  // each gripper command, trajectories before it
 
  private:
   const Ur5Ik& ik_;
@@ -148,6 +151,17 @@ TEST_F(HarvestLoopTest, PicksEachFruitAndReleasesThemAtDifferentSpotsOverTheBin)
   }
   // Two spots of the 3 x 3 grid (0.3 of the bin's width apart at least).
   EXPECT_GT((robot.releases[0] - robot.releases[1]).head<2>().norm(), 0.3 * bin.sizes().x() - 1e-9);
+  // Each pick: open for the approach, close, let go with the fingers wide, and back to the
+  // approach width before the next move.
+  using G = GripperCommand;
+  ASSERT_EQ(robot.commands.size(), 8u);
+  for (size_t k = 0; k < 8; k += 4) {
+    EXPECT_EQ(robot.commands[k].first, G::kOpen);
+    EXPECT_EQ(robot.commands[k + 1].first, G::kClose);
+    EXPECT_EQ(robot.commands[k + 2].first, G::kRelease);
+    EXPECT_EQ(robot.commands[k + 3].first, G::kOpen);
+    EXPECT_EQ(robot.commands[k + 3].second, robot.commands[k + 2].second);  // no move in between
+  }
   // Each attempt's phases: its motions (all but the first, the scan's) and gripper waits.
   double motions = 0.0, phases = 0.0;
   for (size_t k = 1; k < robot.trajectories.size(); ++k) motions += robot.trajectories[k].duration();
@@ -185,7 +199,11 @@ TEST_F(HarvestLoopTest, AFruitStuckInTheOpenGripperIsShakenLoose) {
     EXPECT_LT(out, 1.0 + 1e-6);
     EXPECT_NEAR((t.positions.back() - t.positions.front()).norm(), 0.0, 1e-9);  // back where it was
   }
-  // The move after them is a real one (to the next pick), not a third shake.
+  // Then the fingers go back to the approach width, and the move after that is a real one (to
+  // the next pick), not a third shake.
+  ASSERT_GE(robot.commands.size(), 4u);
+  EXPECT_EQ(robot.commands[3].first, GripperCommand::kOpen);
+  EXPECT_EQ(robot.commands[3].second, first + 2);
   const JointTrajectory& next = robot.trajectories[first + 2];
   EXPECT_GT((next.positions.back() - next.positions.front()).head<5>().norm(), 0.01);
   EXPECT_EQ(loop.attempts().size(), 2u);

@@ -24,6 +24,12 @@ class SimRobotTest : public ::testing::Test {
     for (int k = 0; k < 6; ++k) v[k] = arm.joints[arm.moving[k]]->*field;
     return v;
   }
+  // The flange's pose at home_.
+  Eigen::Isometry3d HomeTool() {
+    World probe(empty_, physics_);
+    SimRobot r(probe, model_, X_WB_, GripperConfig{}, home_);
+    return r.LinkPose("tool0");
+  }
   RobotModel model_;
   Eigen::Isometry3d X_WB_;
   Eigen::VectorXd home_;
@@ -86,12 +92,7 @@ void PushForward(SimRobot& robot, World& world) {
 }
 
 TEST_F(SimRobotTest, RecordsWoodImpulsesAndCountsLeavesSeparately) {
-  Eigen::Isometry3d tool;
-  {
-    World probe(empty_, physics_);
-    SimRobot r(probe, model_, X_WB_, GripperConfig{}, home_);
-    tool = r.LinkPose("tool0");
-  }
+  const Eigen::Isometry3d tool = HomeTool();
   const Vector3d ahead = tool.translation() + 0.15 * tool.linear().col(2);
   const Vector3d across = tool.linear().col(1);
   Orchard with_branch;
@@ -132,35 +133,50 @@ TEST_F(SimRobotTest, RecordsWoodImpulsesAndCountsLeavesSeparately) {
   }
 }
 
-TEST_F(SimRobotTest, GripperClosesOnAFruitAndHoldsIt) {
-  Eigen::Isometry3d tool;
-  {
-    World probe(empty_, physics_);
-    SimRobot r(probe, model_, X_WB_, GripperConfig{}, home_);
-    tool = r.LinkPose("tool0");
-  }
-  // A fruit hanging where the fingers close (its stem strong enough not to matter here).
+// A fruit of `radius` hanging where the home pose's fingers close (its stem strong enough not
+// to matter here).
+Orchard FruitInTheHand(const Eigen::Isometry3d& tool, double radius) {
   Orchard o;
   Fruit f;
   f.id = 1;
-  f.radius = 0.037;
+  f.radius = radius;
   f.mass = 0.18;
   f.centre = tool.translation() + (0.035 + f.radius) * tool.linear().col(2);
   f.stem_anchor = f.centre + Vector3d(0, 0, f.radius + 0.02);
   f.stem_length = 0.02;
   f.pull_threshold_n = f.twist_threshold_nm = f.bend_threshold_nm = 1e4;
   o.fruits.push_back(f);
-  World world(o, physics_);
+  return o;
+}
+
+TEST_F(SimRobotTest, GripperClosesOnAFruitAndHoldsIt) {
+  World world(FruitInTheHand(HomeTool(), 0.037), physics_);
   SimRobot dut(world, model_, X_WB_, GripperConfig{}, home_);
   world.Step(30);
   EXPECT_FALSE(dut.grasp_state().holding);
-  dut.SetGripper(true, 0.8);
+  dut.SetGripper(GripperCommand::kClose, 0.8);
   EXPECT_EQ(dut.grasp_state().fingers_in_contact, 3);
   EXPECT_EQ(dut.grasp_state().fruit, 0);
   EXPECT_TRUE(dut.grasp_state().holding);
   EXPECT_FALSE(dut.grasp_state().slipping);
-  dut.SetGripper(false, 0.8);
+  dut.SetGripper(GripperCommand::kOpen, 0.8);
   EXPECT_FALSE(dut.grasp_state().holding);
+  EXPECT_EQ(dut.grasp_state().fingers_in_contact, 0);
+}
+
+TEST_F(SimRobotTest, AReleaseOpensWideEnoughToLetGoOfALargeFruit) {
+  // At the approach width (open_angle_rad -0.2) the fingers' inner faces stand about 41 mm from
+  // the axis at a 42 mm fruit's equator: it stays wedged. A release opens them to -0.35 (48 mm).
+  World world(FruitInTheHand(HomeTool(), 0.042), physics_);
+  SimRobot dut(world, model_, X_WB_, GripperConfig{}, home_);
+  world.Step(30);
+  dut.SetGripper(GripperCommand::kClose, 0.8);
+  ASSERT_TRUE(dut.grasp_state().holding);
+  dut.SetGripper(GripperCommand::kOpen, 0.8);
+  EXPECT_FALSE(dut.grasp_state().holding);
+  EXPECT_GE(dut.grasp_state().fingers_in_contact, 2);
+  dut.SetGripper(GripperCommand::kClose, 0.8);
+  dut.SetGripper(GripperCommand::kRelease, 0.8);
   EXPECT_EQ(dut.grasp_state().fingers_in_contact, 0);
 }
 
