@@ -47,6 +47,15 @@ class Robot {
   virtual Eigen::VectorXd JointPositions() const = 0;
   // Runs the trajectory to its end (blocking), then holds its last point.
   virtual void Execute(const JointTrajectory& trajectory) = 0;
+  // Runs the trajectory as Execute does, but stops and holds where the arm is as soon as rigid
+  // contact (wood, a post, a wire; not leaves or fruit) pushes on the arm or gripper with more
+  // than `force_n` (a protective stop); returns false when it stopped. A robot that senses no
+  // contact runs it unguarded.
+  virtual bool ExecuteGuarded(const JointTrajectory& trajectory, double force_n) {
+    (void)force_n;
+    Execute(trajectory);
+    return true;
+  }
   // Sets the gripper and waits `settle_s` seconds.
   virtual void SetGripper(GripperCommand command, double settle_s) = 0;
   virtual GraspState grasp_state() const = 0;

@@ -338,6 +338,13 @@ struct StrategyConfig {
   // these 370 with 7.74 s; 9 fruit more stayed on the tree).
   double grasp_close_s = 0.4;
   double pull_twist_deg = 80.0;
+  // With a force > 0 the final approach stops (a protective stop) when wood, a post or a wire
+  // pushes on the arm or gripper with more than that, backs out the way it came and tries
+  // another approach (at most two more, each over 20 deg from those that touched). Off by
+  // default: a fingertip meeting wood at approach speed strikes it over the damage level in
+  // its first step of contact, before any stop, and 30 N harvested no more than unguarded (30
+  // oracle episodes: 387 and 378 against 379 and 389).
+  double guard_force_n = 0.0;
 
   template <class V>
   void Visit(V& v) {
@@ -347,6 +354,7 @@ struct StrategyConfig {
     v.Field("episode_time_limit_s", episode_time_limit_s, Range{1.0, 36000.0});
     v.Field("grasp_close_s", grasp_close_s, Range{0.05, 5.0});
     v.Field("pull_twist_deg", pull_twist_deg, Range{0.0, 180.0});
+    v.Field("guard_force_n", guard_force_n, Range{0.0, 1000.0});
   }
 };
 
@@ -368,7 +376,11 @@ struct MapConfig {
 
 struct PhysicsConfig {
   double rate_hz = 240.0;
-  int solver_iterations = 10;
+  // Sequential-impulse iterations per step. At 10 the three fingers' contacts and the stems'
+  // joints came out unconverged: fruit slipped from the grip and stems held that should have
+  // broken (oracle global-to-local, 30 episodes: slips 26 -> 9 and detach_failed 6 -> 0 at 30,
+  // 392 harvested against 379, no slower in wall time).
+  int solver_iterations = 30;
   double gravity_mps2 = 9.81;
   // Let bodies at rest sleep (Bullet deactivation); contacts and applied forces wake them.
   bool sleeping = true;

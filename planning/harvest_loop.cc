@@ -25,6 +25,20 @@ constexpr double kSeenCloseAngle = 30.0 * M_PI / 180.0;  // a wrist view this ne
 constexpr double kSeenCloseDistance = 0.2;  // m beyond view_distance_m that such a view may be
 constexpr double kUpperRow = 0.5;           // m above the arm base: the sweeps' top row of wrist views
 constexpr double kRunOnAngle = 10.0 * M_PI / 180.0;  // a straight transit this near the approach runs on
+constexpr double kTouchCone = 20.0 * M_PI / 180.0;  // no new approach this near one the guard stopped
+constexpr size_t kMaxTouches = 2;                   // approaches tried after the first one stopped
+
+// The way back from q along `path`: q, then the path's waypoints from the one nearest q to its
+// first.
+std::vector<Vector6d> BackAlong(const std::vector<Vector6d>& path, const Vector6d& q) {
+  size_t k = 0;
+  for (size_t j = 1; j < path.size(); ++j) {
+    if ((path[j] - q).norm() < (path[k] - q).norm()) k = j;
+  }
+  std::vector<Vector6d> back{q};
+  for (size_t j = k + 1; j-- > 0;) back.push_back(path[j]);
+  return back;
+}
 
 }  // namespace
 
@@ -116,13 +130,15 @@ void HarvestLoop::Observe(const RgbdFrame& frame, const Vector6d& q) {
   }
 }
 
-void HarvestLoop::Execute(const std::vector<Vector6d>& path, double speed) {
+bool HarvestLoop::Execute(const std::vector<Vector6d>& path, double speed, double guard_force_n) {
   std::vector<Eigen::VectorXd> waypoints(path.begin(), path.end());
   TimingOptions timing;
   timing.dt = 1.0 / s_.physics.rate_hz;
   const JointTrajectory t = TimeOptimalTrajectory(waypoints, speed * vmax_, speed * amax_, timing);
   phase_s_[phase_] += t.duration();
+  if (guard_force_n > 0.0) return robot_.ExecuteGuarded(t, guard_force_n);
   robot_.Execute(t);
+  return true;
 }
 
 void HarvestLoop::Grip(GripperCommand command, double settle_s, const char* phase) {
@@ -223,73 +239,100 @@ PickAttempt HarvestLoop::Pick(const TrackedFruit& target, int attempt) {
   // The estimated approach if its pre-grasp pose has a collision-free IK solution from which the
   // straight approach is free, else the nearest such direction within kApproachCone of it:
   // first with no wood allowed in the shell where the pads close (the fingertips struck wood
-  // there), then with it allowed.
+  // there), then with it allowed. None within kTouchCone of an approach the guard stopped.
   const double margin = VoxelMargin(s_.map.resolution, s_.planner.padding_m);
   const std::vector<Eigen::Vector3d> obstacles = ObstaclesInBase(), fruit = FruitInBase(target.id);
-  const Vector6d q0 = robot_.JointPositions();
   const std::vector<Eigen::Vector3d> directions = ApproachCandidates(a);
-  PickPoses poses;
-  std::vector<Vector6d> pre_goal;
-  for (double shell : {0.0, kPadShell}) {
-    poses = PickPosesFor(c, a, e.radius, margin, shell);
-    world_.SetObstaclePoints(obstacles, s_.map.resolution, poses.allowed, fruit);
-    for (size_t k = 0; k < directions.size() && pre_goal.empty(); k += k == 0 ? 1 : kCandidateStride) {
-      const PickPoses p = PickPosesFor(c, directions[k], e.radius, margin, shell);
-      for (const Vector6d& q : ik_.Solve(p.pre_grasp, q0)) {
-        if (!world_.IsValid(q) || !planner_.CartesianSegment(q, p.grasp).ok()) continue;
-        poses = p;
-        pre_goal = {q};
-        break;
-      }
-    }
-    if (!pre_goal.empty()) break;
-  }
-  const Eigen::Isometry3d& grasp = poses.grasp;
-  const Eigen::Isometry3d& pre = poses.pre_grasp;
-
-  // Near the approach line (after a local view along it): straight in; else (or when the
-  // straight approach from there is blocked) plan to the checked pre-grasp configuration, else
-  // to any collision-free IK solution of the pre-grasp pose.
-  PlanResult transit, approach;
-  auto approach_from = [&](const PlanResult& t) {
-    if (t.ok()) approach = planner_.CartesianSegment(t.path.back(), grasp);
-    return t.ok() && approach.ok();
+  std::vector<Eigen::Vector3d> touched;  // approaches the guard stopped
+  auto untouched = [&](const Eigen::Vector3d& d) {
+    return std::none_of(touched.begin(), touched.end(),
+                        [&](const Eigen::Vector3d& t) { return d.dot(t) > std::cos(kTouchCone); });
   };
-  bool ready = false;
-  if ((ik_.Forward(q0).translation() - pre.translation()).norm() < 0.4) {
-    ready = approach_from(transit = planner_.CartesianSegment(q0, pre));
-  }
-  const bool straight = ready;
-  if (!ready && !pre_goal.empty()) ready = approach_from(transit = planner_.PlanToConfigurations(q0, pre_goal, options_));
-  if (!ready && !transit.ok()) ready = approach_from(transit = planner_.PlanToPose(q0, pre, options_));
-  if (!transit.ok()) {
-    out.status = transit.status == PlanStatus::kNoIk || transit.status == PlanStatus::kGoalInCollision
-                     ? "no_ik"
-                     : "no_path";
-    out.detail = std::string(ToString(transit.status)) + ": " + transit.detail;
-    return out;
-  }
-  if (!ready) {
-    out.status = "no_path";
-    out.detail = std::string("approach ") + ToString(approach.status) + ": " + approach.detail;
-    return out;
-  }
-  out.path = transit.path;
-  if (cb_.pick_start) cb_.pick_start(out);
-  Grip(GripperCommand::kOpen, 0.0, "");
-  // A straight transit that runs on into the approach (from a close view along it) is one
-  // motion; else the arm stops at the pre-grasp pose, which a blended corner would cut.
-  const Eigen::Vector3d in = pre.translation() - ik_.Forward(transit.path.front()).translation();
-  const Eigen::Vector3d ahead = grasp.translation() - pre.translation();
-  phase_ = "transit";
-  if (straight && in.norm() > 1e-3 && in.normalized().dot(ahead.normalized()) > std::cos(kRunOnAngle)) {
-    std::vector<Vector6d> both = transit.path;
-    both.insert(both.end(), approach.path.begin() + 1, approach.path.end());
-    Execute(both, std::min(1.0, kApproachSpeed));
-  } else {
-    Execute(transit.path, 1.0);
-    phase_ = "approach";
-    Execute(approach.path, kApproachSpeed);
+  PickPoses poses;
+  PlanResult approach;
+  for (;;) {
+    const Vector6d q0 = robot_.JointPositions();
+    std::vector<Vector6d> pre_goal;
+    for (double shell : {0.0, kPadShell}) {
+      poses = PickPosesFor(c, a, e.radius, margin, shell);
+      world_.SetObstaclePoints(obstacles, s_.map.resolution, poses.allowed, fruit);
+      for (size_t k = 0; k < directions.size() && pre_goal.empty(); k += k == 0 ? 1 : kCandidateStride) {
+        if (!untouched(directions[k])) continue;
+        const PickPoses p = PickPosesFor(c, directions[k], e.radius, margin, shell);
+        for (const Vector6d& q : ik_.Solve(p.pre_grasp, q0)) {
+          if (!world_.IsValid(q) || !planner_.CartesianSegment(q, p.grasp).ok()) continue;
+          poses = p;
+          pre_goal = {q};
+          break;
+        }
+      }
+      if (!pre_goal.empty()) break;
+    }
+    if (pre_goal.empty() && !touched.empty()) {
+      out.status = "no_path";
+      out.detail = "the approach touched wood (a protective stop) and no other was free";
+      return out;
+    }
+    const Eigen::Isometry3d& grasp = poses.grasp;
+    const Eigen::Isometry3d& pre = poses.pre_grasp;
+
+    // Near the approach line (after a local view along it, or a stopped approach): straight
+    // in; else (or when the straight approach from there is blocked) plan to the checked
+    // pre-grasp configuration, else to any collision-free IK solution of the pre-grasp pose.
+    PlanResult transit;
+    auto approach_from = [&](const PlanResult& t) {
+      if (t.ok()) approach = planner_.CartesianSegment(t.path.back(), grasp);
+      return t.ok() && approach.ok();
+    };
+    bool ready = false;
+    if ((ik_.Forward(q0).translation() - pre.translation()).norm() < 0.4) {
+      ready = approach_from(transit = planner_.CartesianSegment(q0, pre));
+    }
+    const bool straight = ready;
+    if (!ready && !pre_goal.empty()) ready = approach_from(transit = planner_.PlanToConfigurations(q0, pre_goal, options_));
+    if (!ready && !transit.ok()) ready = approach_from(transit = planner_.PlanToPose(q0, pre, options_));
+    if (!transit.ok()) {
+      out.status = transit.status == PlanStatus::kNoIk || transit.status == PlanStatus::kGoalInCollision
+                       ? "no_ik"
+                       : "no_path";
+      out.detail = std::string(ToString(transit.status)) + ": " + transit.detail;
+      return out;
+    }
+    if (!ready) {
+      out.status = "no_path";
+      out.detail = std::string("approach ") + ToString(approach.status) + ": " + approach.detail;
+      return out;
+    }
+    if (touched.empty()) {
+      out.path = transit.path;
+      if (cb_.pick_start) cb_.pick_start(out);
+      Grip(GripperCommand::kOpen, 0.0, "");
+    }
+    // A straight transit that runs on into the approach (from a close view along it) is one
+    // motion; else the arm stops at the pre-grasp pose, which a blended corner would cut.
+    const Eigen::Vector3d in = pre.translation() - ik_.Forward(transit.path.front()).translation();
+    const Eigen::Vector3d ahead = grasp.translation() - pre.translation();
+    phase_ = "transit";
+    std::vector<Vector6d> guarded = approach.path;
+    double speed = kApproachSpeed;
+    if (straight && in.norm() > 1e-3 && in.normalized().dot(ahead.normalized()) > std::cos(kRunOnAngle)) {
+      guarded = transit.path;
+      guarded.insert(guarded.end(), approach.path.begin() + 1, approach.path.end());
+      speed = std::min(1.0, kApproachSpeed);
+    } else {
+      Execute(transit.path, 1.0);
+      phase_ = "approach";
+    }
+    if (Execute(guarded, speed, s_.strategy.guard_force_n)) break;
+    // A protective stop: back out along the motion to its start, and try another approach.
+    touched.push_back(grasp.linear().col(2));
+    phase_ = "back_out";
+    Execute(BackAlong(guarded, robot_.JointPositions()), 1.0);
+    if (touched.size() > kMaxTouches) {
+      out.status = "no_path";
+      out.detail = "the approach touched wood (a protective stop) on each of " + std::to_string(touched.size()) + " tries";
+      return out;
+    }
   }
   if (cb_.grasping) cb_.grasping();
   Grip(GripperCommand::kClose, s_.strategy.grasp_close_s, "close");

@@ -33,10 +33,13 @@
 // oracle: 35 harvested against 32 lowest first). A pick: the estimated approach, or the nearest
 // one within 45 deg of it whose pre-grasp configuration and straight approach are free (first
 // with wood in the pads' shell counted, then not); plan to that configuration, straight
-// approach, close (strategy.grasp_close_s), pull back along the approach turning the wrist by
+// approach (guarded when strategy.guard_force_n > 0: after a protective stop the arm backs out
+// along its motion and tries another approach, over 20 deg from those that touched, three in
+// all), close (strategy.grasp_close_s), pull back along the approach turning the wrist by
 // strategy.pull_twist_deg and on without stopping
 // to the next of nine spots over the bin (planned from the pull's end with the fruit attached,
-// the gripper down or tilted up to 50 deg), open, and shake a stuck fruit loose (moves plan to
+// the gripper down or tilted up to 50 deg), open wide (GripperCommand::kRelease), and shake a
+// stuck fruit loose (moves plan to
 // the nearest collision-free goal configuration first, then to any). A target whose planning fails is tried again
 // (strategy.max_attempts in all), from the arm's side: the approach turned by up to 45 deg
 // towards the line from the shoulder to the fruit; one that was grasped at, or has run out of
@@ -117,8 +120,9 @@ class HarvestLoop {
   // Configurations near q0 that hold a fruit's centre (`held` m along the tool axis) at `spot`
   // over the bin.
   std::vector<Vector6d> ReleaseConfigurations(const Eigen::Vector3d& spot, double held, const Vector6d& q0) const;
-  // Times and runs a path, its duration counted to phase_.
-  void Execute(const std::vector<Vector6d>& path, double speed);
+  // Times and runs a path, its duration counted to phase_; with guard_force_n > 0 it stops at
+  // rigid contact over that force (Robot::ExecuteGuarded) and returns false.
+  bool Execute(const std::vector<Vector6d>& path, double speed, double guard_force_n = 0.0);
   // Sets the gripper, waiting `settle_s` (counted to `phase`).
   void Grip(GripperCommand command, double settle_s, const char* phase);
   PickAttempt Pick(const TrackedFruit& target, int attempt);

@@ -47,6 +47,7 @@ struct SimRobot::Impl {
   GripperConfig gripper;
   GripperCommand gripper_command = GripperCommand::kOpen;
   bool closed = false;
+  double step_wood_impulse = 0.0;  // N s of rigid contact on the robot in the last step
   JointTrajectory trajectory;
   double trajectory_start = 0.0;
   bool tracking = false;
@@ -369,6 +370,25 @@ RgbdFrame SimRobot::Capture(const std::string& camera) {
   throw std::invalid_argument("SimRobot: no camera named '" + camera + "'");
 }
 
+bool SimRobot::ExecuteGuarded(const JointTrajectory& trajectory, double force_n) {
+  StartTrajectory(trajectory);
+  Impl& m = *impl_;
+  const int steps = static_cast<int>(std::ceil((trajectory.duration() + 0.05) / world_.dt()));
+  for (int k = 0; k < steps; ++k) {
+    world_.Step();
+    if (m.step_wood_impulse > force_n * world_.dt()) {
+      // Hold here: the servo's target becomes the measured state, at rest.
+      m.tracking = false;
+      for (int j = 0; j < 6; ++j) {
+        m.motors[m.arm[j]]->setPositionTarget(m.mb->getJointPos(m.arm[j]), kArmKp);
+        m.motors[m.arm[j]]->setVelocityTarget(0.0, kArmKd);
+      }
+      return false;
+    }
+  }
+  return true;
+}
+
 void SimRobot::PreStep(double time) {
   Impl& m = *impl_;
   if (!m.tracking) return;
@@ -425,6 +445,7 @@ void SimRobot::PostStep(double) {
         break;
     }
   }
+  m.step_wood_impulse = wood_impulse;
   if (wood_impulse > 0.0) {
     ++contacts_.wood_steps;
     contacts_.max_wood_impulse = std::max(contacts_.max_wood_impulse, wood_impulse);

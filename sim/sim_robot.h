@@ -52,6 +52,7 @@ class SimRobot : public Robot {
   // Robot port.
   Eigen::VectorXd JointPositions() const override;
   void Execute(const JointTrajectory& trajectory) override;
+  bool ExecuteGuarded(const JointTrajectory& trajectory, double force_n) override;
   void SetGripper(GripperCommand command, double settle_s) override;
   GraspState grasp_state() const override;
   RgbdFrame Capture(const std::string& camera) override;

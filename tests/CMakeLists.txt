@@ -80,7 +80,8 @@ target_link_libraries(pomona_planning_tests PRIVATE pomona::planning GTest::gtes
 target_compile_definitions(pomona_planning_tests PRIVATE POMONA_SOURCE_DIR="${POMONA_SOURCE_DIR}")
 gtest_discover_tests(pomona_planning_tests)
 
-add_executable(pomona_tools_tests tools/harvest_episode_test.cc tools/harvest_report_test.cc tools/oracle_pick_test.cc)
+add_executable(pomona_tools_tests tools/harvest_episode_test.cc tools/harvest_report_test.cc tools/oracle_pick_test.cc
+               tools/reachability_test.cc)
 target_compile_definitions(pomona_tools_tests PRIVATE POMONA_SOURCE_DIR="${POMONA_SOURCE_DIR}")
 target_link_libraries(pomona_tools_tests PRIVATE pomona::tools GTest::gtest_main)
 gtest_discover_tests(pomona_tools_tests)

@@ -4,6 +4,7 @@ add_library(pomona_tools STATIC
   harvest_report.cc
   oracle_pick.cc
   progress.cc
+  reachability.cc
   scenario_args.cc
   scene_points.cc
 )

@@ -21,7 +21,7 @@
 #include "sim/orchard_generator.h"
 #include "sim/renderer.h"
 #include "tools/oracle_pick.h"
-#include "tools/scene_points.h"
+#include "tools/reachability.h"
 
 namespace pomona {
 namespace {
@@ -37,6 +37,7 @@ class SimHarvestRobot : public Robot {
       : robot_(robot), world_(world), orchard_(orchard), s_(s), noise_(seed, "harvest_sensor") {}
   Eigen::VectorXd JointPositions() const override { return robot_.JointPositions(); }
   void Execute(const JointTrajectory& t) override { robot_.Execute(t); }
+  bool ExecuteGuarded(const JointTrajectory& t, double force_n) override { return robot_.ExecuteGuarded(t, force_n); }
   void SetGripper(GripperCommand command, double settle_s) override { robot_.SetGripper(command, settle_s); }
   GraspState grasp_state() const override { return robot_.grasp_state(); }
   RgbdFrame Capture(const std::string& camera) override {
@@ -149,6 +150,7 @@ nlohmann::json FruitRecord::ToJson() const {
           {"outcome", outcome},
           {"detail", detail},
           {"reachable", reachable},
+          {"pre_grasp_reachable", pre_grasp_reachable},
           {"detected", detected},
           {"in_bin", in_bin},
           {"centre_error_cm", centre_error_cm},
@@ -194,24 +196,17 @@ EpisodeResult RunEpisode(const Scenario& s, int index, std::unique_ptr<Renderer>
   std::map<int, FruitLabel> base_view;
   for (const FruitLabel& l : LabelFrame(robot.Capture("base"), orchard, start)) base_view[l.id - 1] = l;
 
-  // Reachability, for reporting only: the true pre-grasp pose against the true obstacles.
+  // Reachability, for reporting only: the true grasp of each fruit in reach.
   const RobotBase base = RobotBaseShapes(X_WB.translation().z(), MastMount(s));
-  std::vector<bool> reachable(orchard.fruits.size(), false);
+  std::map<int, Reachability::Result> reachable;
   {
-    CollisionWorld truth(model, s.planner.padding_m, "tool0", s.gripper.open_angle_rad);
-    for (const CollisionShape& shape : base.shapes) truth.AddShape(shape);
-    const std::vector<Eigen::Vector3d> points = ObstaclePointsInBase(orchard, X_WB, 0.5 * s.map.resolution);
+    Reachability check(model, orchard, X_WB, base, s.map.resolution, s.planner.padding_m, s.gripper.open_angle_rad);
     const Eigen::Isometry3d X_BW = X_WB.inverse();
     const Vector6d home = HomeConfiguration(ik);
     for (int i : workspace) {
       const Fruit& f = orchard.fruits[i];
       const GraspLabel g = GroundTruthGrasp(orchard, start[i], f.radius, BaseCameraPose(s));
-      const PickPoses poses = PickPosesFor(X_BW * start[i], X_BW.linear() * g.approach_world, f.radius,
-                                           VoxelMargin(s.map.resolution, s.planner.padding_m));
-      truth.SetObstaclePoints(points, s.map.resolution, poses.allowed);
-      for (const Vector6d& q : ik.Solve(poses.pre_grasp, home)) {
-        if (truth.IsValid(q)) reachable[i] = true;
-      }
+      reachable[i] = check.Check(X_BW * start[i], X_BW.linear() * g.approach_world, f.radius, home);
     }
   }
 
@@ -284,13 +279,17 @@ EpisodeResult RunEpisode(const Scenario& s, int index, std::unique_ptr<Renderer>
                             {"detail", a.detail},
                             {"time_s", world.time()},
                             {"phase_s", a.phase_s}});
-    if (a.status == "picked" || a.status == "not_held") {
+    // A pick that gave up after a protective stop moved too: what it struck is its own.
+    const bool closed = a.status == "picked" || a.status == "not_held";
+    if (closed || (target >= 0 && a.phase_s.count("back_out"))) {
       pick_times.back().end = world.time();
       const RobotContacts c = tally_contacts();
       if (target >= 0) {
         PickInfo& p = picks[target];
-        p.executed = true;
-        if (c.max_wood_impulse > kCollisionImpulse && !p.collided) {
+        const bool collided = c.max_wood_impulse > kCollisionImpulse;
+        p.executed = p.executed || closed || collided;
+        if (!closed) p.planning_failure = a.status;
+        if (collided && !p.collided) {
           p.collided = true;
           char what[320];
           // Whether the planner knew of what was struck: the nearest occupied leaf of the map.
@@ -348,7 +347,8 @@ EpisodeResult RunEpisode(const Scenario& s, int index, std::unique_ptr<Renderer>
     FruitRecord r;
     r.id = f.id;
     r.episode = index;
-    r.reachable = reachable[i];
+    r.reachable = reachable[i].grasp;
+    r.pre_grasp_reachable = reachable[i].pre_grasp;
     r.distance_m = (start[i] - BaseCameraPose(s).translation()).norm();
     if (base_view.count(i)) r.occlusion = 1.0 - base_view[i].occlusion;
     if (best.count(i)) {

@@ -39,7 +39,11 @@ struct FruitRecord {
   int episode = 0;
   std::string outcome;
   std::string detail;               // more on a collision, a dropped or a slipped fruit
-  bool reachable = false;           // a collision-free IK solution of its true pre-grasp pose
+  // A collision-free IK solution of its true grasp (Reachability): of the pre-grasp pose
+  // against the true obstacles as the planner's map would hold them, and of the grasp pose, the
+  // open gripper round the fruit, against the true wood.
+  bool reachable = false;
+  bool pre_grasp_reachable = false;  // the first half alone
   bool detected = false;
   bool in_bin = false;              // where it lay when the episode ended
   double centre_error_cm = -1.0;    // -1 when not detected

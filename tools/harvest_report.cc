@@ -25,6 +25,7 @@ double Median(std::vector<double> v) {
 
 nlohmann::json HarvestReport(const Scenario& s, const std::vector<EpisodeResult>& episodes, double wall_time_s) {
   int total = 0, reachable = 0, detected = 0, harvested = 0, harvested_reachable = 0, harvested_detected = 0;
+  int pre_grasp = 0, harvested_pre_grasp = 0;
   int false_positives = 0, branch_collisions = 0, leaf_contacts = 0;
   double sim_time = 0.0, sq_centre = 0.0, sq_angle = 0.0;
   std::vector<double> cycles;
@@ -38,6 +39,8 @@ nlohmann::json HarvestReport(const Scenario& s, const std::vector<EpisodeResult>
       const bool h = f.outcome == "harvested";
       harvested += h;
       harvested_reachable += h && f.reachable;
+      pre_grasp += f.pre_grasp_reachable;
+      harvested_pre_grasp += h && f.pre_grasp_reachable;
       if (f.detected) {
         ++detected;
         harvested_detected += h;
@@ -64,10 +67,12 @@ nlohmann::json HarvestReport(const Scenario& s, const std::vector<EpisodeResult>
           {"map_resolution_m", s.map.resolution},
           {"fruits_total", total},
           {"fruits_reachable", reachable},
+          {"fruits_pre_grasp_reachable", pre_grasp},
           {"fruits_detected", detected},
           {"fruits_harvested", harvested},
           {"success_rate", Ratio(harvested, total)},
           {"success_rate_reachable", Ratio(harvested_reachable, reachable)},
+          {"success_rate_pre_grasp_reachable", Ratio(harvested_pre_grasp, pre_grasp)},
           {"success_rate_detected", Ratio(harvested_detected, detected)},
           {"false_positives", false_positives},
           {"outcomes", outcomes},
@@ -99,7 +104,10 @@ std::string SummaryTable(const nlohmann::json& r) {
     return std::string(b);
   };
   row("fruit in reach", std::to_string(r["fruits_total"].get<int>()));
-  row("reachable (true grasp)", std::to_string(r["fruits_reachable"].get<int>()));
+  row("reachable (true grasp)", std::to_string(r["fruits_reachable"].get<int>()) + " (pre-grasp pose alone " +
+                                    std::to_string(r["fruits_pre_grasp_reachable"].get<int>()) + ", " +
+                                    num(100.0 * r["success_rate_pre_grasp_reachable"].get<double>(), "%.1f %%") +
+                                    " of them harvested)");
   row("detected", std::to_string(r["fruits_detected"].get<int>()));
   row("harvested", std::to_string(r["fruits_harvested"].get<int>()));
   row("success rate", num(100.0 * r["success_rate"].get<double>(), "%.1f %%") + " of all, " +

@@ -17,7 +17,8 @@ const Vector3d kArmBase(0.0, -1.0, 1.3);
 const std::vector<Vector3d> kFruit = {{-0.15, -0.35, 1.3}, {0.15, -0.35, 1.35}};
 
 // Executes every trajectory exactly; holds a fruit after every close unless told to miss; the
-// first `stuck` moves after a release still report fingers on the fruit.
+// first `stuck` moves after a release still report fingers on the fruit; the first
+// `guard_stops` guarded trajectories stop halfway (a protective stop).
 class FakeRobot : public Robot {
  public:
   FakeRobot(const Ur5Ik& ik, const Vector6d& q0, int stuck, bool miss) : ik_(ik), q_(q0), stuck_(stuck), miss_(miss) {}
@@ -27,6 +28,20 @@ class FakeRobot : public Robot {
     trajectories.push_back(t);
     q_ = t.positions.back();
     if (!closed_ && stuck_now_ > 0) --stuck_now_;
+  }
+  bool ExecuteGuarded(const JointTrajectory& t, double force_n) override {
+    EXPECT_GT(force_n, 0.0);
+    guarded.push_back(trajectories.size());
+    if (guard_stops <= 0) {
+      Execute(t);
+      return true;
+    }
+    --guard_stops;
+    Eigen::VectorXd q, qd;
+    t.Sample(0.5 * t.duration(), q, qd);
+    trajectories.push_back(t);
+    q_ = q;
+    return false;
   }
   void SetGripper(GripperCommand command, double) override {
     commands.push_back({command, trajectories.size()});
@@ -69,6 +84,8 @@ class FakeRobot : public Robot {
   std::vector<Vector3d> releases;   // where a held fruit's centre is (B) at each release
   std::vector<size_t> release_at;   // trajectories executed before it
   std::vector<std::pair<GripperCommand, size_t>> commands;  // each gripper command, trajectories before it
+  std::vector<size_t> guarded;      // the index of each guarded trajectory
+  int guard_stops = 0;
 
  private:
   const Ur5Ik& ik_;
@@ -151,6 +168,7 @@ TEST_F(HarvestLoopTest, PicksEachFruitAndReleasesThemAtDifferentSpotsOverTheBin)
   }
   // Two spots of the 3 x 3 grid (0.3 of the bin's width apart at least).
   EXPECT_GT((robot.releases[0] - robot.releases[1]).head<2>().norm(), 0.3 * bin.sizes().x() - 1e-9);
+  EXPECT_TRUE(robot.guarded.empty());  // unguarded by default
   // Each pick: open for the approach, close, let go with the fingers wide, and back to the
   // approach width before the next move.
   using G = GripperCommand;
@@ -207,6 +225,54 @@ TEST_F(HarvestLoopTest, AFruitStuckInTheOpenGripperIsShakenLoose) {
   const JointTrajectory& next = robot.trajectories[first + 2];
   EXPECT_GT((next.positions.back() - next.positions.front()).head<5>().norm(), 0.01);
   EXPECT_EQ(loop.attempts().size(), 2u);
+}
+
+TEST_F(HarvestLoopTest, AnApproachStoppedByTheGuardBacksOutAndComesInFromAnotherDirection) {
+  s_.strategy.guard_force_n = 30.0;
+  FakeRobot robot(ik_, HomeConfiguration(ik_), 0, false);
+  robot.guard_stops = 1;
+  HarvestLoop loop(robot, detector_, estimator_, model_, ik_, s_, setup_);
+  loop.Run({});
+  ASSERT_EQ(loop.attempts().size(), 2u);
+  for (const PickAttempt& a : loop.attempts()) EXPECT_EQ(a.status, "picked") << a.detail;
+  EXPECT_GT(loop.attempts()[0].phase_s.at("back_out"), 0.0);
+  EXPECT_EQ(loop.attempts()[1].phase_s.count("back_out"), 0u);
+  // Each approach is guarded: the stopped one, the next one of the first fruit, the second's.
+  ASSERT_EQ(robot.guarded.size(), 3u);
+  const JointTrajectory& stopped = robot.trajectories[robot.guarded[0]];
+  const JointTrajectory& back = robot.trajectories[robot.guarded[0] + 1];
+  Eigen::VectorXd half, qd;
+  stopped.Sample(0.5 * stopped.duration(), half, qd);
+  // Back out from where it stopped to where that motion began.
+  EXPECT_LT((back.positions.front() - half).norm(), 1e-9);
+  EXPECT_LT((back.positions.back() - stopped.positions.front()).norm(), 1e-9);
+  // The new approach (its grasp pose's tool axis) is over 20 deg from the stopped one, within
+  // 45 deg of the estimate (+y).
+  const JointTrajectory& next = robot.trajectories[robot.guarded[1]];
+  const Vector3d a0 = ik_.Forward(stopped.positions.back()).linear().col(2);
+  const Vector3d a1 = ik_.Forward(next.positions.back()).linear().col(2);
+  EXPECT_LT(a0.dot(a1), std::cos(20.0 * M_PI / 180.0) + 1e-9);
+  EXPECT_GT(a1.dot(Vector3d::UnitY()), std::cos(45.0 * M_PI / 180.0) - 1e-9);
+  // The gripper closed only once per fruit.
+  int closes = 0;
+  for (const auto& c : robot.commands) closes += c.first == GripperCommand::kClose;
+  EXPECT_EQ(closes, 2);
+}
+
+TEST_F(HarvestLoopTest, ApproachesThatTouchWoodEveryTimeAreGivenUpAfterThreeTries) {
+  FakeRobot robot(ik_, HomeConfiguration(ik_), 0, false);
+  robot.guard_stops = 100;
+  s_.strategy.guard_force_n = 30.0;
+  s_.strategy.max_attempts = 1;
+  HarvestLoop loop(robot, detector_, estimator_, model_, ik_, s_, setup_);
+  loop.Run({});
+  ASSERT_EQ(loop.attempts().size(), 2u);
+  for (const PickAttempt& a : loop.attempts()) {
+    EXPECT_EQ(a.status, "no_path");
+    EXPECT_NE(a.detail.find("protective stop"), std::string::npos) << a.detail;
+  }
+  EXPECT_EQ(robot.guarded.size(), 6u);  // three approaches each
+  for (const auto& c : robot.commands) EXPECT_NE(c.first, GripperCommand::kClose);
 }
 
 TEST_F(HarvestLoopTest, AMissedGraspIsNotPickedAndNotTriedAgain) {

@@ -78,17 +78,23 @@ TEST_F(SimRobotTest, TracksATwoSecondTrajectoryWithinTwoMillimetres) {
   EXPECT_LT((dut.JointPositions() - goal).norm(), 2e-3);
 }
 
-// Moves the flange 0.25 m straight ahead along its own axis through whatever is there.
-void PushForward(SimRobot& robot, World& world) {
+// Moves the flange 0.25 m straight ahead along its own axis through whatever is there, or with
+// guard_force_n > 0 until rigid contact pushes back harder than that; false if it stopped.
+double g_speed = 0.3;
+bool PushForward(SimRobot& robot, World& world, double guard_force_n = 0.0) {
   const Ur5Ik ik;
   Eigen::Isometry3d goal = robot.LinkPose("tool0");
   goal.translation() += 0.25 * goal.linear().col(2);
   const std::vector<Vector6d> sols =
       ik.Solve(robot.base_pose().inverse() * goal, Vector6d(robot.JointPositions()));
-  ASSERT_FALSE(sols.empty());
+  EXPECT_FALSE(sols.empty());
+  if (sols.empty()) return true;
   Eigen::VectorXd v = Eigen::VectorXd::Constant(6, M_PI);
-  robot.Execute(JointTrajectory::Straight(robot.JointPositions(), Eigen::VectorXd(sols[0]), v, v,
-                                          0.3, world.dt()));
+  const JointTrajectory t =
+      JointTrajectory::Straight(robot.JointPositions(), Eigen::VectorXd(sols[0]), v, v, g_speed, world.dt());
+  if (guard_force_n > 0.0) return robot.ExecuteGuarded(t, guard_force_n);
+  robot.Execute(t);
+  return true;
 }
 
 TEST_F(SimRobotTest, RecordsWoodImpulsesAndCountsLeavesSeparately) {
@@ -147,6 +153,53 @@ Orchard FruitInTheHand(const Eigen::Isometry3d& tool, double radius) {
   f.pull_threshold_n = f.twist_threshold_nm = f.bend_threshold_nm = 1e4;
   o.fruits.push_back(f);
   return o;
+}
+
+TEST_F(SimRobotTest, AGuardedMoveStopsAtABranchBeforeItStrikesHard) {
+  // A 2 cm branch across the flange's way 15 cm ahead. Pushed through it, the gripper strikes it
+  // with more than 0.5 N s in a step (the harvest's damage level); guarded at 30 N it stops at
+  // the first touch and holds there.
+  const Eigen::Isometry3d tool = HomeTool();
+  const Vector3d ahead = tool.translation() + 0.15 * tool.linear().col(2);
+  const Vector3d across = tool.linear().col(1);
+  Orchard o;
+  o.branches.push_back({ahead - 0.3 * across, ahead + 0.3 * across, 0.02, 0.02, 0});
+  {
+    World world(o, physics_);
+    SimRobot dut(world, model_, X_WB_, GripperConfig{}, home_);
+    EXPECT_TRUE(PushForward(dut, world));
+    EXPECT_GT(dut.contacts().max_wood_impulse, 0.5);
+  }
+  for (double dist : {0.15, 0.2, 0.24}) for (double sp : {0.3, 1.0}) for (double f : {10.0, 30.0, 0.0}) {
+    g_speed = sp;
+    Orchard o2;
+    const Vector3d ah = tool.translation() + dist * tool.linear().col(2);
+    const Vector3d off = 0.05 * tool.linear().col(0);
+    o2.branches.push_back({ah + off - 0.3 * across, ah + off + 0.3 * across, 0.02, 0.02, 0});
+    World world(o2, physics_);
+    SimRobot dut(world, model_, X_WB_, GripperConfig{}, home_);
+    PushForward(dut, world, f);
+    world.Step(48);
+    printf("dist %.2f speed %.1f force %.0f max %.3f steps %d part %s\n", dist, sp, f, dut.contacts().max_wood_impulse, dut.contacts().wood_steps, dut.contacts().worst_part.c_str());
+  }
+  g_speed = 0.3;
+  World world(o, physics_);
+  SimRobot dut(world, model_, X_WB_, GripperConfig{}, home_);
+  EXPECT_FALSE(PushForward(dut, world, 30.0));
+  EXPECT_GT(dut.contacts().wood_steps, 0);
+  EXPECT_LT(dut.contacts().max_wood_impulse, 0.5);
+  // Short of the branch's far side, and at rest 0.2 s later.
+  const double advanced = (dut.LinkPose("tool0").translation() - tool.translation()).dot(tool.linear().col(2));
+  EXPECT_GT(advanced, 0.0);
+  EXPECT_LT(advanced, 0.15);
+  world.Step(static_cast<int>(0.2 / world.dt()));
+  EXPECT_LT(dut.JointVelocities().norm(), 0.01);
+  EXPECT_LT(dut.contacts().max_wood_impulse, 0.5);
+  // Without contact it runs to the end: with the branch gone, as Execute does.
+  World free_world(empty_, physics_);
+  SimRobot free_dut(free_world, model_, X_WB_, GripperConfig{}, home_);
+  EXPECT_TRUE(PushForward(free_dut, free_world, 30.0));
+  EXPECT_NEAR((free_dut.LinkPose("tool0").translation() - tool.translation()).dot(tool.linear().col(2)), 0.25, 0.003);
 }
 
 TEST_F(SimRobotTest, GripperClosesOnAFruitAndHoldsIt) {

@@ -9,7 +9,7 @@ FruitRecord Fruit(const std::string& outcome, bool reachable, bool detected, dou
                   double cycle) {
   FruitRecord f;
   f.outcome = outcome;
-  f.reachable = reachable;
+  f.reachable = f.pre_grasp_reachable = reachable;
   f.detected = detected;
   f.centre_error_cm = detected ? err_cm : -1.0;
   f.orientation_error_deg = detected ? err_deg : -1.0;
@@ -22,6 +22,7 @@ TEST(HarvestReportTest, SumsEpisodesIntoRatesAndErrors) {
   a.fruits = {Fruit("harvested", true, true, 3.0, 4.0, 6.0), Fruit("no_path", true, true, 0.0, 0.0, 0.0),
               Fruit("not_detected", false, false, 0, 0, 0)};
   b.fruits = {Fruit("harvested", true, true, 4.0, 3.0, 8.0), Fruit("harvested", false, true, 0.0, 0.0, 10.0)};
+  b.fruits[1].pre_grasp_reachable = true;  // its pre-grasp pose is free, its grasp is not
   a.sim_time_s = 10.0;
   b.sim_time_s = 5.0;
   a.branch_collisions = 1;
@@ -33,6 +34,8 @@ TEST(HarvestReportTest, SumsEpisodesIntoRatesAndErrors) {
   EXPECT_EQ(r["fruits_harvested"], 3);
   EXPECT_DOUBLE_EQ(r["success_rate"].get<double>(), 3.0 / 5.0);
   EXPECT_DOUBLE_EQ(r["success_rate_reachable"].get<double>(), 2.0 / 3.0);
+  EXPECT_EQ(r["fruits_pre_grasp_reachable"], 4);
+  EXPECT_DOUBLE_EQ(r["success_rate_pre_grasp_reachable"].get<double>(), 3.0 / 4.0);
   EXPECT_DOUBLE_EQ(r["success_rate_detected"].get<double>(), 3.0 / 4.0);
   EXPECT_EQ(r["outcomes"]["harvested"], 3);
   EXPECT_EQ(r["outcomes"]["no_path"], 1);
