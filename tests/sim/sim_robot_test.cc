@@ -78,10 +78,10 @@ TEST_F(SimRobotTest, TracksATwoSecondTrajectoryWithinTwoMillimetres) {
   EXPECT_LT((dut.JointPositions() - goal).norm(), 2e-3);
 }
 
-// Moves the flange 0.25 m straight ahead along its own axis through whatever is there, or with
-// guard_force_n > 0 until rigid contact pushes back harder than that; false if it stopped.
-double g_speed = 0.3;
-bool PushForward(SimRobot& robot, World& world, double guard_force_n = 0.0) {
+// Moves the flange 0.25 m straight ahead along its own axis (at `speed` of 180 deg/s and deg/s²)
+// through whatever is there, or with guard_force_n > 0 until rigid contact pushes back harder
+// than that; false if it stopped.
+bool PushForward(SimRobot& robot, World& world, double guard_force_n = 0.0, double speed = 0.3) {
   const Ur5Ik ik;
   Eigen::Isometry3d goal = robot.LinkPose("tool0");
   goal.translation() += 0.25 * goal.linear().col(2);
@@ -91,18 +91,26 @@ bool PushForward(SimRobot& robot, World& world, double guard_force_n = 0.0) {
   if (sols.empty()) return true;
   Eigen::VectorXd v = Eigen::VectorXd::Constant(6, M_PI);
   const JointTrajectory t =
-      JointTrajectory::Straight(robot.JointPositions(), Eigen::VectorXd(sols[0]), v, v, g_speed, world.dt());
+      JointTrajectory::Straight(robot.JointPositions(), Eigen::VectorXd(sols[0]), v, v, speed, world.dt());
   if (guard_force_n > 0.0) return robot.ExecuteGuarded(t, guard_force_n);
   robot.Execute(t);
   return true;
+}
+
+// A 2 cm branch across the flange's way `distance` m ahead of `tool`, `aside` m off its axis
+// along the tool's x (towards finger 0).
+Orchard BranchAhead(const Eigen::Isometry3d& tool, double distance = 0.15, double aside = 0.0) {
+  const Vector3d ahead = tool.translation() + distance * tool.linear().col(2) + aside * tool.linear().col(0);
+  Orchard o;
+  o.branches.push_back({ahead - 0.3 * tool.linear().col(1), ahead + 0.3 * tool.linear().col(1), 0.02, 0.02, 0});
+  return o;
 }
 
 TEST_F(SimRobotTest, RecordsWoodImpulsesAndCountsLeavesSeparately) {
   const Eigen::Isometry3d tool = HomeTool();
   const Vector3d ahead = tool.translation() + 0.15 * tool.linear().col(2);
   const Vector3d across = tool.linear().col(1);
-  Orchard with_branch;
-  with_branch.branches.push_back({ahead - 0.3 * across, ahead + 0.3 * across, 0.02, 0.02, 0});
+  const Orchard with_branch = BranchAhead(tool);
   Orchard with_leaf;
   Leaf leaf;
   leaf.X_WL.linear() = tool.linear();
@@ -160,29 +168,13 @@ TEST_F(SimRobotTest, AGuardedMoveStopsAtABranchBeforeItStrikesHard) {
   // with more than 0.5 N s in a step (the harvest's damage level); guarded at 30 N it stops at
   // the first touch and holds there.
   const Eigen::Isometry3d tool = HomeTool();
-  const Vector3d ahead = tool.translation() + 0.15 * tool.linear().col(2);
-  const Vector3d across = tool.linear().col(1);
-  Orchard o;
-  o.branches.push_back({ahead - 0.3 * across, ahead + 0.3 * across, 0.02, 0.02, 0});
+  const Orchard o = BranchAhead(tool);
   {
     World world(o, physics_);
     SimRobot dut(world, model_, X_WB_, GripperConfig{}, home_);
     EXPECT_TRUE(PushForward(dut, world));
     EXPECT_GT(dut.contacts().max_wood_impulse, 0.5);
   }
-  for (double dist : {0.15, 0.2, 0.24}) for (double sp : {0.3, 1.0}) for (double f : {10.0, 30.0, 0.0}) {
-    g_speed = sp;
-    Orchard o2;
-    const Vector3d ah = tool.translation() + dist * tool.linear().col(2);
-    const Vector3d off = 0.05 * tool.linear().col(0);
-    o2.branches.push_back({ah + off - 0.3 * across, ah + off + 0.3 * across, 0.02, 0.02, 0});
-    World world(o2, physics_);
-    SimRobot dut(world, model_, X_WB_, GripperConfig{}, home_);
-    PushForward(dut, world, f);
-    world.Step(48);
-    printf("dist %.2f speed %.1f force %.0f max %.3f steps %d part %s\n", dist, sp, f, dut.contacts().max_wood_impulse, dut.contacts().wood_steps, dut.contacts().worst_part.c_str());
-  }
-  g_speed = 0.3;
   World world(o, physics_);
   SimRobot dut(world, model_, X_WB_, GripperConfig{}, home_);
   EXPECT_FALSE(PushForward(dut, world, 30.0));
@@ -200,6 +192,17 @@ TEST_F(SimRobotTest, AGuardedMoveStopsAtABranchBeforeItStrikesHard) {
   SimRobot free_dut(free_world, model_, X_WB_, GripperConfig{}, home_);
   EXPECT_TRUE(PushForward(free_dut, free_world, 30.0));
   EXPECT_NEAR((free_dut.LinkPose("tool0").translation() - tool.translation()).dot(tool.linear().col(2)), 0.25, 0.003);
+}
+
+TEST_F(SimRobotTest, AGuardCannotSoftenAFingertipsFirstStrikeAtSpeed) {
+  // The branch 5 cm off the axis and 20 cm ahead: finger 0's tip meets it at half the joints'
+  // limits and strikes over 0.5 N s in its first steps of contact, before the stop can act
+  // (0.76 N s here, 2.5 unguarded; why the harvest's approach is unguarded by default).
+  World world(BranchAhead(HomeTool(), 0.2, 0.05), physics_);
+  SimRobot dut(world, model_, X_WB_, GripperConfig{}, home_);
+  EXPECT_FALSE(PushForward(dut, world, 30.0, 0.5));
+  EXPECT_GT(dut.contacts().max_wood_impulse, 0.5);
+  EXPECT_EQ(dut.contacts().worst_part.rfind("finger0", 0), 0u) << dut.contacts().worst_part;
 }
 
 TEST_F(SimRobotTest, GripperClosesOnAFruitAndHoldsIt) {
