@@ -342,8 +342,8 @@ struct StrategyConfig {
   // pushes on the arm or gripper with more than that, backs out the way it came and tries
   // another approach (at most two more, each over 20 deg from those that touched). Off by
   // default: a fingertip meeting wood at approach speed strikes it over the damage level in
-  // its first step of contact, before any stop, and 30 N harvested no more than unguarded (30
-  // oracle episodes: 387 and 378 against 379 and 389).
+  // its first steps of contact, before any stop, and 30 N harvested no more than unguarded (30
+  // oracle episodes, two runs each: 388 and 398 against 392 and 393).
   double guard_force_n = 0.0;
 
   template <class V>

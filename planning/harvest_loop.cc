@@ -136,9 +136,14 @@ bool HarvestLoop::Execute(const std::vector<Vector6d>& path, double speed, doubl
   timing.dt = 1.0 / s_.physics.rate_hz;
   const JointTrajectory t = TimeOptimalTrajectory(waypoints, speed * vmax_, speed * amax_, timing);
   phase_s_[phase_] += t.duration();
-  if (guard_force_n > 0.0) return robot_.ExecuteGuarded(t, guard_force_n);
-  robot_.Execute(t);
-  return true;
+  if (guard_force_n <= 0.0) {
+    robot_.Execute(t);
+    return true;
+  }
+  const double t0 = cb_.clock ? cb_.clock() : 0.0;
+  const bool reached = robot_.ExecuteGuarded(t, guard_force_n);
+  if (!reached && cb_.clock) phase_s_[phase_] += cb_.clock() - t0 - t.duration();  // the part it ran
+  return reached;
 }
 
 void HarvestLoop::Grip(GripperCommand command, double settle_s, const char* phase) {
