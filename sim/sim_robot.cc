@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
+#include <limits>
 #include <map>
 #include <set>
 #include <stdexcept>
@@ -46,7 +47,7 @@ struct SimRobot::Impl {
   std::map<const btCollisionObject*, int> finger_of;  // collider -> finger index
   GripperConfig gripper;
   GripperCommand gripper_command = GripperCommand::kOpen;
-  bool closed = false;
+  bool closed() const { return gripper_command == GripperCommand::kClose; }
   double step_wood_impulse = 0.0;  // N s of rigid contact on the robot in the last step
   JointTrajectory trajectory;
   double trajectory_start = 0.0;
@@ -75,9 +76,9 @@ struct SimRobot::Impl {
     for (const Finger& f : fingers) {
       const double force = gripper.grip_force_n;
       const double open = gripper_command == GripperCommand::kRelease ? gripper.release_angle_rad : gripper.open_angle_rad;
-      motors[f.proximal]->setPositionTarget(closed ? 1.2 : open, kFingerKp);
+      motors[f.proximal]->setPositionTarget(closed() ? 1.2 : open, kFingerKp);
       motors[f.proximal]->setMaxAppliedImpulse(force * kProximalLever * dt);
-      motors[f.distal]->setPositionTarget(closed ? 0.35 : 0.0, kFingerKp);
+      motors[f.distal]->setPositionTarget(closed() ? 0.35 : 0.0, kFingerKp);
       motors[f.distal]->setMaxAppliedImpulse(0.5 * force * kProximalLever * dt);
     }
   }
@@ -315,15 +316,11 @@ void SimRobot::StartTrajectory(const JointTrajectory& trajectory) {
 }
 
 void SimRobot::Execute(const JointTrajectory& trajectory) {
-  StartTrajectory(trajectory);
-  // The servo settles within a few steps of the end (sub-millimetre tracking); 0.05 s to spare.
-  const int steps = static_cast<int>(std::ceil((trajectory.duration() + 0.05) / world_.dt()));
-  world_.Step(steps);
+  ExecuteGuarded(trajectory, std::numeric_limits<double>::infinity());
 }
 
 void SimRobot::SetGripper(GripperCommand command, double settle_s) {
   impl_->gripper_command = command;
-  impl_->closed = command == GripperCommand::kClose;
   impl_->SetFingerTargets(world_.dt());
   world_.Step(static_cast<int>(std::ceil(settle_s / world_.dt())));
 }
@@ -373,6 +370,7 @@ RgbdFrame SimRobot::Capture(const std::string& camera) {
 bool SimRobot::ExecuteGuarded(const JointTrajectory& trajectory, double force_n) {
   StartTrajectory(trajectory);
   Impl& m = *impl_;
+  // The servo settles within a few steps of the end (sub-millimetre tracking); 0.05 s to spare.
   const int steps = static_cast<int>(std::ceil((trajectory.duration() + 0.05) / world_.dt()));
   for (int k = 0; k < steps; ++k) {
     world_.Step();
@@ -459,7 +457,7 @@ void SimRobot::PostStep(double) {
       g.fruit = fruit;
     }
   }
-  g.holding = m.closed && g.fingers_in_contact >= 2;
+  g.holding = m.closed() && g.fingers_in_contact >= 2;
   if (g.holding) {
     const Eigen::Vector3d in_palm =
         LinkPose("gripper_palm").inverse() * world_.FruitPosition(g.fruit);
