@@ -364,12 +364,17 @@ struct MapConfig {
   int min_points = 3;                    // 1 cm points a leaf needs in one frame to be occupied
   // Foliage (leaves give way to the arm) is left out of the obstacle map, as fruit are.
   bool ignore_foliage = true;
+  // A leaf with fewer than min_points is occupied too where the 3 x 3 x 3 leaves round it hold
+  // this many (0: off): thin wood, whose points run on two or so to a leaf (README: measured at
+  // 4, off by default).
+  int line_points = 0;
 
   template <class V>
   void Visit(V& v) {
     v.Field("resolution", resolution, Range{0.005, 0.5});
     v.Field("max_range_m", max_range_m, Range{0.1, 20.0});
     v.Field("min_points", min_points, Range{1, 1000});
+    v.Field("line_points", line_points, Range{0, 1000});
     v.Field("ignore_foliage", ignore_foliage);
   }
 };

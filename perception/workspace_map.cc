@@ -8,11 +8,19 @@
 #include "common/atomic_file.h"
 
 namespace pomona {
+namespace {
 
-WorkspaceMap::WorkspaceMap(double resolution, double max_range_m, int min_points)
+std::uint64_t Pack(const octomap::OcTreeKey& k) {
+  return static_cast<std::uint64_t>(k[0]) << 32 | static_cast<std::uint64_t>(k[1]) << 16 | k[2];
+}
+
+}  // namespace
+
+WorkspaceMap::WorkspaceMap(double resolution, double max_range_m, int min_points, int line_points)
     : resolution_(resolution),
       max_range_(max_range_m),
       min_points_(min_points),
+      line_points_(line_points),
       tree_(std::make_unique<octomap::OcTree>(resolution)) {}
 
 WorkspaceMap::~WorkspaceMap() = default;
@@ -21,12 +29,30 @@ void WorkspaceMap::Insert(const Points& points_W, const Eigen::Vector3d& origin_
   const octomap::point3d origin(origin_W.x(), origin_W.y(), origin_W.z());
   std::unordered_map<octomap::OcTreeKey, int, octomap::OcTreeKey::KeyHash> count;
   for (const Eigen::Vector3d& p : points_W) ++count[tree_->coordToKey(p.x(), p.y(), p.z())];
+  // The points in the 3 x 3 x 3 leaves round k.
+  auto block = [&](const octomap::OcTreeKey& k) {
+    int n = 0;
+    for (int dx = -1; dx <= 1; ++dx) {
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dz = -1; dz <= 1; ++dz) {
+          const auto it = count.find(octomap::OcTreeKey(k[0] + dx, k[1] + dy, k[2] + dz));
+          if (it != count.end()) n += it->second;
+        }
+      }
+    }
+    return n;
+  };
   octomap::Pointcloud hits;
   octomap::KeySet free;
   for (const Eigen::Vector3d& p : points_W) {
     const octomap::point3d end(p.x(), p.y(), p.z());
-    if (count[tree_->coordToKey(end)] >= min_points_) {
+    const octomap::OcTreeKey key = tree_->coordToKey(end);
+    if (count[key] >= min_points_) {
       hits.push_back(end);
+      thin_.erase(Pack(key));
+    } else if (line_points_ > 0 && block(key) >= line_points_) {
+      hits.push_back(end);
+      thin_.insert(Pack(key));
     } else if ((end - origin).norm() <= max_range_) {
       // Too few points to be an obstacle: only the free space in front of it.
       octomap::KeyRay ray;
@@ -76,10 +102,14 @@ Points WorkspaceMap::InOccupied(const Points& points_W) const {
   Points out;
   for (const Eigen::Vector3d& p : points_W) {
     const octomap::OcTreeNode* n = tree_->search(p.x(), p.y(), p.z());
-    if (n && tree_->isNodeOccupied(n)) out.push_back(p);
+    if (n && tree_->isNodeOccupied(n) && !Thin(p)) out.push_back(p);
   }
   return out;
 }
+
+bool WorkspaceMap::Observed(const Eigen::Vector3d& p) const { return tree_->search(p.x(), p.y(), p.z()) != nullptr; }
+
+bool WorkspaceMap::Thin(const Eigen::Vector3d& p) const { return thin_.count(Pack(tree_->coordToKey(p.x(), p.y(), p.z()))) > 0; }
 
 void WorkspaceMap::Write(const std::string& path) const {
   std::ostringstream s;

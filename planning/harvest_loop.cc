@@ -16,6 +16,12 @@ constexpr double kMapMargin = 0.35;      // m beyond the reach that the map keep
 constexpr double kApproachSpeed = 1.0;   // fraction of the joint limits on the final approach
 constexpr double kOnFruit = 0.01;        // m from a fitted fruit surface: obstacle points there are fruit
 constexpr double kClusterRadius = 0.15;  // m, fruit this close to the target are its cluster
+// m from the target within which a pick ignores thin wood (WorkspaceMap::Thin): the twigs a fruit
+// hangs among, which the fingers brush aside; the pre-grasp pose's flange is 0.23 m from the
+// fruit's centre (map.line_points 4 and 6, 30 episodes, oracle, global-to-local, of the reachable
+// fruit harvested: none spared 80.4 %, no_ik and no_path 81; 0.15 m 85.3 %; 0.25 m 88.0, 87.7,
+// 89.0 and 86.5 %; 0.4 m 84.1 %; 0.25 m for the arm's links only, not the gripper, 85.0 %).
+constexpr double kSpareThin = 0.25;
 // m, the flange over the bin's rim at release: the fingertips stay clear of a pile in it (at
 // 0.12 m they struck the pile and flung fruit out: 10 of 108 harvested fruit lost, 10 episodes).
 constexpr double kReleaseHeight = 0.22;
@@ -56,7 +62,7 @@ HarvestLoop::HarvestLoop(Robot& robot, Detector& detector, GraspEstimator& estim
       options_(PlannerOptions::From(s.planner)),
       world_(model, s.planner.padding_m, "tool0", s.gripper.open_angle_rad),
       planner_(world_, ik),
-      map_(s.map.resolution, s.map.max_range_m, s.map.min_points),
+      map_(s.map.resolution, s.map.max_range_m, s.map.min_points, s.map.line_points),
       vmax_(6),
       amax_(6) {
   world_.AddRobotSurroundings(setup_.base, setup_.X_WB.translation().z());
@@ -71,9 +77,11 @@ bool HarvestLoop::InReach(const Eigen::Vector3d& p_W) const {
   return (p_W - shoulder_W_).norm() <= s_.robot.reach_m;
 }
 
-std::vector<Eigen::Vector3d> HarvestLoop::ObstaclesInBase() const {
-  std::vector<Eigen::Vector3d> out = map_.OccupiedCentres();
-  for (Eigen::Vector3d& p : out) p = X_BW_ * p;
+std::vector<Eigen::Vector3d> HarvestLoop::ObstaclesInBase(const Eigen::Vector3d& spare, double spare_radius) const {
+  std::vector<Eigen::Vector3d> out;
+  for (const Eigen::Vector3d& p : map_.OccupiedCentres()) {
+    if ((p - spare).norm() >= spare_radius || !map_.Thin(p)) out.push_back(X_BW_ * p);
+  }
   // Where the robot is now is free, whatever noise or a swinging branch left in the map.
   return world_.RemoveRobotPoints(robot_.JointPositions(), out, VoxelMargin(s_.map.resolution, s_.planner.padding_m));
 }
@@ -246,7 +254,8 @@ PickAttempt HarvestLoop::Pick(const TrackedFruit& target, int attempt) {
   // first with no wood allowed in the shell where the pads close (the fingertips struck wood
   // there), then with it allowed. None within kTouchCone of an approach the guard stopped.
   const double margin = VoxelMargin(s_.map.resolution, s_.planner.padding_m);
-  const std::vector<Eigen::Vector3d> obstacles = ObstaclesInBase(), fruit = FruitInBase(target.id);
+  const std::vector<Eigen::Vector3d> obstacles = ObstaclesInBase(e.centre_W, kSpareThin),
+                                     fruit = FruitInBase(target.id);
   const std::vector<Eigen::Vector3d> directions = ApproachCandidates(a);
   std::vector<Eigen::Vector3d> touched;  // approaches the guard stopped
   auto untouched = [&](const Eigen::Vector3d& d) {
@@ -356,7 +365,7 @@ PickAttempt HarvestLoop::Pick(const TrackedFruit& target, int attempt) {
   // stack up over the rim), else the next one the arm can reach.
   const Eigen::AlignedBox3d& bin = setup_.base.bin_inside;
   const Vector6d pulled = motion.back();
-  world_.SetObstaclePoints(ObstaclesInBase(), s_.map.resolution, poses.allowed, FruitInBase());
+  world_.SetObstaclePoints(ObstaclesInBase(e.centre_W, kSpareThin), s_.map.resolution, poses.allowed, FruitInBase());
   std::string to_bin;
   for (size_t k = 0; k < 9; ++k) {
     const size_t spot = (picked_.size() + 4 * k) % 9;  // 4 is coprime to 9: every spot once

@@ -18,7 +18,9 @@
 //                    distance and 30 deg of its approach is not looked at again).
 // The planner's obstacles: the OctoMap's occupied leaves, the fruit seen and not yet picked
 // (but not the target and its cluster), and the robot's own parts; during a pick the target,
-// the shell where the pads close and its stem column are allowed (PickPosesFor). Each frame: the
+// the shell where the pads close and its stem column are allowed (PickPosesFor), and so is thin
+// wood (with map.line_points on; WorkspaceMap::Thin) within 0.25 m of the target: the twigs a
+// fruit hangs among, which the fingers brush aside. Each frame: the
 // detector's fruit; the obstacle points, cut to the arm's reach + 0.35 m and cleared of the
 // robot's own shapes at the capture's joint state, go into the OctoMap from the camera's origin;
 // the grasp estimator gets each fruit's points and the frame's obstacle points within 0.3 m of
@@ -130,7 +132,10 @@ class HarvestLoop {
   // of the arm, else 15 or 30 cm where the arm cannot take the view there.
   void Sweep(double z, const std::vector<double>& xs);
   bool InReach(const Eigen::Vector3d& p_W) const;
-  std::vector<Eigen::Vector3d> ObstaclesInBase() const;
+  // The map's obstacles in B, but thin wood (WorkspaceMap::Thin) within `spare_radius` of
+  // `spare` (world).
+  std::vector<Eigen::Vector3d> ObstaclesInBase(const Eigen::Vector3d& spare = Eigen::Vector3d::Zero(),
+                                               double spare_radius = 0.0) const;
   std::vector<Eigen::Vector3d> FruitInBase(int except = 0) const;
 
   Robot& robot_;

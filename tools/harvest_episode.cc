@@ -298,10 +298,10 @@ EpisodeResult RunEpisode(const Scenario& s, int index, std::unique_ptr<Renderer>
           const char* phase = c.worst_time_s < grasp_time ? "on the way in" : "after closing (pull, carry or release)";
           std::snprintf(what, sizeof what,
                         "%s struck %s %s (%.2f N s) at (%.2f, %.2f, %.2f) m, %.0f mm from the fruit centre, %.0f mm from "
-                        "the nearest map obstacle",
+                        "the nearest map obstacle, in %s space",
                         c.worst_part.c_str(), c.worst_struck.c_str(), phase, c.max_wood_impulse, c.worst_point.x(),
                         c.worst_point.y(), c.worst_point.z(), 1000.0 * (c.worst_point - a.estimate.centre_W).norm(),
-                        1000.0 * known);
+                        1000.0 * known, loop.map().Observed(c.worst_point) ? "observed" : "unseen");
           p.collision = what;
         }
         p.held = p.held || a.status == "picked";

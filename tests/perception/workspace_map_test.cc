@@ -62,6 +62,39 @@ TEST(WorkspaceMapTest, InOccupiedKeepsThePointsInOccupiedLeavesOnly) {
   EXPECT_EQ(out[0], probe[0]);
 }
 
+TEST(WorkspaceMapTest, ObservedTellsSeenSpaceFromUnseen) {
+  WorkspaceMap dut(0.05, 2.0);
+  dut.Insert(Wall(), Vector3d::Zero());
+  EXPECT_TRUE(dut.Observed(Vector3d(0.01, 1.01, 0.01)));  // on the wall
+  EXPECT_TRUE(dut.Observed(Vector3d(0.0, 0.5, 0.0)));     // on a ray to it
+  EXPECT_FALSE(dut.Observed(Vector3d(0.0, 1.5, 0.0)));    // behind it
+  EXPECT_FALSE(dut.Observed(Vector3d(1.0, 1.0, 0.0)));    // beside it
+}
+
+// A twig seen end to end gives a line of 1 cm points, two to a 2 cm leaf: below min_points
+// (set against speckle) but, with line_points, an obstacle; two stray points alone stay none.
+TEST(WorkspaceMapTest, LinePointsMapsThinWoodButNotSpeckle) {
+  Points twig;
+  for (double x = -0.2; x <= 0.2; x += 0.01) twig.emplace_back(x + 0.005, 1.005, 0.005);
+  const Points speckle = {{0.505, 1.005, 0.305}, {0.515, 1.005, 0.305}};
+  for (const int line : {0, 6}) {
+    WorkspaceMap dut(0.02, 2.0, 3, line);
+    dut.Insert(twig, Vector3d::Zero());
+    dut.Insert(speckle, Vector3d::Zero());
+    // 20 leaves along the twig; its last one or two at each end have too few neighbours.
+    const size_t occupied = dut.OccupiedCentres().size();
+    EXPECT_TRUE(line ? occupied >= 16 && occupied <= 21 : occupied == 0) << occupied << ", line_points " << line;
+    EXPECT_TRUE(dut.InOccupied({Vector3d(0.005, 1.005, 0.005)}).empty());  // thin: not for the estimator
+    EXPECT_TRUE(dut.Observed(Vector3d(0.005, 0.5, 0.005)));  // its rays clear the space in front
+    EXPECT_TRUE(dut.InOccupied(speckle).empty()) << "line_points " << line;
+    EXPECT_EQ(dut.Thin(Vector3d(0.005, 1.005, 0.005)), line > 0);
+    // A leaf that gets min_points of a later frame's points is no longer thin.
+    dut.Insert({{0.001, 1.001, 0.001}, {0.009, 1.009, 0.009}, {0.015, 1.015, 0.015}}, Vector3d::Zero());
+    EXPECT_FALSE(dut.Thin(Vector3d(0.005, 1.005, 0.005)));
+    EXPECT_EQ(dut.InOccupied({Vector3d(0.005, 1.005, 0.005)}).size(), 1u);
+  }
+}
+
 TEST(WorkspaceMapTest, WritesAnOctoMapFileThatReadsBack) {
   WorkspaceMap dut(0.05, 2.0);
   dut.Insert(Wall(), Vector3d::Zero());
