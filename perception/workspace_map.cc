@@ -79,7 +79,7 @@ void WorkspaceMap::ClearSphere(const Eigen::Vector3d& c, double radius) {
   }
 }
 
-Points WorkspaceMap::OccupiedCentres() const {
+Points WorkspaceMap::OccupiedCentres(const Eigen::Vector3d& spare, double spare_radius) const {
   Points out;
   for (auto it = tree_->begin_leafs(), end = tree_->end_leafs(); it != end; ++it) {
     if (!tree_->isNodeOccupied(*it)) continue;
@@ -90,7 +90,8 @@ Points WorkspaceMap::OccupiedCentres() const {
     for (int i = 0; i < n; ++i) {
       for (int j = 0; j < n; ++j) {
         for (int k = 0; k < n; ++k) {
-          out.emplace_back(c.x() + lo + i * resolution_, c.y() + lo + j * resolution_, c.z() + lo + k * resolution_);
+          const Eigen::Vector3d p(c.x() + lo + i * resolution_, c.y() + lo + j * resolution_, c.z() + lo + k * resolution_);
+          if ((p - spare).norm() >= spare_radius || !Thin(p)) out.push_back(p);
         }
       }
     }

@@ -34,8 +34,10 @@ class WorkspaceMap {
   void Insert(const Points& points_W, const Eigen::Vector3d& origin_W);
   // Marks everything within `radius` of `centre` free (a picked fruit's place).
   void ClearSphere(const Eigen::Vector3d& centre, double radius);
-  // Centres of the occupied leaves at the map's resolution (pruned nodes expanded), m, world.
-  Points OccupiedCentres() const;
+  // Centres of the occupied leaves at the map's resolution (pruned nodes expanded), m, world;
+  // thin ones (Thin()) within `spare_radius` of `spare` left out (a pick's target: the twigs a
+  // fruit hangs among).
+  Points OccupiedCentres(const Eigen::Vector3d& spare = Eigen::Vector3d::Zero(), double spare_radius = 0.0) const;
   // The points (world) that lie in occupied leaves, in their order; not in those Thin() holds
   // (handed to the classical grasp estimator, their points made its approaches worse: 10
   // episodes, global, 18.8 deg RMSE against 16.8).

@@ -78,10 +78,8 @@ bool HarvestLoop::InReach(const Eigen::Vector3d& p_W) const {
 }
 
 std::vector<Eigen::Vector3d> HarvestLoop::ObstaclesInBase(const Eigen::Vector3d& spare, double spare_radius) const {
-  std::vector<Eigen::Vector3d> out;
-  for (const Eigen::Vector3d& p : map_.OccupiedCentres()) {
-    if ((p - spare).norm() >= spare_radius || !map_.Thin(p)) out.push_back(X_BW_ * p);
-  }
+  std::vector<Eigen::Vector3d> out = map_.OccupiedCentres(spare, spare_radius);
+  for (Eigen::Vector3d& p : out) p = X_BW_ * p;
   // Where the robot is now is free, whatever noise or a swinging branch left in the map.
   return world_.RemoveRobotPoints(robot_.JointPositions(), out, VoxelMargin(s_.map.resolution, s_.planner.padding_m));
 }

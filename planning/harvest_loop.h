@@ -132,8 +132,8 @@ class HarvestLoop {
   // of the arm, else 15 or 30 cm where the arm cannot take the view there.
   void Sweep(double z, const std::vector<double>& xs);
   bool InReach(const Eigen::Vector3d& p_W) const;
-  // The map's obstacles in B, but thin wood (WorkspaceMap::Thin) within `spare_radius` of
-  // `spare` (world).
+  // The map's obstacles in B, but thin wood within `spare_radius` of `spare` (world;
+  // WorkspaceMap::OccupiedCentres).
   std::vector<Eigen::Vector3d> ObstaclesInBase(const Eigen::Vector3d& spare = Eigen::Vector3d::Zero(),
                                                double spare_radius = 0.0) const;
   std::vector<Eigen::Vector3d> FruitInBase(int except = 0) const;

@@ -88,6 +88,10 @@ TEST(WorkspaceMapTest, LinePointsMapsThinWoodButNotSpeckle) {
     EXPECT_TRUE(dut.Observed(Vector3d(0.005, 0.5, 0.005)));  // its rays clear the space in front
     EXPECT_TRUE(dut.InOccupied(speckle).empty()) << "line_points " << line;
     EXPECT_EQ(dut.Thin(Vector3d(0.005, 1.005, 0.005)), line > 0);
+    // A pick spares the thin leaves near its target (within 0.1 m of the twig's middle: 10 of
+    // them), not the others.
+    const size_t spared = dut.OccupiedCentres(Vector3d(0.005, 1.005, 0.005), 0.1).size();
+    EXPECT_TRUE(line ? spared >= occupied - 10 && spared <= occupied - 9 : spared == 0) << spared << " of " << occupied;
     // A leaf that gets min_points of a later frame's points is no longer thin.
     dut.Insert({{0.001, 1.001, 0.001}, {0.009, 1.009, 0.009}, {0.015, 1.015, 0.015}}, Vector3d::Zero());
     EXPECT_FALSE(dut.Thin(Vector3d(0.005, 1.005, 0.005)));
