@@ -10,3 +10,5 @@ add_library(pomona_perception
 )
 add_library(pomona::perception ALIAS pomona_perception)
 target_link_libraries(pomona_perception PUBLIC pomona::common PRIVATE ${OpenCV_LIBS} octomap octomath)
+
+add_subdirectory(a3n)

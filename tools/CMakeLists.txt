@@ -18,10 +18,11 @@ add_executable(pomona
   cmd_plan_bench.cc
   cmd_render.cc
   cmd_run.cc
+  cmd_train.cc
   cmd_validate.cc
   main.cc
 )
-target_link_libraries(pomona PRIVATE pomona::tools ${OpenCV_LIBS})
+target_link_libraries(pomona PRIVATE pomona::tools pomona::a3n ${OpenCV_LIBS})
 
 add_executable(pomona_bench_physics bench/physics_bench.cc)
 target_compile_definitions(pomona_bench_physics PRIVATE POMONA_SOURCE_DIR="${POMONA_SOURCE_DIR}")
@@ -41,3 +42,6 @@ target_link_libraries(pomona_make_robot_meshes PRIVATE pomona::sim)
 add_executable(pomona_bench_collision bench/collision_bench.cc)
 target_compile_definitions(pomona_bench_collision PRIVATE POMONA_SOURCE_DIR="${POMONA_SOURCE_DIR}")
 target_link_libraries(pomona_bench_collision PRIVATE pomona::tools benchmark::benchmark)
+
+add_executable(pomona_bench_a3n bench/a3n_bench.cc)
+target_link_libraries(pomona_bench_a3n PRIVATE pomona::a3n benchmark::benchmark)

@@ -12,5 +12,6 @@ void AddDatasetCommand(CLI::App& app, int& code);
 void AddPickCommand(CLI::App& app, int& code);
 void AddPlanBenchCommand(CLI::App& app, int& code);
 void AddRunCommand(CLI::App& app, int& code);
+void AddTrainCommand(CLI::App& app, int& code);
 
 }  // namespace pomona

@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   pomona::AddDatasetCommand(app, code);
   pomona::AddPickCommand(app, code);
   pomona::AddPlanBenchCommand(app, code);
+  pomona::AddTrainCommand(app, code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -12,7 +12,7 @@ ProgressBar::ProgressBar(std::string label, std::string unit)
       start_(std::chrono::steady_clock::now()),
       tty_(isatty(STDERR_FILENO)) {}
 
-void ProgressBar::Update(int done, int total) {
+void ProgressBar::Update(int done, int total, const std::string& note) {
   if (first_done_ < 0) first_done_ = done - 1;  // the clock runs from construction
   const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   const int fresh = done - first_done_;
@@ -25,9 +25,9 @@ void ProgressBar::Update(int done, int total) {
   const int filled = total > 0 ? kWidth * done / total : kWidth;
   std::string bar(filled, '#');
   bar.resize(kWidth, '.');
-  std::fprintf(stderr, "%s%s [%s] %d/%d  %.1f %s/s  ETA %.0f s%s", tty_ ? "\r" : "",
+  std::fprintf(stderr, "%s%s [%s] %d/%d  %.1f %s/s  ETA %.0f s%s%s%s", tty_ ? "\r" : "",
                label_.c_str(), bar.c_str(), done, total, rate, unit_.c_str(), eta,
-               tty_ ? "   " : "\n");
+               note.empty() ? "" : "  ", note.c_str(), tty_ ? "   " : "\n");
   std::fflush(stderr);
 }
 

@@ -10,7 +10,8 @@ namespace pomona {
 class ProgressBar {
  public:
   ProgressBar(std::string label, std::string unit);
-  void Update(int done, int total);
+  // `note` (e.g. the running loss) is printed after the ETA.
+  void Update(int done, int total, const std::string& note = "");
   void Finish();
 
  private:

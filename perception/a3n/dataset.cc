@@ -1,0 +1,149 @@
+#include "perception/a3n/dataset.h"
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace pomona::a3n {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+json ReadJson(const fs::path& path) {
+  std::ifstream in(path);
+  if (!in) throw std::invalid_argument("cannot read " + path.string());
+  try {
+    return json::parse(in);
+  } catch (const json::exception& e) {
+    throw std::invalid_argument(path.string() + ": not valid JSON (" + e.what() + ")");
+  }
+}
+
+Eigen::Vector3d Vec(const json& j) { return {j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>()}; }
+
+std::string Name(int index) {
+  char buf[16];
+  std::snprintf(buf, sizeof buf, "%06d", index);
+  return buf;
+}
+
+cv::Mat ReadImage(const fs::path& path, int expected_type) {
+  const cv::Mat m = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
+  if (m.empty() || m.type() != expected_type) {
+    throw std::runtime_error("missing or corrupt image " + path.string());
+  }
+  return m;
+}
+
+}  // namespace
+
+DatasetReader::DatasetReader(const std::string& dir) : dir_(dir) {
+  const fs::path manifest = fs::path(dir) / "dataset.json";
+  if (!fs::exists(manifest)) throw std::invalid_argument(dir + ": no dataset.json (not a Pomona dataset)");
+  const json m = ReadJson(manifest);
+  if (m.value("format", "") != "pomona-dataset-1") {
+    throw std::invalid_argument(manifest.string() + ": format is not pomona-dataset-1");
+  }
+  const int frames = m.at("frames").get<int>();
+  labels_.resize(static_cast<size_t>(frames));
+  for (auto& l : labels_) l.index = -1;
+  for (int i = 0; i < frames; ++i) {
+    const fs::path p = fs::path(dir) / "labels" / (Name(i) + ".json");
+    if (!fs::exists(p)) continue;  // not finished (an interrupted run)
+    const json j = ReadJson(p);
+    try {
+      FrameLabel& f = labels_[static_cast<size_t>(i)];
+      f.index = i;
+      f.split = j.at("split").get<std::string>();
+      const json& c = j.at("camera");
+      f.camera = c.at("name").get<std::string>();
+      f.intrinsics.fx = c.at("fx").get<double>();
+      f.intrinsics.fy = c.at("fy").get<double>();
+      f.intrinsics.cx = c.at("cx").get<double>();
+      f.intrinsics.cy = c.at("cy").get<double>();
+      f.intrinsics.width = c.at("width").get<int>();
+      f.intrinsics.height = c.at("height").get<int>();
+      for (int r = 0; r < 4; ++r)
+        for (int k = 0; k < 4; ++k) f.X_WC.matrix()(r, k) = c.at("X_WC").at(r).at(k).get<double>();
+      for (const json& a : j.at("fruits")) {
+        FruitLabel fl;
+        fl.id = a.at("id").get<int>();
+        for (int k = 0; k < 4; ++k) fl.box[static_cast<size_t>(k)] = a.at("mask_bbox").at(k).get<int>();
+        fl.centre_C = Vec(a.at("centre_camera"));
+        fl.approach_C = Vec(a.at("approach_camera"));
+        for (int k = 0; k < 3; ++k) fl.euler[static_cast<size_t>(k)] = a.at("euler").at(k).get<double>();
+        fl.distance_m = a.at("distance_m").get<double>();
+        fl.occlusion = a.at("occlusion").get<double>();
+        fl.visible_pixels = a.at("visible_pixels").get<int>();
+        f.fruits.push_back(fl);
+      }
+    } catch (const json::exception& e) {
+      throw std::invalid_argument(p.string() + ": " + e.what());
+    }
+  }
+}
+
+std::vector<int> DatasetReader::Frames(const std::string& split) const {
+  std::vector<int> out;
+  for (const FrameLabel& l : labels_) {
+    if (l.index >= 0 && (split.empty() || l.split == split)) out.push_back(l.index);
+  }
+  return out;
+}
+
+const FrameLabel& DatasetReader::Label(int index) const {
+  if (index < 0 || index >= static_cast<int>(labels_.size()) || labels_[static_cast<size_t>(index)].index < 0) {
+    throw std::out_of_range("dataset " + dir_ + " has no finished frame " + std::to_string(index));
+  }
+  return labels_[static_cast<size_t>(index)];
+}
+
+RgbdFrame DatasetReader::LoadFrame(int index) const {
+  const FrameLabel& l = Label(index);
+  const std::string name = Name(index) + ".png";
+  const fs::path root(dir_);
+  cv::Mat bgr = ReadImage(root / "rgb" / name, CV_8UC3);
+  const cv::Mat depth = ReadImage(root / "depth" / name, CV_16UC1);
+  const cv::Mat ids = ReadImage(root / "masks" / name, CV_16UC1);
+  cv::Mat rgb;
+  cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
+  RgbdFrame f;
+  f.camera = l.camera;
+  f.intrinsics = l.intrinsics;
+  f.X_WC = l.X_WC;
+  const int w = rgb.cols, h = rgb.rows;
+  if (w != l.intrinsics.width || h != l.intrinsics.height || depth.size() != rgb.size() ||
+      ids.size() != rgb.size()) {
+    throw std::runtime_error("dataset " + dir_ + " frame " + std::to_string(index) +
+                             ": image sizes disagree with its camera");
+  }
+  f.rgb = Image<std::uint8_t>(w, h, 3);
+  std::memcpy(f.rgb.data.data(), rgb.data, f.rgb.data.size());
+  f.depth = Image<float>(w, h);
+  f.instances = Image<std::uint16_t>(w, h);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      f.depth.at(x, y) = depth.at<std::uint16_t>(y, x) * 0.001f;
+      f.instances.at(x, y) = ids.at<std::uint16_t>(y, x);
+    }
+  }
+  for (const FruitLabel& fl : l.fruits) {
+    FruitTruth t;
+    t.id = fl.id;
+    t.centre_W = l.X_WC * fl.centre_C;
+    t.approach_W = l.X_WC.linear() * fl.approach_C;
+    f.truth.push_back(t);
+  }
+  return f;
+}
+
+}  // namespace pomona::a3n

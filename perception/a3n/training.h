@@ -1,0 +1,66 @@
+#pragma once
+
+// The training loop both A3N networks share: Adam, checkpoints, resume, a CSV of the losses and
+// a PNG of their curves.
+//
+// Files, for --out M.pt:
+//   M.pt             the model (weights + config), rewritten atomically after every epoch
+//   M.ckpt/          model.pt, optim.pt, state.json {epoch, step}: written every
+//                    `checkpoint_every` steps and at the end of each epoch; --resume continues
+//                    from it exactly (data order and augmentation are functions of seed, epoch
+//                    and step)
+//   M.losses.csv     epoch, step, split, then one column per loss term: train rows are means over
+//                    each checkpoint interval, val rows come at the end of each epoch
+//   M.losses.png     the curves
+
+#include <torch/torch.h>
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace pomona::a3n {
+
+using LossTerms = std::vector<std::pair<std::string, double>>;  // the first is the total
+
+class TrainingTask {
+ public:
+  virtual ~TrainingTask() = default;
+  virtual torch::nn::Module& Model() = 0;
+  virtual int64_t StepsPerEpoch() const = 0;
+  // Loss of one training batch (the first term is what is minimised) and its logged terms.
+  virtual std::pair<torch::Tensor, LossTerms> Step(int epoch, int64_t step) = 0;
+  // Mean losses on the validation data, same terms; empty when there is none.
+  virtual LossTerms Validate() = 0;
+  virtual void SaveModel(const std::string& path) = 0;
+};
+
+struct TrainOptions {
+  std::string out;        // model path (M.pt)
+  int epochs = 30;
+  bool resume = false;
+  double lr = 1e-3;
+  int checkpoint_every = 100;  // steps
+};
+
+struct TrainProgress {
+  int epoch = 0, epochs = 0;
+  int64_t step = 0, steps = 0;  // within the epoch
+  LossTerms running;            // means since the last checkpoint
+};
+
+// Runs (or resumes) training to `epochs`. Throws std::invalid_argument when a checkpoint exists
+// and `resume` is false (nothing is overwritten), or `resume` is set and the checkpoint is corrupt.
+void RunTraining(TrainingTask& task, const TrainOptions& options,
+                 const std::function<void(const TrainProgress&)>& progress = {});
+
+// Draws the loss curves of a losses CSV as a PNG (one panel per term; train and val).
+void PlotLosses(const std::string& csv_path, const std::string& png_path);
+
+// Paths derived from the model path.
+std::string CheckpointDir(const std::string& model_path);
+std::string LossesCsv(const std::string& model_path);
+
+}  // namespace pomona::a3n

@@ -1,0 +1,87 @@
+// Speed of the A3N networks on this machine's CPU: region proposal per frame (inference, both
+// backbones, eager and channels-last) and one training step; see the README for figures.
+#include <benchmark/benchmark.h>
+#include <malloc.h>
+
+#include <climits>
+
+#include "perception/a3n/rpn_net.h"
+
+namespace {
+
+using pomona::a3n::RpnConfig;
+using pomona::a3n::RpnNet;
+
+RpnNet MakeNet(const std::string& backbone, int size, bool channels_last) {
+  RpnConfig c;
+  c.backbone = backbone;
+  c.input_size = size;
+  torch::manual_seed(1);
+  RpnNet net(c);
+  if (channels_last) pomona::a3n::ToChannelsLast(*net);
+  return net;
+}
+
+torch::Tensor Input(int batch, int size, bool channels_last) {
+  torch::Tensor x = torch::randn({batch, 3, size, size});
+  return channels_last ? x.contiguous(torch::MemoryFormat::ChannelsLast) : x;
+}
+
+void Inference(benchmark::State& state, const std::string& backbone, bool channels_last) {
+  const int size = static_cast<int>(state.range(0));
+  RpnNet net = MakeNet(backbone, size, channels_last);
+  net->eval();
+  torch::NoGradGuard guard;
+  const torch::Tensor x = Input(1, size, channels_last);
+  for (int i = 0; i < 2; ++i) net->forward(x);  // warm-up
+  for (auto _ : state) {
+    auto out = net->forward(x);
+    benchmark::DoNotOptimize(out.protos.data_ptr());
+  }
+}
+
+void TrainStep(benchmark::State& state, bool channels_last) {
+  const int size = static_cast<int>(state.range(0));
+  RpnNet net = MakeNet("mobilenet_v2", size, channels_last);
+  net->train();
+  torch::optim::Adam optim(net->parameters(), torch::optim::AdamOptions(1e-3));
+  const torch::Tensor x = Input(4, size, channels_last);
+  std::vector<pomona::a3n::RpnTarget> targets(4);
+  for (auto& t : targets) {
+    t.boxes = torch::tensor({40.f, 40.f, 90.f, 95.f, 200.f, 100.f, 230.f, 128.f}).view({2, 4});
+    t.labels = torch::zeros({2}, torch::kLong);
+    t.masks = torch::rand({2, size / 4, size / 4});
+  }
+  for (auto _ : state) {
+    auto out = net->forward(x);
+    auto l = pomona::a3n::ComputeLosses(out, net->anchors(), targets);
+    optim.zero_grad();
+    l.total.backward();
+    optim.step();
+  }
+  state.counters["images/s"] = benchmark::Counter(4.0 * state.iterations(), benchmark::Counter::kIsRate);
+}
+
+void Setup() {
+  mallopt(M_MMAP_MAX, 0);
+  mallopt(M_TRIM_THRESHOLD, INT_MAX);
+  torch::set_num_threads(2);
+}
+
+}  // namespace
+
+BENCHMARK_CAPTURE(Inference, mobilenet_v2_channels_last, std::string("mobilenet_v2"), true)
+    ->Arg(416)->Arg(320)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(Inference, mobilenet_v2_eager, std::string("mobilenet_v2"), false)
+    ->Arg(416)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(Inference, resnet50_channels_last, std::string("resnet50"), true)
+    ->Arg(416)->Unit(benchmark::kMillisecond)->Iterations(5);
+BENCHMARK_CAPTURE(TrainStep, channels_last, true)->Arg(416)->Unit(benchmark::kMillisecond)->Iterations(5);
+BENCHMARK_CAPTURE(TrainStep, eager, false)->Arg(416)->Unit(benchmark::kMillisecond)->Iterations(5);
+
+int main(int argc, char** argv) {
+  Setup();
+  benchmark::Initialize(&argc, argv);
+  benchmark::RunSpecifiedBenchmarks();
+  return 0;
+}

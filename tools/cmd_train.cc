@@ -1,0 +1,142 @@
+// pomona train rpn|grasp: trains an A3N network on a dataset written by `pomona dataset`.
+
+#include <malloc.h>
+#include <unistd.h>
+
+#include <climits>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "perception/a3n/rpn_train.h"
+#include "tools/commands.h"
+#include "tools/progress.h"
+
+namespace pomona {
+
+namespace fs = std::filesystem;
+
+// Settings that matter for libtorch on a CPU (see the README's A3N section): keep freed
+// tensors' pages, and one OpenBLAS thread beside libtorch's own.
+void TuneTorchForCpu(int threads) {
+  mallopt(M_MMAP_MAX, 0);
+  mallopt(M_TRIM_THRESHOLD, INT_MAX);
+  setenv("OPENBLAS_NUM_THREADS", "1", 0);
+  torch::set_num_threads(threads);
+}
+
+namespace {
+
+std::string ReadAll(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+}  // namespace
+
+void AddTrainCommand(CLI::App& app, int& code) {
+  struct Options {
+    std::string network, data, val, out;
+    a3n::TrainOptions train;
+    a3n::RpnConfig rpn;
+    a3n::RpnTrainOptions rpn_train;
+    int threads = 2;
+    int max_frames = 0;
+  };
+  auto o = std::make_shared<Options>();
+  CLI::App* sub = app.add_subcommand("train", "Train an A3N network (rpn | grasp) on a Pomona dataset");
+  sub->add_option("network", o->network, "which network")->required()->check(CLI::IsMember({"rpn", "grasp"}));
+  sub->add_option("--data", o->data, "dataset folder (its 'train' split, or every frame if it has none)")
+      ->required();
+  sub->add_option("--val", o->val, "validation dataset folder (default: the data's 'val' split)");
+  sub->add_option("--out", o->out, "model file to write (M.pt; also M.ckpt/, M.losses.csv, M.losses.png)")
+      ->required();
+  sub->add_option("--epochs", o->train.epochs, "epochs")->check(CLI::Range(1, 100000))->capture_default_str();
+  sub->add_flag("--resume", o->train.resume, "continue from the checkpoint in M.ckpt/");
+  sub->add_option("--lr", o->train.lr, "Adam learning rate")->check(CLI::PositiveNumber)->capture_default_str();
+  sub->add_option("--batch", o->rpn_train.batch, "images per batch")->check(CLI::Range(1, 256))->capture_default_str();
+  sub->add_option("--seed", o->rpn_train.seed, "seed of the initial weights, data order and augmentation")
+      ->capture_default_str();
+  sub->add_option("--checkpoint-every", o->train.checkpoint_every, "steps between checkpoints")
+      ->check(CLI::Range(1, 1000000))
+      ->capture_default_str();
+  sub->add_option("--threads", o->threads, "libtorch threads")->check(CLI::Range(1, 256))->capture_default_str();
+  sub->add_option("--max-frames", o->max_frames, "use at most N training frames (0 = all)")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--backbone", o->rpn.backbone, "rpn: backbone")
+      ->check(CLI::IsMember({"mobilenet_v2", "resnet50"}))
+      ->capture_default_str();
+  sub->add_option("--width", o->rpn.width, "rpn: backbone width multiplier")->capture_default_str();
+  sub->add_option("--input-size", o->rpn.input_size, "rpn: square input size, px")->capture_default_str();
+  sub->add_option("--prototypes", o->rpn.prototypes, "rpn: mask prototypes k")->capture_default_str();
+  sub->add_option("--proto-source", o->rpn.proto_source, "rpn: prototype branch input")
+      ->check(CLI::IsMember({"panet", "c3"}))
+      ->capture_default_str();
+  sub->add_option("--neck-channels", o->rpn.neck_channels, "rpn: PANet / head width")->capture_default_str();
+  sub->callback([o, &code] {
+    TuneTorchForCpu(o->threads);
+    a3n::DatasetReader data(o->data);
+    std::unique_ptr<a3n::DatasetReader> val_data;
+    std::vector<int> train_frames = data.Frames("train"), val_frames;
+    if (train_frames.empty()) train_frames = data.Frames();
+    if (!o->val.empty()) {
+      val_data = std::make_unique<a3n::DatasetReader>(o->val);
+      val_frames = val_data->Frames();
+    } else {
+      val_frames = data.Frames("val");
+    }
+    if (o->max_frames > 0 && train_frames.size() > static_cast<size_t>(o->max_frames))
+      train_frames.resize(static_cast<size_t>(o->max_frames));
+    if (train_frames.empty()) throw std::invalid_argument("--data " + o->data + ": no finished frames");
+    o->train.out = o->out;
+    if (fs::path(o->out).has_parent_path()) fs::create_directories(fs::path(o->out).parent_path());
+
+    // The architecture is fixed by the first run: a resumed one reads it from the checkpoint.
+    const fs::path ckpt = a3n::CheckpointDir(o->out);
+    const fs::path config_path = ckpt / "config.json";
+    std::unique_ptr<a3n::TrainingTask> task;
+    if (o->network != "rpn") throw std::invalid_argument("train grasp: not built yet");
+    if (o->train.resume && fs::exists(config_path)) {
+      o->rpn = a3n::RpnConfig::FromJson(ReadAll(config_path));
+    } else if (!fs::exists(ckpt / "state.json")) {
+      o->rpn.Validate();
+      fs::create_directories(ckpt);
+      std::ofstream(config_path) << o->rpn.ToJson() << "\n";
+    }
+    torch::manual_seed(o->rpn_train.seed);
+    a3n::RpnNet net(o->rpn);
+    a3n::ToChannelsLast(*net);
+    int64_t params = 0;
+    for (const auto& p : net->parameters()) params += p.numel();
+    std::printf("train rpn  %s backbone (width %.2f), input %d, %d prototypes from %s, %.2f M parameters\n"
+                "           %zu training frames, %zu validation frames, batch %d, %d epochs -> %s\n",
+                o->rpn.backbone.c_str(), o->rpn.width, o->rpn.input_size, o->rpn.prototypes,
+                o->rpn.proto_source.c_str(), params / 1e6, train_frames.size(), val_frames.size(),
+                o->rpn_train.batch, o->train.epochs, o->out.c_str());
+    std::fflush(stdout);
+    const a3n::DatasetReader* val = val_data ? val_data.get() : (val_frames.empty() ? nullptr : &data);
+    task = a3n::MakeRpnTask(net, data, val, train_frames, val_frames, o->rpn_train);
+
+    ProgressBar bar("train", "steps");
+    const bool tty = isatty(STDERR_FILENO);
+    a3n::RunTraining(*task, o->train, [&](const a3n::TrainProgress& p) {
+      char note[160];
+      std::snprintf(note, sizeof note, "epoch %d/%d  loss %.4f", p.epoch + 1, p.epochs, p.running[0].second);
+      const int64_t done = p.epoch * p.steps + p.step, total = p.epochs * p.steps;
+      if (tty) {
+        bar.Update(static_cast<int>(done), static_cast<int>(total), note);
+      } else if (p.step % 25 == 0 || p.step == p.steps) {  // a log line now and then
+        std::fprintf(stderr, "train  step %lld/%lld  %s\n", static_cast<long long>(done),
+                     static_cast<long long>(total), note);
+      }
+    });
+    bar.Finish();
+    std::printf("train rpn  done: %s (losses in %s)\n", o->out.c_str(), a3n::LossesCsv(o->out).c_str());
+    code = 0;
+  });
+}
+
+}  // namespace pomona
