@@ -132,3 +132,8 @@ add_test(NAME cli.run.bad_strategy COMMAND ${EXPECT} 2 "strategy.kind"
          --out ${CMAKE_CURRENT_BINARY_DIR}/cli_run_bad)
 add_test(NAME cli.run.unwritable_out COMMAND ${EXPECT} 2 "cannot create output folder"
          ${POMONA} run ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml --out /proc/pomona_no_such_dir)
+
+# A3N networks (libtorch): boxes, NMS, masks, losses, a few training steps, model files, resume.
+add_executable(pomona_a3n_tests perception/a3n_test.cc)
+target_link_libraries(pomona_a3n_tests PRIVATE pomona::perception GTest::gtest_main)
+gtest_discover_tests(pomona_a3n_tests)

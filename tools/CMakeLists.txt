@@ -22,7 +22,7 @@ add_executable(pomona
   cmd_validate.cc
   main.cc
 )
-target_link_libraries(pomona PRIVATE pomona::tools pomona::a3n ${OpenCV_LIBS})
+target_link_libraries(pomona PRIVATE pomona::tools pomona::perception ${OpenCV_LIBS})
 
 add_executable(pomona_bench_physics bench/physics_bench.cc)
 target_compile_definitions(pomona_bench_physics PRIVATE POMONA_SOURCE_DIR="${POMONA_SOURCE_DIR}")
@@ -44,4 +44,4 @@ target_compile_definitions(pomona_bench_collision PRIVATE POMONA_SOURCE_DIR="${P
 target_link_libraries(pomona_bench_collision PRIVATE pomona::tools benchmark::benchmark)
 
 add_executable(pomona_bench_a3n bench/a3n_bench.cc)
-target_link_libraries(pomona_bench_a3n PRIVATE pomona::a3n benchmark::benchmark)
+target_link_libraries(pomona_bench_a3n PRIVATE pomona::perception benchmark::benchmark)

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "perception/a3n/grasp_train.h"
 #include "perception/a3n/rpn_train.h"
 #include "tools/commands.h"
 #include "tools/progress.h"
@@ -43,8 +44,10 @@ void AddTrainCommand(CLI::App& app, int& code) {
     a3n::TrainOptions train;
     a3n::RpnConfig rpn;
     a3n::RpnTrainOptions rpn_train;
+    a3n::GraspConfig grasp;
     int threads = 2;
     int max_frames = 0;
+    CLI::Option* batch_given = nullptr;
   };
   auto o = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand("train", "Train an A3N network (rpn | grasp) on a Pomona dataset");
@@ -57,7 +60,8 @@ void AddTrainCommand(CLI::App& app, int& code) {
   sub->add_option("--epochs", o->train.epochs, "epochs")->check(CLI::Range(1, 100000))->capture_default_str();
   sub->add_flag("--resume", o->train.resume, "continue from the checkpoint in M.ckpt/");
   sub->add_option("--lr", o->train.lr, "Adam learning rate")->check(CLI::PositiveNumber)->capture_default_str();
-  sub->add_option("--batch", o->rpn_train.batch, "images per batch")->check(CLI::Range(1, 256))->capture_default_str();
+  o->batch_given = sub->add_option("--batch", o->rpn_train.batch, "images (rpn, default 4) or fruit (grasp, default 32) per batch")
+                       ->check(CLI::Range(2, 1024));
   sub->add_option("--seed", o->rpn_train.seed, "seed of the initial weights, data order and augmentation")
       ->capture_default_str();
   sub->add_option("--checkpoint-every", o->train.checkpoint_every, "steps between checkpoints")
@@ -76,8 +80,11 @@ void AddTrainCommand(CLI::App& app, int& code) {
       ->check(CLI::IsMember({"panet", "c3"}))
       ->capture_default_str();
   sub->add_option("--neck-channels", o->rpn.neck_channels, "rpn: PANet / head width")->capture_default_str();
+  sub->add_option("--points", o->grasp.fruit_points, "grasp: points per set (fruit and surroundings)")
+      ->capture_default_str();
   sub->callback([o, &code] {
     TuneTorchForCpu(o->threads);
+    const bool batch_given = o->batch_given->count() > 0;
     a3n::DatasetReader data(o->data);
     std::unique_ptr<a3n::DatasetReader> val_data;
     std::vector<int> train_frames = data.Frames("train"), val_frames;
@@ -97,28 +104,52 @@ void AddTrainCommand(CLI::App& app, int& code) {
     // The architecture is fixed by the first run: a resumed one reads it from the checkpoint.
     const fs::path ckpt = a3n::CheckpointDir(o->out);
     const fs::path config_path = ckpt / "config.json";
-    std::unique_ptr<a3n::TrainingTask> task;
-    if (o->network != "rpn") throw std::invalid_argument("train grasp: not built yet");
+    const bool rpn = o->network == "rpn";
+    o->grasp.env_points = o->grasp.fruit_points;
     if (o->train.resume && fs::exists(config_path)) {
-      o->rpn = a3n::RpnConfig::FromJson(ReadAll(config_path));
+      if (rpn) o->rpn = a3n::RpnConfig::FromJson(ReadAll(config_path));
+      else o->grasp = a3n::GraspConfig::FromJson(ReadAll(config_path));
     } else if (!fs::exists(ckpt / "state.json")) {
-      o->rpn.Validate();
+      rpn ? o->rpn.Validate() : o->grasp.Validate();
       fs::create_directories(ckpt);
-      std::ofstream(config_path) << o->rpn.ToJson() << "\n";
+      std::ofstream(config_path) << (rpn ? o->rpn.ToJson() : o->grasp.ToJson()) << "\n";
     }
     torch::manual_seed(o->rpn_train.seed);
-    a3n::RpnNet net(o->rpn);
-    a3n::ToChannelsLast(*net);
+    std::unique_ptr<a3n::TrainingTask> task;
     int64_t params = 0;
-    for (const auto& p : net->parameters()) params += p.numel();
-    std::printf("train rpn  %s backbone (width %.2f), input %d, %d prototypes from %s, %.2f M parameters\n"
-                "           %zu training frames, %zu validation frames, batch %d, %d epochs -> %s\n",
-                o->rpn.backbone.c_str(), o->rpn.width, o->rpn.input_size, o->rpn.prototypes,
-                o->rpn.proto_source.c_str(), params / 1e6, train_frames.size(), val_frames.size(),
-                o->rpn_train.batch, o->train.epochs, o->out.c_str());
+    if (rpn) {
+      a3n::RpnNet net(o->rpn);
+      a3n::ToChannelsLast(*net);
+      for (const auto& p : net->parameters()) params += p.numel();
+      std::printf("train rpn  %s backbone (width %.2f), input %d, %d prototypes from %s, %.2f M parameters\n",
+                  o->rpn.backbone.c_str(), o->rpn.width, o->rpn.input_size, o->rpn.prototypes,
+                  o->rpn.proto_source.c_str(), params / 1e6);
+      const a3n::DatasetReader* val = val_data ? val_data.get() : (val_frames.empty() ? nullptr : &data);
+      task = a3n::MakeRpnTask(net, data, val, train_frames, val_frames, o->rpn_train);
+    } else {
+      a3n::GraspNet net(o->grasp);
+      for (const auto& p : net->parameters()) params += p.numel();
+      std::printf("train grasp  two PointNets of %d points each, %.2f M parameters\n", o->grasp.fruit_points,
+                  params / 1e6);
+      auto extract = [&](const a3n::DatasetReader& d, const std::vector<int>& frames, const char* what) {
+        ProgressBar bar(what, "frames");
+        auto samples = a3n::ExtractGraspSamples(d, frames, 30, [&](int i, int n) { bar.Update(i, n); });
+        bar.Finish();
+        return samples;
+      };
+      a3n::GraspTrainOptions go;
+      go.batch = batch_given ? o->rpn_train.batch : 32;
+      go.seed = o->rpn_train.seed;
+      std::vector<int> vf = val_frames;
+      if (vf.size() > 64) vf.resize(64);
+      auto train_samples = extract(data, train_frames, "fruit");
+      auto val_samples = extract(val_data ? *val_data : data, vf, "val fruit");
+      std::printf("             %zu training fruit, %zu validation fruit\n", train_samples.size(), val_samples.size());
+      task = a3n::MakeGraspTask(net, std::move(train_samples), std::move(val_samples), go);
+    }
+    std::printf("           %zu training frames, %zu validation frames, batch %d, %d epochs -> %s\n",
+                train_frames.size(), val_frames.size(), rpn || batch_given ? o->rpn_train.batch : 32, o->train.epochs, o->out.c_str());
     std::fflush(stdout);
-    const a3n::DatasetReader* val = val_data ? val_data.get() : (val_frames.empty() ? nullptr : &data);
-    task = a3n::MakeRpnTask(net, data, val, train_frames, val_frames, o->rpn_train);
 
     ProgressBar bar("train", "steps");
     const bool tty = isatty(STDERR_FILENO);
@@ -134,7 +165,7 @@ void AddTrainCommand(CLI::App& app, int& code) {
       }
     });
     bar.Finish();
-    std::printf("train rpn  done: %s (losses in %s)\n", o->out.c_str(), a3n::LossesCsv(o->out).c_str());
+    std::printf("train %s  done: %s (losses in %s)\n", o->network.c_str(), o->out.c_str(), a3n::LossesCsv(o->out).c_str());
     code = 0;
   });
 }

@@ -1,0 +1,193 @@
+#include "perception/a3n/grasp_net.h"
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <fstream>
+#include <stdexcept>
+
+#include "perception/point_cloud.h"
+
+namespace pomona::a3n {
+
+namespace nn = torch::nn;
+using torch::Tensor;
+
+std::string GraspConfig::ToJson() const {
+  return nlohmann::json{{"kind", "a3n_grasp"},
+                        {"fruit_points", fruit_points},
+                        {"env_points", env_points},
+                        {"features", features}}
+      .dump();
+}
+
+GraspConfig GraspConfig::FromJson(const std::string& text) {
+  GraspConfig c;
+  try {
+    const auto j = nlohmann::json::parse(text);
+    if (j.value("kind", "") != "a3n_grasp") throw std::invalid_argument("not an A3N grasp config");
+    c.fruit_points = j.at("fruit_points").get<int>();
+    c.env_points = j.at("env_points").get<int>();
+    c.features = j.at("features").get<int>();
+  } catch (const nlohmann::json::exception& e) {
+    throw std::invalid_argument(std::string("grasp config: ") + e.what());
+  }
+  c.Validate();
+  return c;
+}
+
+void GraspConfig::Validate() const {
+  if (fruit_points < 16 || fruit_points > 8192 || env_points < 16 || env_points > 8192 || features < 16 ||
+      features > 4096) {
+    throw std::invalid_argument("grasp config: point counts must lie in [16, 8192] and features in [16, 4096]");
+  }
+}
+
+namespace {
+
+nn::Sequential SharedMlp(std::vector<int64_t> widths) {
+  nn::Sequential s;
+  for (size_t i = 1; i < widths.size(); ++i) {
+    s->push_back(nn::Conv1d(nn::Conv1dOptions(widths[i - 1], widths[i], 1)));
+    s->push_back(nn::BatchNorm1d(widths[i]));
+    s->push_back(nn::Functional(torch::relu));
+  }
+  return s;
+}
+
+nn::Sequential Fc(std::vector<int64_t> widths, int64_t out) {
+  nn::Sequential s;
+  for (size_t i = 1; i < widths.size(); ++i) {
+    s->push_back(nn::Linear(widths[i - 1], widths[i]));
+    s->push_back(nn::BatchNorm1d(widths[i]));
+    s->push_back(nn::Functional(torch::relu));
+  }
+  auto last = nn::Linear(widths.back(), out);
+  {
+    torch::NoGradGuard g;  // transform nets start at the identity
+    last->weight.zero_();
+    last->bias.zero_();
+  }
+  s->push_back(last);
+  return s;
+}
+
+// A transform net's k x k matrix: identity + the regressed residual.
+Tensor Transform(nn::Sequential& conv, nn::Sequential& fc, const Tensor& x, int64_t k) {
+  Tensor f = std::get<0>(conv->forward(x).max(2));
+  return fc->forward(f).view({-1, k, k}) + torch::eye(k, x.options()).unsqueeze(0);
+}
+
+}  // namespace
+
+PointNetImpl::PointNetImpl(int features) {
+  input_tnet_ = register_module("input_tnet", SharedMlp({3, 64, 128, 256}));
+  input_tnet_fc_ = register_module("input_tnet_fc", Fc({256, 128}, 9));
+  mlp1_ = register_module("mlp1", SharedMlp({3, 64}));
+  feature_tnet_ = register_module("feature_tnet", SharedMlp({64, 64, 128, 256}));
+  feature_tnet_fc_ = register_module("feature_tnet_fc", Fc({256, 128}, 64 * 64));
+  mlp2_ = register_module("mlp2", SharedMlp({64, 128, features}));
+}
+
+Tensor PointNetImpl::forward(Tensor x, Tensor* transform) {
+  const Tensor t3 = Transform(input_tnet_, input_tnet_fc_, x, 3);
+  x = mlp1_->forward(torch::bmm(t3.transpose(1, 2), x));
+  const Tensor t64 = Transform(feature_tnet_, feature_tnet_fc_, x, 64);
+  x = torch::bmm(t64.transpose(1, 2), x);
+  if (transform) *transform = t64;
+  return std::get<0>(mlp2_->forward(x).max(2));
+}
+
+GraspNetImpl::GraspNetImpl(const GraspConfig& config) : config_(config) {
+  config_.Validate();
+  fruit_net_ = register_module("fruit_net", PointNet(config_.features));
+  env_net_ = register_module("env_net", PointNet(config_.features));
+  head_ = nn::Sequential(nn::Linear(2 * config_.features, 256), nn::BatchNorm1d(256), nn::Functional(torch::relu),
+                         nn::Linear(256, 128), nn::BatchNorm1d(128), nn::Functional(torch::relu),
+                         nn::Linear(128, 6));
+  register_module("head", head_);
+}
+
+GraspOutput GraspNetImpl::forward(Tensor fruit, Tensor env) {
+  GraspOutput out;
+  Tensor tf, te;
+  const Tensor f = torch::cat({fruit_net_->forward(fruit, &tf), env_net_->forward(env, &te)}, 1);
+  const Tensor y = head_->forward(f);
+  out.centre_cm = y.narrow(1, 0, 3);
+  out.euler = torch::tanh(y.narrow(1, 3, 3)) * (M_PI / 4.0);
+  out.feature_transforms = torch::stack({tf, te});
+  return out;
+}
+
+namespace {
+
+// `n` of `points` (camera frame, m) relative to `c`, in dm, as a [3, n] tensor.
+Tensor Sample(const Points& points, const Eigen::Vector3d& c, int n, Rng* rng) {
+  Tensor t = torch::empty({3, n});
+  auto a = t.accessor<float, 2>();
+  const int have = static_cast<int>(points.size());
+  for (int i = 0; i < n; ++i) {
+    Eigen::Vector3d p = c;
+    if (have > 0) {
+      const int j = rng ? rng->UniformInt(0, have - 1) : static_cast<int>(static_cast<int64_t>(i) * have / n);
+      p = points[static_cast<size_t>(j)];
+    }
+    for (int k = 0; k < 3; ++k) a[k][i] = static_cast<float>((p[k] - c[k]) * 10.0);
+  }
+  return t;
+}
+
+}  // namespace
+
+GraspPoints PrepareGraspPoints(const std::vector<Eigen::Vector3d>& fruit_C, const std::vector<Eigen::Vector3d>& env_C,
+                               const GraspConfig& config, Rng* rng) {
+  GraspPoints g;
+  const Points fruit = VoxelDownsample(fruit_C, 0.005);
+  if (fruit.size() < 10) return g;
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (const auto& p : fruit) c += p;
+  g.centroid_C = c / static_cast<double>(fruit.size());
+  g.fruit = Sample(fruit, g.centroid_C, config.fruit_points, rng);
+  g.env = Sample(VoxelDownsample(env_C, 0.005), g.centroid_C, config.env_points, rng);
+  return g;
+}
+
+GraspLosses ComputeGraspLosses(const GraspOutput& out, const Tensor& centre_cm, const Tensor& euler) {
+  GraspLosses l;
+  l.centre = torch::smooth_l1_loss(out.centre_cm, centre_cm);
+  l.orientation = torch::smooth_l1_loss(out.euler, euler);
+  const Tensor t = out.feature_transforms.flatten(0, 1);  // [2B, 64, 64]
+  const Tensor ortho = (torch::bmm(t, t.transpose(1, 2)) - torch::eye(64).unsqueeze(0)).pow(2).sum({1, 2}).mean();
+  l.total = 1.0 * l.centre + 2.0 * l.orientation + 1e-3 * ortho;
+  return l;
+}
+
+Eigen::Vector3d ApproachFromEuler(double alpha, double beta) {
+  return {std::sin(beta), -std::sin(alpha) * std::cos(beta), std::cos(alpha) * std::cos(beta)};
+}
+
+void SaveGrasp(GraspNet& net, const std::string& path) {
+  torch::serialize::OutputArchive archive;
+  net->save(archive);
+  archive.write("a3n_config", c10::IValue(net->config().ToJson()));
+  archive.save_to(path + ".tmp");
+  if (std::rename((path + ".tmp").c_str(), path.c_str()) != 0) throw std::runtime_error("cannot write " + path);
+}
+
+GraspNet LoadGrasp(const std::string& path) {
+  if (!std::ifstream(path).good()) throw std::runtime_error("model file not found: " + path);
+  try {
+    torch::serialize::InputArchive archive;
+    archive.load_from(path);
+    c10::IValue config;
+    if (!archive.try_read("a3n_config", config) || !config.isString()) throw std::runtime_error("no A3N config inside");
+    GraspNet net(GraspConfig::FromJson(config.toStringRef()));
+    net->load(archive);
+    net->eval();
+    return net;
+  } catch (const std::exception& e) {
+    throw std::runtime_error("model file " + path + " is not a usable A3N grasp model: " + e.what());
+  }
+}
+
+}  // namespace pomona::a3n

@@ -1,0 +1,92 @@
+#pragma once
+
+// A3N's geometry-aware grasp estimator: two PointNet subnets, one on the fruit's points and one
+// on the non-fruit points within 0.3 m of it. Each: a 3 x 3 input transform net, a shared MLP to
+// 64, a 64 x 64 feature transform net, two more shared layers to m (256), max-pool. The two
+// 256-vectors are concatenated (512) -> three fully connected layers -> the fruit centre's offset
+// from the fruit points' centroid (x, y, z, in cm, camera axes) and the grasp orientation as the
+// paper's Euler angles (alpha, beta, gamma) limited to [-pi/4, pi/4] by a scaled tanh.
+//
+// Inputs are in the camera's axes, centred at the fruit points' centroid, in decimetres;
+// both sets are voxel-resampled (5 mm) and then sampled to a fixed count.
+
+#include <torch/torch.h>
+
+#include <Eigen/Core>
+#include <array>
+#include <string>
+#include <vector>
+
+#include "common/rng.h"
+
+namespace pomona::a3n {
+
+struct GraspConfig {
+  int fruit_points = 256;
+  int env_points = 256;
+  int features = 256;  // m
+
+  std::string ToJson() const;
+  static GraspConfig FromJson(const std::string& text);  // throws std::invalid_argument
+  void Validate() const;
+};
+
+struct GraspOutput {
+  torch::Tensor centre_cm;  // [B, 3] offset of the centre from the fruit centroid, cm
+  torch::Tensor euler;      // [B, 3] rad, in [-pi/4, pi/4]
+  torch::Tensor feature_transforms;  // [2, B, 64, 64], for the orthogonality regulariser
+};
+
+class PointNetImpl : public torch::nn::Module {
+ public:
+  explicit PointNetImpl(int features);
+  // points [B, 3, N] -> global feature [B, m]; `transform` gets the 64 x 64 feature transform.
+  torch::Tensor forward(torch::Tensor points, torch::Tensor* transform = nullptr);
+
+ private:
+  torch::nn::Sequential input_tnet_{nullptr}, input_tnet_fc_{nullptr}, feature_tnet_{nullptr},
+      feature_tnet_fc_{nullptr}, mlp1_{nullptr}, mlp2_{nullptr};
+};
+TORCH_MODULE(PointNet);
+
+class GraspNetImpl : public torch::nn::Module {
+ public:
+  explicit GraspNetImpl(const GraspConfig& config);
+  GraspOutput forward(torch::Tensor fruit, torch::Tensor env);  // [B, 3, Nf], [B, 3, Ne]
+  const GraspConfig& config() const { return config_; }
+
+ private:
+  GraspConfig config_;
+  PointNet fruit_net_{nullptr}, env_net_{nullptr};
+  torch::nn::Sequential head_{nullptr};
+};
+TORCH_MODULE(GraspNet);
+
+// One fruit, ready for the network: both point sets in the local frame (camera axes, origin at
+// the fruit points' centroid), decimetres, [3, N].
+struct GraspPoints {
+  torch::Tensor fruit, env;
+  Eigen::Vector3d centroid_C = Eigen::Vector3d::Zero();  // m
+};
+
+// Camera-frame points (m) -> network input. With `rng`, the resampling is random (training);
+// without, evenly strided (deterministic). Returns an undefined `fruit` when there are fewer
+// than 10 fruit points. With no environment points at all, the env set is the centroid repeated.
+GraspPoints PrepareGraspPoints(const std::vector<Eigen::Vector3d>& fruit_C,
+                               const std::vector<Eigen::Vector3d>& env_C, const GraspConfig& config,
+                               Rng* rng = nullptr);
+
+// Smooth-L1 losses: centre (cm) weight 1.0, orientation (rad) weight 2.0, plus 1e-3 of the
+// feature transforms' distance from orthogonal.
+struct GraspLosses {
+  torch::Tensor total, centre, orientation;
+};
+GraspLosses ComputeGraspLosses(const GraspOutput& out, const torch::Tensor& centre_cm, const torch::Tensor& euler);
+
+// The approach (unit, camera frame) of the paper's Euler angles: Rx(alpha) Ry(beta) z.
+Eigen::Vector3d ApproachFromEuler(double alpha, double beta);
+
+void SaveGrasp(GraspNet& net, const std::string& path);
+GraspNet LoadGrasp(const std::string& path);  // throws std::runtime_error naming the file
+
+}  // namespace pomona::a3n

@@ -1,0 +1,160 @@
+#include "perception/a3n/grasp_train.h"
+
+#include <algorithm>
+
+#include "perception/point_cloud.h"
+
+namespace pomona::a3n {
+
+std::vector<GraspSample> ExtractGraspSamples(const DatasetReader& data, const std::vector<int>& frames, int min_points,
+                                             const std::function<void(int, int)>& progress) {
+  std::vector<GraspSample> out;
+  int done = 0;
+  for (int index : frames) {
+    const RgbdFrame f = data.LoadFrame(index);
+    const FrameLabel& label = data.Label(index);
+    const Eigen::Isometry3d X_CW = f.X_WC.inverse();
+    // Every non-fruit, non-sky depth pixel once, camera frame.
+    std::vector<int> env_pixels;
+    for (int i = 0; i < f.rgb.width * f.rgb.height; ++i) {
+      const std::uint16_t id = f.instances.data[static_cast<size_t>(i)];
+      if (id > instance::kMaxFruit && f.depth.data[static_cast<size_t>(i)] > 0) env_pixels.push_back(i);
+    }
+    Points env_C = BackProject(f, env_pixels);
+    for (auto& p : env_C) p = X_CW * p;
+    std::vector<std::vector<int>> fruit_pixels(instance::kMaxFruit + 1);
+    for (int i = 0; i < f.rgb.width * f.rgb.height; ++i) {
+      const std::uint16_t id = f.instances.data[static_cast<size_t>(i)];
+      if (id >= 1 && id <= instance::kMaxFruit) fruit_pixels[id].push_back(i);
+    }
+    for (const FruitLabel& fl : label.fruits) {
+      Points fruit = BackProject(f, fruit_pixels[static_cast<size_t>(fl.id)]);
+      if (static_cast<int>(fruit.size()) < min_points) continue;
+      GraspSample s;
+      for (auto& p : fruit) p = X_CW * p;
+      s.fruit_C = VoxelDownsample(fruit, 0.005);
+      if (s.fruit_C.size() < 10) continue;
+      Eigen::Vector3d c = Eigen::Vector3d::Zero();
+      for (const auto& p : s.fruit_C) c += p;
+      c /= static_cast<double>(s.fruit_C.size());
+      s.env_C = VoxelDownsample(Neighbourhood(env_C, c, 0.3), 0.005);
+      s.centre_C = fl.centre_C;
+      s.euler = fl.euler;
+      s.distance_m = fl.distance_m;
+      out.push_back(std::move(s));
+    }
+    if (progress) progress(++done, static_cast<int>(frames.size()));
+  }
+  return out;
+}
+
+std::vector<Eigen::Vector3d> Degrade(const std::vector<Eigen::Vector3d>& fruit, double missing, double outliers,
+                                     Rng& rng) {
+  std::vector<Eigen::Vector3d> kept;
+  for (const auto& p : fruit)
+    if (!rng.Bernoulli(missing)) kept.push_back(p);
+  if (kept.empty() || outliers <= 0) return kept;
+  Eigen::Vector3d lo = kept[0], hi = kept[0];
+  for (const auto& p : kept) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  lo.array() -= 0.03;
+  hi.array() += 0.03;
+  for (auto& p : kept) {
+    if (rng.Bernoulli(outliers)) {
+      for (int k = 0; k < 3; ++k) p[k] = rng.Uniform(lo[k], hi[k]);
+    }
+  }
+  return kept;
+}
+
+namespace {
+
+class GraspTask : public TrainingTask {
+ public:
+  GraspTask(GraspNet net, std::vector<GraspSample> train, std::vector<GraspSample> val, const GraspTrainOptions& o)
+      : net_(std::move(net)), train_(std::move(train)), val_(std::move(val)), o_(o) {
+    if (val_.size() > static_cast<size_t>(o_.val_samples)) val_.resize(static_cast<size_t>(o_.val_samples));
+  }
+  torch::nn::Module& Model() override { return *net_; }
+  int64_t StepsPerEpoch() const override { return static_cast<int64_t>(train_.size()) / o_.batch; }
+
+  std::pair<torch::Tensor, LossTerms> Step(int epoch, int64_t step) override {
+    if (epoch != order_epoch_) {
+      order_.resize(train_.size());
+      for (size_t i = 0; i < order_.size(); ++i) order_[i] = i;
+      Rng rng(o_.seed ^ (0x9e3779b97f4a7c15ULL * static_cast<std::uint64_t>(epoch + 1)), "grasp_order");
+      for (size_t i = order_.size(); i > 1; --i)
+        std::swap(order_[i - 1], order_[static_cast<size_t>(rng.UniformInt(0, static_cast<int>(i) - 1))]);
+      order_epoch_ = epoch;
+    }
+    Rng rng(o_.seed + 1000003ULL * static_cast<std::uint64_t>(epoch) + static_cast<std::uint64_t>(step), "grasp_augment");
+    std::vector<const GraspSample*> batch;
+    for (int b = 0; b < o_.batch; ++b) batch.push_back(&train_[order_[static_cast<size_t>(step * o_.batch + b)]]);
+    const auto l = Losses(batch, &rng);
+    return {l.total, Terms(l)};
+  }
+
+  LossTerms Validate() override {
+    if (val_.empty()) return {};
+    torch::NoGradGuard guard;
+    std::vector<double> sum(3, 0.0);
+    LossTerms t;
+    size_t n = 0;
+    for (size_t i = 0; i < val_.size(); i += static_cast<size_t>(o_.batch)) {
+      std::vector<const GraspSample*> batch;
+      for (size_t j = i; j < std::min(val_.size(), i + static_cast<size_t>(o_.batch)); ++j) batch.push_back(&val_[j]);
+      t = Terms(Losses(batch, nullptr));
+      for (size_t k = 0; k < 3; ++k) sum[k] += t[k].second * batch.size();
+      n += batch.size();
+    }
+    for (size_t k = 0; k < 3; ++k) t[k].second = sum[k] / n;
+    return t;
+  }
+
+  void SaveModel(const std::string& path) override { SaveGrasp(net_, path); }
+
+ private:
+  static LossTerms Terms(const GraspLosses& l) {
+    return {{"total", l.total.item<double>()},
+            {"centre", l.centre.item<double>()},
+            {"orientation", l.orientation.item<double>()}};
+  }
+
+  GraspLosses Losses(const std::vector<const GraspSample*>& batch, Rng* rng) {
+    std::vector<torch::Tensor> fruit, env, centre, euler;
+    for (const GraspSample* s : batch) {
+      std::vector<Eigen::Vector3d> f = s->fruit_C;
+      if (rng) {
+        const double sigma = rng->Uniform(0.0, 0.003);
+        for (auto& p : f) p += Eigen::Vector3d(rng->Normal(0, sigma), rng->Normal(0, sigma), rng->Normal(0, sigma));
+        const double missing = rng->Bernoulli(0.5) ? rng->Uniform(0.0, 0.4) : 0.0;
+        const double outliers = rng->Bernoulli(0.3) ? rng->Uniform(0.0, 0.4) : 0.0;
+        f = Degrade(f, missing, outliers, *rng);
+      }
+      GraspPoints g = PrepareGraspPoints(f, s->env_C, net_->config(), rng);
+      if (!g.fruit.defined()) g = PrepareGraspPoints(s->fruit_C, s->env_C, net_->config(), rng);  // too few left
+      fruit.push_back(g.fruit);
+      env.push_back(g.env);
+      const Eigen::Vector3d d = (s->centre_C - g.centroid_C) * 100.0;
+      centre.push_back(torch::tensor({static_cast<float>(d.x()), static_cast<float>(d.y()), static_cast<float>(d.z())}));
+      euler.push_back(torch::tensor({static_cast<float>(s->euler[0]), static_cast<float>(s->euler[1]),
+                                     static_cast<float>(s->euler[2])}));
+    }
+    const GraspOutput out = net_->forward(torch::stack(fruit), torch::stack(env));
+    return ComputeGraspLosses(out, torch::stack(centre), torch::stack(euler));
+  }
+
+  GraspNet net_;
+  std::vector<GraspSample> train_, val_;
+  std::vector<size_t> order_;
+  int order_epoch_ = -1;
+  GraspTrainOptions o_;
+};
+
+}  // namespace
+
+std::unique_ptr<TrainingTask> MakeGraspTask(GraspNet net, std::vector<GraspSample> train, std::vector<GraspSample> val,
+                                            const GraspTrainOptions& options) {
+  return std::make_unique<GraspTask>(std::move(net), std::move(train), std::move(val), options);
+}
+
+}  // namespace pomona::a3n

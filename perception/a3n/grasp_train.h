@@ -1,0 +1,46 @@
+#pragma once
+
+// Training the grasp network on a Pomona dataset: per labelled fruit, its mask's depth points
+// and the non-fruit depth points within 0.3 m (camera frame, 5 mm voxels), with the true centre
+// and Euler angles. Augmentation: extra depth noise (0 - 3 mm), random removal of up to 40 % of
+// the fruit points, up to 40 % of them replaced by outliers around the fruit.
+
+#include <Eigen/Core>
+#include <array>
+#include <memory>
+#include <vector>
+
+#include "perception/a3n/dataset.h"
+#include "perception/a3n/grasp_net.h"
+#include "perception/a3n/training.h"
+
+namespace pomona::a3n {
+
+struct GraspSample {
+  std::vector<Eigen::Vector3d> fruit_C, env_C;  // m, camera frame
+  Eigen::Vector3d centre_C = Eigen::Vector3d::Zero();
+  std::array<double, 3> euler{0, 0, 0};
+  double distance_m = 0.0;
+};
+
+// The samples of the given frames (fruit with at least `min_points` depth pixels); `progress`
+// after each frame.
+std::vector<GraspSample> ExtractGraspSamples(const DatasetReader& data, const std::vector<int>& frames,
+                                             int min_points = 30,
+                                             const std::function<void(int, int)>& progress = {});
+
+// Removes `missing` of the fruit points and replaces `outliers` of the rest by points uniform in
+// the fruit points' bounding box grown by 3 cm (fractions in [0, 1)); deterministic in `rng`.
+std::vector<Eigen::Vector3d> Degrade(const std::vector<Eigen::Vector3d>& fruit, double missing, double outliers,
+                                     Rng& rng);
+
+struct GraspTrainOptions {
+  int batch = 32;
+  std::uint64_t seed = 1;
+  int val_samples = 1024;
+};
+
+std::unique_ptr<TrainingTask> MakeGraspTask(GraspNet net, std::vector<GraspSample> train, std::vector<GraspSample> val,
+                                            const GraspTrainOptions& options);
+
+}  // namespace pomona::a3n

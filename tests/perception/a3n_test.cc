@@ -1,0 +1,310 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "common/grasp_geometry.h"
+#include "perception/a3n/grasp_net.h"
+#include "perception/a3n/rpn_net.h"
+#include "perception/a3n/training.h"
+
+namespace pomona::a3n {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path TempDir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("pomona_a3n_test_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+TEST(A3nBoxesTest, IouEncodeDecodeAndFastNms) {
+  const torch::Tensor a = torch::tensor({0.f, 0.f, 10.f, 10.f}).view({1, 4});
+  const torch::Tensor b = torch::tensor({5.f, 0.f, 15.f, 10.f, 20.f, 20.f, 30.f, 30.f}).view({2, 4});
+  const torch::Tensor iou = BoxIou(a, b);
+  EXPECT_NEAR(iou[0][0].item<float>(), 50.0 / 150.0, 1e-6);
+  EXPECT_NEAR(iou[0][1].item<float>(), 0.0, 1e-6);
+
+  const torch::Tensor anchors = torch::tensor({10.f, 10.f, 16.f, 16.f, 40.f, 30.f, 24.f, 24.f}).view({2, 4});
+  const torch::Tensor boxes = torch::tensor({3.f, 4.f, 19.f, 14.f, 30.f, 22.f, 52.f, 41.f}).view({2, 4});
+  const torch::Tensor back = DecodeBoxes(EncodeBoxes(boxes, anchors), anchors);
+  EXPECT_LT((back - boxes).abs().max().item<float>(), 1e-4);
+
+  // Boxes 0 and 1 overlap by IoU 0.82, 2 stands apart, 3 overlaps 0 by 0.43 and 1 by 0.54: 1 is
+  // suppressed by 0, and fast NMS still lets 1 suppress 3 (it uses the whole upper triangle).
+  const torch::Tensor nb = torch::tensor({0.f, 0.f, 10.f, 10.f,  1.f, 0.f, 11.f, 10.f,  50.f, 50.f, 60.f, 60.f,
+                                          4.f, 0.f, 14.f, 10.f})
+                               .view({4, 4});
+  const torch::Tensor scores = torch::tensor({0.9f, 0.8f, 0.7f, 0.6f});
+  const torch::Tensor keep = FastNms(nb, scores, 0.5);
+  ASSERT_EQ(keep.size(0), 2);
+  EXPECT_EQ(keep[0].item<int64_t>(), 0);
+  EXPECT_EQ(keep[1].item<int64_t>(), 2);
+  // Scores out of order: the best comes first.
+  const torch::Tensor keep2 = FastNms(nb, torch::tensor({0.1f, 0.8f, 0.7f, 0.05f}), 0.5);
+  ASSERT_EQ(keep2.size(0), 2);
+  EXPECT_EQ(keep2[0].item<int64_t>(), 1);
+  EXPECT_EQ(keep2[1].item<int64_t>(), 2);
+}
+
+TEST(A3nMasksTest, AssemblyIsSigmoidOfPrototypesTimesCoefficientsCroppedByTheBox) {
+  // Two prototypes on a 4 x 6 grid: p0 = column index, p1 = 1.
+  torch::Tensor protos = torch::zeros({4, 6, 2});
+  for (int x = 0; x < 6; ++x) protos.select(1, x).select(1, 0).fill_(static_cast<float>(x));
+  protos.select(2, 1).fill_(1.0);
+  const torch::Tensor coeffs = torch::tensor({1.f, -2.f, 0.f, 0.f}).view({2, 2});
+  const torch::Tensor boxes = torch::tensor({1.f, 0.f, 4.f, 3.f, 0.f, 0.f, 6.f, 4.f}).view({2, 4});
+  const torch::Tensor m = AssembleMasks(protos, coeffs, boxes);
+  ASSERT_EQ(m.sizes(), (std::vector<int64_t>{2, 4, 6}));
+  for (int y = 0; y < 4; ++y) {
+    for (int x = 0; x < 6; ++x) {
+      const bool inside = x >= 1 && x < 4 && y < 3;  // pixel centres x + 0.5 in [1, 4), y + 0.5 in [0, 3)
+      const double want = inside ? 1.0 / (1.0 + std::exp(-(x - 2.0))) : 0.0;
+      EXPECT_NEAR(m[0][y][x].item<float>(), want, 1e-6) << x << "," << y;
+      EXPECT_NEAR(m[1][y][x].item<float>(), 0.5, 1e-6);  // zero coefficients: 0.5 over the whole box
+    }
+  }
+}
+
+// An output that matches one ground-truth box on anchor 0 exactly: confidence, box and class
+// losses vanish; the mask loss is the known squared error.
+TEST(A3nLossTest, KnownInputsGiveKnownLosses) {
+  const torch::Tensor anchors = torch::tensor({20.f, 20.f, 16.f, 16.f, 60.f, 60.f, 16.f, 16.f, 100.f, 100.f, 16.f, 16.f,
+                                               140.f, 140.f, 16.f, 16.f})
+                                    .view({4, 4});
+  RpnOutput out;
+  out.conf = torch::tensor({30.f, -30.f, -30.f, -30.f}).view({1, 4});
+  out.boxes = torch::zeros({1, 4, 4});
+  out.classes = torch::full({1, 4, 1}, 30.f);
+  out.coeffs = torch::zeros({1, 4, 1});      // mask = sigmoid(0) = 0.5 everywhere in the box
+  out.protos = torch::ones({1, 40, 40, 1});  // 160 px input, stride 4
+  RpnTarget t;
+  t.boxes = torch::tensor({12.f, 12.f, 28.f, 28.f}).view({1, 4});
+  t.labels = torch::zeros({1}, torch::kLong);
+  t.masks = torch::zeros({1, 40, 40});
+  t.masks[0].narrow(0, 3, 4).narrow(1, 3, 2).fill_(1.0);  // half the 4 x 4 box cells are fruit
+  const RpnLosses l = ComputeLosses(out, anchors, {t});
+  EXPECT_LT(l.conf.item<float>(), 1e-9);
+  EXPECT_LT(l.box.item<float>(), 1e-9);
+  EXPECT_LT(l.cls.item<float>(), 1e-9);
+  EXPECT_NEAR(l.mask.item<float>(), 0.25, 1e-6);  // (0.5 - 1)^2 and (0.5 - 0)^2 alike, per box cell
+  EXPECT_NEAR(l.total.item<float>(), 2.5 * 0.25, 1e-5);
+
+  // A confident miss costs: the matched anchor says "no fruit", an empty one says "fruit".
+  out.conf = torch::tensor({-2.f, 2.f, -30.f, -30.f}).view({1, 4});
+  const RpnLosses bad = ComputeLosses(out, anchors, {t});
+  // Positive: -log(sigmoid(-2)); hard negatives (3 per positive): anchor 1 and two at -30.
+  const double want = std::log1p(std::exp(2.0)) + std::log1p(std::exp(2.0)) + 2 * std::log1p(std::exp(-30.0));
+  EXPECT_NEAR(bad.conf.item<float>(), want, 1e-4);
+  // A shifted box: the smooth-L1 of its encoded offset.
+  out.boxes = torch::zeros({1, 4, 4});
+  out.boxes[0][0][0] = 0.5;  // 0.5 * 0.1 * 16 = 0.8 px off in x; smooth-L1(0.5) = 0.125
+  EXPECT_NEAR(ComputeLosses(out, anchors, {t}).box.item<float>(), 0.125, 1e-6);
+}
+
+// A tiny net on a synthetic scene (two red discs on green) learns: the loss falls.
+TEST(A3nTrainingTest, AFewStepsOfTheRpnLowerItsLoss) {
+  torch::manual_seed(3);
+  RpnConfig c;
+  c.width = 0.35;
+  c.input_size = 64;
+  c.prototypes = 4;
+  c.neck_channels = 16;
+  RpnNet net(c);
+  torch::Tensor img = torch::zeros({64, 64, 3}, torch::kUInt8);
+  img.select(2, 1).fill_(150);
+  RpnTarget t;
+  t.boxes = torch::tensor({8.f, 10.f, 24.f, 26.f, 36.f, 30.f, 56.f, 50.f}).view({2, 4});
+  t.labels = torch::zeros({2}, torch::kLong);
+  t.masks = torch::zeros({2, 16, 16});
+  for (int y = 0; y < 64; ++y) {
+    for (int x = 0; x < 64; ++x) {
+      for (int k = 0; k < 2; ++k) {
+        const float cx = (t.boxes[k][0].item<float>() + t.boxes[k][2].item<float>()) / 2;
+        const float cy = (t.boxes[k][1].item<float>() + t.boxes[k][3].item<float>()) / 2;
+        const float r = (t.boxes[k][2].item<float>() - t.boxes[k][0].item<float>()) / 2;
+        if ((x + 0.5 - cx) * (x + 0.5 - cx) + (y + 0.5 - cy) * (y + 0.5 - cy) < r * r) {
+          img[y][x] = torch::tensor({200, 30, 30}, torch::kUInt8);
+          t.masks[k][y / 4][x / 4] = 1.0;
+        }
+      }
+    }
+  }
+  const torch::Tensor batch = torch::stack({Normalise(img), Normalise(img)});
+  torch::optim::Adam optim(net->parameters(), torch::optim::AdamOptions(1e-3));
+  double first = 0, last = 0;
+  for (int i = 0; i < 40; ++i) {
+    const RpnLosses l = ComputeLosses(net->forward(batch), net->anchors(), {t, t});
+    optim.zero_grad();
+    l.total.backward();
+    optim.step();
+    (i == 0 ? first : last) = l.total.item<double>();
+  }
+  EXPECT_LT(last, 0.5 * first) << "first " << first << " last " << last;
+}
+
+TEST(A3nModelFileTest, SaveLoadRoundTripsAndBadFilesAreNamed) {
+  const fs::path d = TempDir("files");
+  RpnConfig c;
+  c.width = 0.35;
+  c.input_size = 64;
+  c.neck_channels = 16;
+  c.proto_source = "c3";
+  torch::manual_seed(5);
+  RpnNet net(c);
+  net->eval();
+  const std::string path = (d / "rpn.pt").string();
+  SaveRpn(net, path);
+  RpnNet back = LoadRpn(path);
+  EXPECT_EQ(back->config().proto_source, "c3");
+  torch::NoGradGuard guard;
+  const torch::Tensor x = torch::randn({1, 3, 64, 64});
+  EXPECT_TRUE(torch::allclose(net->forward(x).protos, back->forward(x).protos));
+
+  GraspConfig gc;
+  gc.fruit_points = gc.env_points = 32;
+  GraspNet g(gc);
+  g->eval();
+  const std::string gpath = (d / "grasp.pt").string();
+  SaveGrasp(g, gpath);
+  GraspNet gback = LoadGrasp(gpath);
+  const torch::Tensor f = torch::randn({2, 3, 32}), e = torch::randn({2, 3, 32});
+  EXPECT_TRUE(torch::allclose(g->forward(f, e).euler, gback->forward(f, e).euler));
+
+  std::ofstream(d / "corrupt.pt") << "not a model";
+  try {
+    LoadRpn((d / "corrupt.pt").string());
+    FAIL() << "a corrupt file loaded";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("corrupt.pt"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(LoadRpn((d / "missing.pt").string()), std::runtime_error);
+  EXPECT_THROW(LoadRpn(gpath), std::runtime_error);  // a grasp model is not an RPN
+}
+
+TEST(A3nGraspTest, EulerAnglesRoundTripAndTheOutputIsLimited) {
+  for (double alpha : {-0.7, -0.2, 0.0, 0.3, 0.78}) {
+    for (double beta : {-0.6, 0.0, 0.5}) {
+      const Eigen::Vector3d a = ApproachFromEuler(alpha, beta);
+      EXPECT_NEAR(a.norm(), 1.0, 1e-12);
+      const auto e = ApproachEuler(a);
+      EXPECT_NEAR(e[0], alpha, 1e-9);
+      EXPECT_NEAR(e[1], beta, 1e-9);
+    }
+  }
+  GraspConfig gc;
+  gc.fruit_points = gc.env_points = 32;
+  torch::manual_seed(2);
+  GraspNet g(gc);
+  g->eval();
+  torch::NoGradGuard guard;
+  const GraspOutput out = g->forward(torch::randn({4, 3, 32}) * 100, torch::randn({4, 3, 32}) * 100);
+  EXPECT_LE(out.euler.abs().max().item<float>(), M_PI / 4 + 1e-6);
+  ASSERT_EQ(out.centre_cm.sizes(), (std::vector<int64_t>{4, 3}));
+}
+
+// Points of spheres seen from the camera: the centre lies behind the visible cap by a known
+// offset; a few steps of the grasp net reduce the error.
+TEST(A3nGraspTest, AFewStepsOfTheGraspNetLowerItsLoss) {
+  GraspConfig gc;
+  gc.fruit_points = gc.env_points = 64;
+  torch::manual_seed(4);
+  GraspNet g(gc);
+  Rng rng(11);
+  std::vector<torch::Tensor> fruit, env, centre, euler;
+  for (int i = 0; i < 32; ++i) {
+    const Eigen::Vector3d c(rng.Uniform(-0.2, 0.2), rng.Uniform(-0.2, 0.2), rng.Uniform(0.4, 0.8));
+    const double r = rng.Uniform(0.035, 0.045);
+    std::vector<Eigen::Vector3d> pts, obst;
+    for (int k = 0; k < 300; ++k) {
+      Eigen::Vector3d d(rng.Normal(), rng.Normal(), rng.Normal());
+      d.normalize();
+      if (d.z() > 0) d.z() = -d.z();  // the half facing the camera
+      pts.push_back(c + r * d);
+      obst.push_back(c + Eigen::Vector3d(rng.Uniform(-0.2, 0.2), rng.Uniform(-0.2, 0.2), 0.1));
+    }
+    const GraspPoints p = PrepareGraspPoints(pts, obst, gc, &rng);
+    fruit.push_back(p.fruit);
+    env.push_back(p.env);
+    const Eigen::Vector3d off = (c - p.centroid_C) * 100.0;
+    centre.push_back(torch::tensor({static_cast<float>(off.x()), static_cast<float>(off.y()), static_cast<float>(off.z())}));
+    euler.push_back(torch::tensor({0.1f, -0.2f, 0.f}));
+  }
+  const torch::Tensor F = torch::stack(fruit), E = torch::stack(env), C = torch::stack(centre), A = torch::stack(euler);
+  torch::optim::Adam optim(g->parameters(), torch::optim::AdamOptions(1e-3));
+  double first = 0, last = 0;
+  for (int i = 0; i < 30; ++i) {
+    const GraspLosses l = ComputeGraspLosses(g->forward(F, E), C, A);
+    optim.zero_grad();
+    l.total.backward();
+    optim.step();
+    (i == 0 ? first : last) = l.total.item<double>();
+  }
+  EXPECT_LT(last, 0.5 * first) << "first " << first << " last " << last;
+}
+
+// A toy task: y = 2x + 1 by one linear unit, batches a function of (epoch, step).
+class LineTask : public TrainingTask {
+ public:
+  LineTask() : lin_(1, 1) {}
+  torch::nn::Module& Model() override { return *lin_; }
+  int64_t StepsPerEpoch() const override { return 5; }
+  std::pair<torch::Tensor, LossTerms> Step(int epoch, int64_t step) override {
+    const torch::Tensor x = torch::linspace(-1, 1, 8).view({8, 1}) * (1 + 0.1 * epoch) + 0.01 * step;
+    const torch::Tensor l = (lin_->forward(x) - (2 * x + 1)).pow(2).mean();
+    return {l, {{"total", l.item<double>()}}};
+  }
+  LossTerms Validate() override { return {{"total", Step(0, 0).first.item<double>()}}; }
+  void SaveModel(const std::string& path) override {
+    torch::serialize::OutputArchive a;
+    lin_->save(a);
+    a.save_to(path);
+  }
+  torch::nn::Linear lin_;
+};
+
+TEST(A3nTrainingTest, ResumingGivesTheSameWeightsAsOneRunAndAnOldCheckpointIsNeverOverwritten) {
+  const fs::path d = TempDir("resume");
+  torch::manual_seed(1);
+  LineTask whole;
+  const double before = whole.Validate()[0].second;
+  TrainOptions o;
+  o.out = (d / "whole.pt").string();
+  o.epochs = 4;
+  o.lr = 0.05;
+  o.checkpoint_every = 2;
+  RunTraining(whole, o);
+  EXPECT_LT(whole.Validate()[0].second, 0.5 * before);
+
+  torch::manual_seed(1);
+  LineTask first;
+  TrainOptions o1 = o;
+  o1.out = (d / "split.pt").string();
+  o1.epochs = 2;
+  RunTraining(first, o1);
+  EXPECT_THROW(RunTraining(first, o1), std::invalid_argument);  // a checkpoint is there
+  torch::manual_seed(99);  // other initial weights: the checkpoint must replace them
+  LineTask second;
+  o1.epochs = 4;
+  o1.resume = true;
+  RunTraining(second, o1);
+  EXPECT_TRUE(torch::equal(whole.lin_->weight, second.lin_->weight));
+  EXPECT_TRUE(torch::equal(whole.lin_->bias, second.lin_->bias));
+
+  // The CSV: train rows every 2 steps and at each epoch's end, a val row after each epoch.
+  std::ifstream csv(LossesCsv(o1.out));
+  std::string line;
+  int train = 0, val = 0;
+  std::getline(csv, line);
+  EXPECT_EQ(line, "epoch,step,iteration,split,total");
+  while (std::getline(csv, line)) (line.find(",val,") != std::string::npos ? val : train)++;
+  EXPECT_EQ(train, 4 * 3);
+  EXPECT_EQ(val, 4);
+  EXPECT_TRUE(fs::exists(d / "split.losses.png"));
+}
+
+}  // namespace
+}  // namespace pomona::a3n
