@@ -299,6 +299,9 @@ struct PerceptionConfig {
   int min_pixels = 40;                   // smallest fruit blob that counts as a detection
   double oracle_centre_noise_m = 0.0;    // oracle: std dev added to each centre coordinate
   double oracle_angle_noise_deg = 0.0;   // oracle: std dev of the approach's tilt
+  std::string a3n_rpn_model;             // a3n: region proposal weights ("" = assets/models/a3n_rpn.pt)
+  std::string a3n_grasp_model;           // a3n: grasp weights ("" = assets/models/a3n_grasp.pt)
+  double a3n_score_threshold = 0.5;      // a3n: lowest detection confidence kept
 
   template <class V>
   void Visit(V& v) {
@@ -306,6 +309,9 @@ struct PerceptionConfig {
     v.Field("min_pixels", min_pixels, Range{1, 100000});
     v.Field("oracle_centre_noise_m", oracle_centre_noise_m, Range{0.0, 0.5});
     v.Field("oracle_angle_noise_deg", oracle_angle_noise_deg, Range{0.0, 90.0});
+    v.Field("a3n_rpn_model", a3n_rpn_model);
+    v.Field("a3n_grasp_model", a3n_grasp_model);
+    v.Field("a3n_score_threshold", a3n_score_threshold, Range{0.01, 0.99});
   }
 };
 

@@ -8,7 +8,9 @@ add_library(pomona_perception
   perception.cc
   point_cloud.cc
   workspace_map.cc
+  a3n/a3n_perception.cc
   a3n/dataset.cc
+  a3n/evaluation.cc
   a3n/grasp_train.cc
   a3n/grasp_net.cc
   a3n/rpn_net.cc

@@ -2,6 +2,8 @@
 
 #include <stdexcept>
 
+#include "perception/a3n/a3n_perception.h"
+
 namespace pomona {
 
 Perception MakePerception(const PerceptionConfig& c, std::uint64_t seed) {
@@ -12,9 +14,17 @@ Perception MakePerception(const PerceptionConfig& c, std::uint64_t seed) {
   } else if (c.kind == "classical") {
     p.detector = std::make_unique<ClassicalDetector>(c.min_pixels);
     p.estimator = std::make_unique<ClassicalGraspEstimator>();
+  } else if (c.kind == "a3n") {
+    const std::string rpn = c.a3n_rpn_model.empty() ? a3n::DefaultRpnModel() : c.a3n_rpn_model;
+    const std::string grasp = c.a3n_grasp_model.empty() ? a3n::DefaultGraspModel() : c.a3n_grasp_model;
+    try {
+      p.detector = std::make_unique<a3n::A3nDetector>(rpn, c.a3n_score_threshold, c.min_pixels);
+      p.estimator = std::make_unique<a3n::A3nGraspEstimator>(grasp);
+    } catch (const std::runtime_error& e) {
+      throw std::invalid_argument(std::string("perception.kind a3n: ") + e.what());
+    }
   } else {
-    throw std::invalid_argument("perception.kind: '" + c.kind +
-                                "' is not available in this build (use oracle or classical)");
+    throw std::invalid_argument("perception.kind: '" + c.kind + "' is unknown (use oracle, classical or a3n)");
   }
   return p;
 }

@@ -124,9 +124,21 @@ add_test(NAME cli.run.expect_unknown_key COMMAND ${EXPECT} 2 "the report has no 
 add_test(NAME cli.run.expect_malformed COMMAND ${EXPECT} 2 "expected KEY>=VALUE or KEY<=VALUE"
          ${POMONA} run ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml --expect success_rate=0.5
          --out ${CMAKE_CURRENT_BINARY_DIR}/cli_run_bad)
-add_test(NAME cli.run.a3n_unavailable COMMAND ${EXPECT} 2 "perception.kind: 'a3n' is not available"
+add_test(NAME cli.run.a3n_missing_weights COMMAND ${EXPECT} 2 "model file not found: ${DATA}/none.pt"
          ${POMONA} run ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml --set perception.kind=a3n
-         --out ${CMAKE_CURRENT_BINARY_DIR}/cli_run_bad)
+         --set perception.a3n_rpn_model=${DATA}/none.pt --out ${CMAKE_CURRENT_BINARY_DIR}/cli_run_bad)
+add_test(NAME cli.run.a3n_corrupt_weights COMMAND ${EXPECT} 2 "typo_key.yaml is not a usable A3N RPN model"
+         ${POMONA} run ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml --set perception.kind=a3n
+         --set perception.a3n_rpn_model=${DATA}/typo_key.yaml --out ${CMAKE_CURRENT_BINARY_DIR}/cli_run_bad)
+add_test(NAME cli.train.not_a_dataset COMMAND ${EXPECT} 2 "no dataset.json"
+         ${POMONA} train rpn --data ${DATA} --out ${CMAKE_CURRENT_BINARY_DIR}/cli_train/m.pt)
+add_test(NAME cli.train.bad_backbone COMMAND ${EXPECT} 2 "--backbone"
+         ${POMONA} train rpn --data ${DATA} --backbone vgg --out ${CMAKE_CURRENT_BINARY_DIR}/cli_train/m.pt)
+add_test(NAME cli.eval.corrupt_weights COMMAND ${EXPECT} 2 "typo_key.yaml is not a usable A3N RPN model"
+         ${POMONA} eval --data ${DATA} --methods a3n --grasp ${DATA}/typo_key.yaml
+         --rpn ${DATA}/typo_key.yaml --out ${CMAKE_CURRENT_BINARY_DIR}/cli_eval)
+add_test(NAME cli.train_and_eval COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/train_eval.sh
+         ${POMONA} ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml ${CMAKE_CURRENT_BINARY_DIR}/cli_train_eval)
 add_test(NAME cli.run.bad_strategy COMMAND ${EXPECT} 2 "strategy.kind"
          ${POMONA} run ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml --set strategy.kind=random
          --out ${CMAKE_CURRENT_BINARY_DIR}/cli_run_bad)
@@ -134,6 +146,7 @@ add_test(NAME cli.run.unwritable_out COMMAND ${EXPECT} 2 "cannot create output f
          ${POMONA} run ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml --out /proc/pomona_no_such_dir)
 
 # A3N networks (libtorch): boxes, NMS, masks, losses, a few training steps, model files, resume.
-add_executable(pomona_a3n_tests perception/a3n_test.cc)
-target_link_libraries(pomona_a3n_tests PRIVATE pomona::perception GTest::gtest_main)
+add_executable(pomona_a3n_tests perception/a3n_test.cc perception/a3n_eval_test.cc)
+target_compile_definitions(pomona_a3n_tests PRIVATE POMONA_SOURCE_DIR="${POMONA_SOURCE_DIR}")
+target_link_libraries(pomona_a3n_tests PRIVATE pomona::perception pomona::sim GTest::gtest_main)
 gtest_discover_tests(pomona_a3n_tests)

@@ -13,6 +13,7 @@ target_link_libraries(pomona_tools PUBLIC pomona::sim pomona::planning CLI11::CL
 
 add_executable(pomona
   cmd_dataset.cc
+  cmd_eval.cc
   cmd_orchard.cc
   cmd_pick.cc
   cmd_plan_bench.cc

@@ -13,5 +13,6 @@ void AddPickCommand(CLI::App& app, int& code);
 void AddPlanBenchCommand(CLI::App& app, int& code);
 void AddRunCommand(CLI::App& app, int& code);
 void AddTrainCommand(CLI::App& app, int& code);
+void AddEvalCommand(CLI::App& app, int& code);
 
 }  // namespace pomona

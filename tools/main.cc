@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   pomona::AddPickCommand(app, code);
   pomona::AddPlanBenchCommand(app, code);
   pomona::AddTrainCommand(app, code);
+  pomona::AddEvalCommand(app, code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

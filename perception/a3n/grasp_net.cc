@@ -185,6 +185,8 @@ GraspNet LoadGrasp(const std::string& path) {
     net->load(archive);
     net->eval();
     return net;
+  } catch (const c10::Error& e) {
+    throw std::runtime_error("model file " + path + " is not a usable A3N grasp model: " + e.what_without_backtrace());
   } catch (const std::exception& e) {
     throw std::runtime_error("model file " + path + " is not a usable A3N grasp model: " + e.what());
   }

@@ -14,11 +14,9 @@ std::vector<GraspSample> ExtractGraspSamples(const DatasetReader& data, const st
     const RgbdFrame f = data.LoadFrame(index);
     const FrameLabel& label = data.Label(index);
     const Eigen::Isometry3d X_CW = f.X_WC.inverse();
-    // Every non-fruit, non-sky depth pixel once, camera frame.
     std::vector<int> env_pixels;
     for (int i = 0; i < f.rgb.width * f.rgb.height; ++i) {
-      const std::uint16_t id = f.instances.data[static_cast<size_t>(i)];
-      if (id > instance::kMaxFruit && f.depth.data[static_cast<size_t>(i)] > 0) env_pixels.push_back(i);
+      if (IsGraspObstacle(f, i)) env_pixels.push_back(i);
     }
     Points env_C = BackProject(f, env_pixels);
     for (auto& p : env_C) p = X_CW * p;
@@ -46,24 +44,6 @@ std::vector<GraspSample> ExtractGraspSamples(const DatasetReader& data, const st
     if (progress) progress(++done, static_cast<int>(frames.size()));
   }
   return out;
-}
-
-std::vector<Eigen::Vector3d> Degrade(const std::vector<Eigen::Vector3d>& fruit, double missing, double outliers,
-                                     Rng& rng) {
-  std::vector<Eigen::Vector3d> kept;
-  for (const auto& p : fruit)
-    if (!rng.Bernoulli(missing)) kept.push_back(p);
-  if (kept.empty() || outliers <= 0) return kept;
-  Eigen::Vector3d lo = kept[0], hi = kept[0];
-  for (const auto& p : kept) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
-  lo.array() -= 0.03;
-  hi.array() += 0.03;
-  for (auto& p : kept) {
-    if (rng.Bernoulli(outliers)) {
-      for (int k = 0; k < 3; ++k) p[k] = rng.Uniform(lo[k], hi[k]);
-    }
-  }
-  return kept;
 }
 
 namespace {

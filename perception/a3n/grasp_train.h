@@ -1,7 +1,7 @@
 #pragma once
 
 // Training the grasp network on a Pomona dataset: per labelled fruit, its mask's depth points
-// and the non-fruit depth points within 0.3 m (camera frame, 5 mm voxels), with the true centre
+// and the obstacle depth points within 0.3 m (IsGraspObstacle; camera frame, 5 mm voxels), with the true centre
 // and Euler angles. Augmentation: extra depth noise (0 - 3 mm), random removal of up to 40 % of
 // the fruit points, up to 40 % of them replaced by outliers around the fruit.
 
@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "perception/a3n/dataset.h"
+#include "perception/a3n/evaluation.h"
 #include "perception/a3n/grasp_net.h"
 #include "perception/a3n/training.h"
 
@@ -28,11 +29,6 @@ struct GraspSample {
 std::vector<GraspSample> ExtractGraspSamples(const DatasetReader& data, const std::vector<int>& frames,
                                              int min_points = 30,
                                              const std::function<void(int, int)>& progress = {});
-
-// Removes `missing` of the fruit points and replaces `outliers` of the rest by points uniform in
-// the fruit points' bounding box grown by 3 cm (fractions in [0, 1)); deterministic in `rng`.
-std::vector<Eigen::Vector3d> Degrade(const std::vector<Eigen::Vector3d>& fruit, double missing, double outliers,
-                                     Rng& rng);
 
 struct GraspTrainOptions {
   int batch = 32;

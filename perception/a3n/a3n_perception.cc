@@ -1,0 +1,104 @@
+#include "perception/a3n/a3n_perception.h"
+
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+
+#include "common/robot_model.h"
+#include "perception/a3n/grasp_net.h"
+#include "perception/a3n/rpn_net.h"
+
+namespace pomona::a3n {
+
+std::string DefaultRpnModel() { return AssetPath("models/a3n_rpn.pt"); }
+std::string DefaultGraspModel() { return AssetPath("models/a3n_grasp.pt"); }
+
+struct A3nDetector::Impl {
+  RpnNet net{nullptr};
+  double score_threshold;
+  int min_pixels;
+  ClassicalDetector colours{1};
+};
+
+A3nDetector::A3nDetector(const std::string& path, double score_threshold, int min_pixels)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->net = LoadRpn(path);
+  ToChannelsLast(*impl_->net);
+  impl_->score_threshold = score_threshold;
+  impl_->min_pixels = min_pixels;
+}
+A3nDetector::~A3nDetector() = default;
+
+std::vector<Detection> A3nDetector::Detect(const RgbdFrame& frame) const {
+  torch::NoGradGuard guard;
+  const int w = frame.rgb.width, h = frame.rgb.height, s = impl_->net->config().input_size;
+  cv::Mat rgb(h, w, CV_8UC3, const_cast<std::uint8_t*>(frame.rgb.data.data())), img;
+  cv::resize(rgb, img, {s, s}, 0, 0, cv::INTER_AREA);
+  const torch::Tensor x = Normalise(torch::from_blob(img.data, {s, s, 3}, torch::kUInt8))
+                              .unsqueeze(0)
+                              .contiguous(torch::MemoryFormat::ChannelsLast);
+  const RpnOutput out = impl_->net->forward(x);
+  const double sx = static_cast<double>(w) / s, sy = static_cast<double>(h) / s;
+  std::vector<Detection> dets;
+  for (const RpnDetection& d : Decode(out, 0, impl_->net->anchors(), impl_->score_threshold)) {
+    const torch::Tensor m = d.mask.contiguous();
+    cv::Mat small(static_cast<int>(m.size(0)), static_cast<int>(m.size(1)), CV_32F, m.data_ptr<float>()), full;
+    cv::resize(small, full, {w, h}, 0, 0, cv::INTER_LINEAR);
+    const int x0 = std::clamp(static_cast<int>(d.x1 * sx), 0, w - 1), x1 = std::clamp(static_cast<int>(d.x2 * sx + 1), 0, w);
+    const int y0 = std::clamp(static_cast<int>(d.y1 * sy), 0, h - 1), y1 = std::clamp(static_cast<int>(d.y2 * sy + 1), 0, h);
+    Detection det;
+    det.score = d.score;
+    int bx0 = w, by0 = h, bx1 = -1, by1 = -1;
+    for (int y = y0; y < y1; ++y) {
+      for (int x = x0; x < x1; ++x) {
+        if (full.at<float>(y, x) < 0.5f) continue;
+        det.pixels.push_back(y * w + x);
+        bx0 = std::min(bx0, x), by0 = std::min(by0, y), bx1 = std::max(bx1, x), by1 = std::max(by1, y);
+      }
+    }
+    if (static_cast<int>(det.pixels.size()) < impl_->min_pixels) continue;
+    det.box = {bx0, by0, bx1 - bx0 + 1, by1 - by0 + 1};
+    dets.push_back(std::move(det));
+  }
+  return dets;
+}
+
+std::vector<int> A3nDetector::ObstaclePixels(const RgbdFrame& frame, const std::vector<Detection>& fruit,
+                                             bool ignore_foliage) const {
+  return impl_->colours.ObstaclePixels(frame, fruit, ignore_foliage);
+}
+
+struct A3nGraspEstimator::Impl {
+  GraspNet net{nullptr};
+};
+
+A3nGraspEstimator::A3nGraspEstimator(const std::string& path) : impl_(std::make_unique<Impl>()) {
+  impl_->net = LoadGrasp(path);
+}
+A3nGraspEstimator::~A3nGraspEstimator() = default;
+
+GraspEstimate A3nGraspEstimator::Estimate(const GraspInput& in) {
+  GraspEstimate e;
+  const Eigen::Isometry3d X_CW = in.frame->X_WC.inverse();
+  std::vector<Eigen::Vector3d> fruit_C, env_C;
+  for (const auto& p : in.fruit_W) fruit_C.push_back(X_CW * p);
+  for (const auto& p : in.obstacles_W) env_C.push_back(X_CW * p);
+  const GraspPoints g = PrepareGraspPoints(fruit_C, env_C, impl_->net->config());
+  if (!g.fruit.defined()) return e;
+  torch::NoGradGuard guard;
+  const GraspOutput out = impl_->net->forward(g.fruit.unsqueeze(0), g.env.unsqueeze(0));
+  const torch::Tensor centre = out.centre_cm[0].contiguous(), euler = out.euler[0].contiguous();
+  const auto c = centre.accessor<float, 1>();
+  const auto a = euler.accessor<float, 1>();
+  const Eigen::Vector3d centre_C = g.centroid_C + Eigen::Vector3d(c[0], c[1], c[2]) * 0.01;
+  e.ok = true;
+  e.centre_W = in.frame->X_WC * centre_C;
+  e.approach_W = (in.frame->X_WC.linear() * ApproachFromEuler(a[0], a[1])).normalized();
+  double r = 0.0;
+  for (const auto& p : in.fruit_W) r += (p - e.centre_W).norm();
+  e.radius = r / static_cast<double>(in.fruit_W.size());
+  DescribeView(*in.frame, e);
+  return e;
+}
+
+}  // namespace pomona::a3n

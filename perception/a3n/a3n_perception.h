@@ -1,0 +1,46 @@
+#pragma once
+
+// A3N behind the perception interfaces: the region proposal network as a Detector and the
+// grasp network as a GraspEstimator (`perception.kind: a3n`). No torch in this header.
+
+#include <memory>
+#include <string>
+
+#include "perception/detector.h"
+#include "perception/grasp_estimator.h"
+
+namespace pomona::a3n {
+
+// The committed default weights, assets/models/a3n_rpn.pt and a3n_grasp.pt.
+std::string DefaultRpnModel();
+std::string DefaultGraspModel();
+
+class A3nDetector : public Detector {
+ public:
+  // Throws std::runtime_error naming the file when the model is missing or unusable.
+  A3nDetector(const std::string& model_path, double score_threshold, int min_pixels);
+  ~A3nDetector() override;
+  // The frame is resized to the network's square input; boxes and masks are mapped back.
+  std::vector<Detection> Detect(const RgbdFrame& frame) const override;
+  // Depth pixels outside the detections and the sky; foliage (when ignored) by colour, as the
+  // classical detector tells it.
+  std::vector<int> ObstaclePixels(const RgbdFrame& frame, const std::vector<Detection>& fruit,
+                                  bool ignore_foliage) const override;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+class A3nGraspEstimator : public GraspEstimator {
+ public:
+  explicit A3nGraspEstimator(const std::string& model_path);
+  ~A3nGraspEstimator() override;
+  GraspEstimate Estimate(const GraspInput& input) override;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace pomona::a3n

@@ -1,0 +1,257 @@
+#include "perception/a3n/evaluation.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "perception/point_cloud.h"
+
+namespace pomona::a3n {
+
+std::vector<Eigen::Vector3d> Degrade(const std::vector<Eigen::Vector3d>& points, double missing, double outliers,
+                                     Rng& rng) {
+  std::vector<Eigen::Vector3d> kept;
+  for (const auto& p : points)
+    if (!rng.Bernoulli(missing)) kept.push_back(p);
+  if (kept.empty() || outliers <= 0) return kept;
+  Eigen::Vector3d lo = kept[0], hi = kept[0];
+  for (const auto& p : kept) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  lo.array() -= 0.03;
+  hi.array() += 0.03;
+  for (auto& p : kept) {
+    if (rng.Bernoulli(outliers)) {
+      for (int k = 0; k < 3; ++k) p[k] = rng.Uniform(lo[k], hi[k]);
+    }
+  }
+  return kept;
+}
+
+bool IsGraspObstacle(const RgbdFrame& f, int pixel) {
+  const std::uint16_t id = f.instances.data[static_cast<size_t>(pixel)];
+  return id > instance::kMaxFruit && id != instance::kLeaf && id != instance::kRobot &&
+         f.depth.data[static_cast<size_t>(pixel)] > 0;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double BoxIou(const std::array<int, 4>& a, const std::array<int, 4>& b) {
+  const int x0 = std::max(a[0], b[0]), y0 = std::max(a[1], b[1]);
+  const int x1 = std::min(a[0] + a[2], b[0] + b[2]), y1 = std::min(a[1] + a[3], b[1] + b[3]);
+  const double inter = std::max(0, x1 - x0) * static_cast<double>(std::max(0, y1 - y0));
+  const double uni = static_cast<double>(a[2]) * a[3] + static_cast<double>(b[2]) * b[3] - inter;
+  return uni > 0 ? inter / uni : 0.0;
+}
+
+struct Accum {
+  double c2 = 0, o2 = 0;
+  int n = 0;
+  void Add(double c_cm, double o_deg) { c2 += c_cm * c_cm, o2 += o_deg * o_deg, ++n; }
+  RmsePair Get() const { return n ? RmsePair{std::sqrt(c2 / n), std::sqrt(o2 / n), n} : RmsePair{}; }
+};
+
+const std::vector<std::pair<std::string, std::pair<double, double>>>& Levels() {
+  static const std::vector<std::pair<std::string, std::pair<double, double>>> levels = {
+      {"missing_10", {0.1, 0.0}},  {"missing_20", {0.2, 0.0}},  {"missing_40", {0.4, 0.0}},
+      {"outliers_10", {0.0, 0.1}}, {"outliers_20", {0.0, 0.2}}, {"outliers_40", {0.0, 0.4}}};
+  return levels;
+}
+
+}  // namespace
+
+MethodMetrics Evaluate(const DatasetReader& data, const std::vector<int>& all_frames, const Detector& detector,
+                       GraspEstimator& estimator, const EvalOptions& o, const std::function<void(int, int)>& progress) {
+  std::vector<int> frames = all_frames;
+  if (o.max_frames > 0 && frames.size() > static_cast<size_t>(o.max_frames)) frames.resize(static_cast<size_t>(o.max_frames));
+  size_t total_fruit = 0;
+  for (int i : frames) total_fruit += data.Label(i).fruits.size();
+  const size_t stride = std::max<size_t>(1, (total_fruit + o.max_fruit - 1) / std::max(1, o.max_fruit));
+  const size_t robust_stride = std::max<size_t>(1, (total_fruit + o.robustness_fruit - 1) / std::max(1, o.robustness_fruit));
+
+  MethodMetrics m;
+  Accum near, far, all;
+  std::map<std::string, Accum> robust;
+  double iou_sum = 0, rpn_ms = 0, grasp_ms = 0;
+  int grasp_calls = 0;
+  size_t fruit_index = 0;
+  Rng rng(o.seed, "eval_degrade");
+  int done = 0;
+  for (int index : frames) {
+    const RgbdFrame f = data.LoadFrame(index);
+    const FrameLabel& label = data.Label(index);
+    const int npix = f.rgb.width * f.rgb.height;
+    std::map<int, std::vector<int>> truth_pixels;
+    std::vector<int> env_pixels;
+    for (int p = 0; p < npix; ++p) {
+      const std::uint16_t id = f.instances.data[static_cast<size_t>(p)];
+      if (id >= 1 && id <= instance::kMaxFruit) truth_pixels[id].push_back(p);
+      else if (IsGraspObstacle(f, p)) env_pixels.push_back(p);
+    }
+
+    // Detection.
+    const auto t0 = Clock::now();
+    std::vector<Detection> dets = detector.Detect(f);
+    rpn_ms += std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    std::sort(dets.begin(), dets.end(), [](const Detection& a, const Detection& b) { return a.score > b.score; });
+    std::vector<bool> matched(label.fruits.size(), false);
+    std::vector<std::uint8_t> mark(static_cast<size_t>(npix), 0);
+    for (const Detection& d : dets) {
+      int best = -1;
+      double best_iou = 0.5;
+      for (size_t g = 0; g < label.fruits.size(); ++g) {
+        if (matched[g]) continue;
+        const double iou = BoxIou(d.box, label.fruits[g].box);
+        if (iou > best_iou) best_iou = iou, best = static_cast<int>(g);
+      }
+      if (best < 0) {
+        ++m.false_positives;
+        continue;
+      }
+      matched[static_cast<size_t>(best)] = true;
+      ++m.true_positives;
+      const std::vector<int>& tp = truth_pixels[label.fruits[static_cast<size_t>(best)].id];
+      for (int p : tp) mark[static_cast<size_t>(p)] = 1;
+      int inter = 0;
+      for (int p : d.pixels) inter += mark[static_cast<size_t>(p)];
+      for (int p : tp) mark[static_cast<size_t>(p)] = 0;
+      const double uni = static_cast<double>(tp.size() + d.pixels.size() - inter);
+      iou_sum += uni > 0 ? inter / uni : 0.0;
+    }
+    for (bool b : matched) m.false_negatives += b ? 0 : 1;
+
+    // Grasp estimation on the true masks.
+    Points env_W;
+    bool env_ready = false;
+    for (const FruitLabel& fl : label.fruits) {
+      const size_t k = fruit_index++;
+      const bool main = k % stride == 0, robustness = k % robust_stride == 0;
+      if (!main && !robustness) continue;
+      const std::vector<int>& px = truth_pixels[fl.id];
+      const Points fruit_W = BackProject(f, px);
+      if (fruit_W.size() < 30) continue;
+      if (!env_ready) env_W = BackProject(f, env_pixels), env_ready = true;
+      Eigen::Vector3d c = Eigen::Vector3d::Zero();
+      for (const auto& p : fruit_W) c += p;
+      c /= static_cast<double>(fruit_W.size());
+      Detection det;
+      det.label = fl.id;
+      det.pixels = px;
+      det.box = fl.box;
+      const Eigen::Vector3d centre_W = f.X_WC * fl.centre_C;
+      const Eigen::Vector3d approach_W = f.X_WC.linear() * fl.approach_C;
+      auto error = [&](const Points& pts, double& c_cm, double& o_deg) {
+        GraspInput in{&f, &det, pts, Neighbourhood(env_W, c, 0.3)};
+        const auto t1 = Clock::now();
+        const GraspEstimate e = estimator.Estimate(in);
+        grasp_ms += std::chrono::duration<double, std::milli>(Clock::now() - t1).count();
+        ++grasp_calls;
+        if (!e.ok) return false;
+        c_cm = (e.centre_W - centre_W).norm() * 100.0;
+        o_deg = std::acos(std::clamp(e.approach_W.normalized().dot(approach_W.normalized()), -1.0, 1.0)) * 180.0 / M_PI;
+        return true;
+      };
+      double c_cm = 0, o_deg = 0;
+      if (main) {
+        if (error(fruit_W, c_cm, o_deg)) {
+          all.Add(c_cm, o_deg);
+          if (fl.distance_m >= 0.25 && fl.distance_m < 0.55) near.Add(c_cm, o_deg);
+          if (fl.distance_m >= 0.65 && fl.distance_m < 0.95) far.Add(c_cm, o_deg);
+        } else {
+          ++m.grasp_failures;
+        }
+      }
+      if (robustness) {
+        for (const auto& [name, level] : Levels()) {
+          const Points degraded = Degrade(fruit_W, level.first, level.second, rng);
+          if (error(degraded, c_cm, o_deg)) robust[name].Add(c_cm, o_deg);
+        }
+      }
+    }
+    if (progress) progress(++done, static_cast<int>(frames.size()));
+  }
+  const int tp = m.true_positives;
+  m.precision = tp + m.false_positives > 0 ? static_cast<double>(tp) / (tp + m.false_positives) : 0.0;
+  m.recall = tp + m.false_negatives > 0 ? static_cast<double>(tp) / (tp + m.false_negatives) : 0.0;
+  m.f1 = m.precision + m.recall > 0 ? 2 * m.precision * m.recall / (m.precision + m.recall) : 0.0;
+  m.iou_mask = tp > 0 ? iou_sum / tp : 0.0;
+  m.at_04 = near.Get();
+  m.at_08 = far.Get();
+  m.all = all.Get();
+  for (const auto& [name, a] : robust) m.robustness[name] = a.Get();
+  m.rpn_ms_per_frame = frames.empty() ? 0.0 : rpn_ms / frames.size();
+  m.grasp_ms_per_fruit = grasp_calls ? grasp_ms / grasp_calls : 0.0;
+  return m;
+}
+
+std::string MetricsJson(const std::map<std::string, MethodMetrics>& methods, const std::string& dataset, int frames) {
+  nlohmann::json out{{"dataset", dataset}, {"frames", frames}, {"methods", nlohmann::json::object()}};
+  for (const auto& [name, m] : methods) {
+    nlohmann::json r;
+    for (const auto& [level, v] : m.robustness) {
+      r[level] = {{"rmse_centre_cm", v.centre_cm}, {"rmse_orientation_deg", v.orientation_deg}, {"fruit", v.fruit}};
+    }
+    out["methods"][name] = {{"f1", m.f1},
+                            {"precision", m.precision},
+                            {"recall", m.recall},
+                            {"true_positives", m.true_positives},
+                            {"false_positives", m.false_positives},
+                            {"false_negatives", m.false_negatives},
+                            {"iou_mask", m.iou_mask},
+                            {"rmse_centre_cm_at_0.4m", m.at_04.centre_cm},
+                            {"rmse_orientation_deg_at_0.4m", m.at_04.orientation_deg},
+                            {"fruit_at_0.4m", m.at_04.fruit},
+                            {"rmse_centre_cm_at_0.8m", m.at_08.centre_cm},
+                            {"rmse_orientation_deg_at_0.8m", m.at_08.orientation_deg},
+                            {"fruit_at_0.8m", m.at_08.fruit},
+                            {"rmse_centre_cm", m.all.centre_cm},
+                            {"rmse_orientation_deg", m.all.orientation_deg},
+                            {"grasp_fruit", m.all.fruit},
+                            {"grasp_failures", m.grasp_failures},
+                            {"rpn_ms_per_frame", m.rpn_ms_per_frame},
+                            {"grasp_ms_per_fruit", m.grasp_ms_per_fruit},
+                            {"robustness", r}};
+  }
+  return out.dump(2) + "\n";
+}
+
+std::string MetricsMarkdown(const std::map<std::string, MethodMetrics>& methods, const std::string& dataset,
+                            int frames) {
+  std::ostringstream s;
+  char buf[512];
+  s << "Dataset `" << dataset << "`, " << frames << " frames.\n\n";
+  s << "| method | F1 | precision | recall | mask IoU | centre RMSE 0.4 m (cm) | orient. RMSE 0.4 m (deg) | "
+       "centre RMSE 0.8 m (cm) | orient. RMSE 0.8 m (deg) | detect ms/frame | grasp ms/fruit |\n";
+  s << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& [name, m] : methods) {
+    std::snprintf(buf, sizeof buf, "| %s | %.3f | %.3f | %.3f | %.3f | %.2f | %.1f | %.2f | %.1f | %.1f | %.2f |\n",
+                  name.c_str(), m.f1, m.precision, m.recall, m.iou_mask, m.at_04.centre_cm, m.at_04.orientation_deg,
+                  m.at_08.centre_cm, m.at_08.orientation_deg, m.rpn_ms_per_frame, m.grasp_ms_per_fruit);
+    s << buf;
+  }
+  s << "\nRobustness (all distances; centre RMSE cm / orientation RMSE deg):\n\n| method | none |";
+  for (const auto& l : Levels()) s << ' ' << l.first << " |";
+  s << "\n|---|---|";
+  for (size_t i = 0; i < Levels().size(); ++i) s << "---|";
+  s << '\n';
+  for (const auto& [name, m] : methods) {
+    std::snprintf(buf, sizeof buf, "| %s | %.2f / %.1f |", name.c_str(), m.all.centre_cm, m.all.orientation_deg);
+    s << buf;
+    for (const auto& l : Levels()) {
+      const auto it = m.robustness.find(l.first);
+      if (it == m.robustness.end()) {
+        s << " - |";
+      } else {
+        std::snprintf(buf, sizeof buf, " %.2f / %.1f |", it->second.centre_cm, it->second.orientation_deg);
+        s << buf;
+      }
+    }
+    s << '\n';
+  }
+  return s.str();
+}
+
+}  // namespace pomona::a3n

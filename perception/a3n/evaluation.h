@@ -1,0 +1,68 @@
+#pragma once
+
+// The paper's perception metrics on a labelled dataset, for any Detector and GraspEstimator
+// (A3N, classical, oracle alike). No torch here.
+//
+//   detection: a detection is a true positive when its box overlaps a labelled fruit's visible-
+//     mask box with IoU above 0.5 (each fruit matched once, best score first); precision, recall,
+//     F1; mask IoU is the mean over true positives of the pixel-set IoU with the true mask.
+//   grasp: per labelled fruit, the estimator gets the fruit's true-mask depth points and the
+//     obstacle depth points within 0.3 m (IsGraspObstacle; so detection errors do not enter); centre error is
+//     the distance to the true centre, orientation error the angle between the estimated and the
+//     true approach; RMSEs in distance bins 0.25 - 0.55 m ("0.4 m") and 0.65 - 0.95 m ("0.8 m").
+//   robustness: the same at all distances with 10 / 20 / 40 % of the fruit points removed, and
+//     with 10 / 20 / 40 % of them replaced by outliers uniform in their bounding box grown by 3 cm.
+
+#include <Eigen/Core>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "common/rng.h"
+#include "perception/a3n/dataset.h"
+#include "perception/detector.h"
+#include "perception/grasp_estimator.h"
+
+namespace pomona::a3n {
+
+// Whether a labelled frame's pixel is an obstacle for grasp estimation: wood, trellis or ground
+// with depth (leaves give way, as in the ground-truth grasp and the harvest loop's map).
+bool IsGraspObstacle(const RgbdFrame& frame, int pixel);
+
+// Removes `missing` of the points and replaces `outliers` of the rest by points uniform in their
+// bounding box grown by 3 cm (fractions in [0, 1)); deterministic in `rng`.
+std::vector<Eigen::Vector3d> Degrade(const std::vector<Eigen::Vector3d>& points, double missing, double outliers,
+                                     Rng& rng);
+
+struct RmsePair {
+  double centre_cm = 0.0, orientation_deg = 0.0;
+  int fruit = 0;
+};
+
+struct MethodMetrics {
+  int true_positives = 0, false_positives = 0, false_negatives = 0;
+  double precision = 0, recall = 0, f1 = 0, iou_mask = 0;
+  RmsePair at_04, at_08, all;
+  int grasp_failures = 0;  // fruit the estimator gave no estimate for (not in the RMSEs)
+  std::map<std::string, RmsePair> robustness;  // "missing_10", ..., "outliers_40"
+  double rpn_ms_per_frame = 0, grasp_ms_per_fruit = 0;
+};
+
+struct EvalOptions {
+  int max_frames = 0;        // 0 = every frame of the dataset
+  int max_fruit = 3000;      // grasp metrics on at most this many fruit (evenly spread)
+  int robustness_fruit = 600;
+  std::uint64_t seed = 1;    // degradation draws
+};
+
+// Evaluates one method over `frames` of `data`; `progress(done, total)` per frame.
+MethodMetrics Evaluate(const DatasetReader& data, const std::vector<int>& frames, const Detector& detector,
+                       GraspEstimator& estimator, const EvalOptions& options,
+                       const std::function<void(int, int)>& progress = {});
+
+// metrics.json ({"methods": {name: {...}}, ...}) and a Markdown table laid out like the paper's.
+std::string MetricsJson(const std::map<std::string, MethodMetrics>& methods, const std::string& dataset, int frames);
+std::string MetricsMarkdown(const std::map<std::string, MethodMetrics>& methods, const std::string& dataset, int frames);
+
+}  // namespace pomona::a3n

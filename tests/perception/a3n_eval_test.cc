@@ -1,0 +1,127 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "perception/a3n/dataset.h"
+#include "perception/a3n/evaluation.h"
+#include "perception/a3n/grasp_train.h"
+#include "sim/dataset_writer.h"
+
+namespace pomona::a3n {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Four labelled frames of the quickstart orchard at 320 x 240, written once for the suite.
+class A3nEvalTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new std::string((fs::temp_directory_path() / "pomona_a3n_eval_ds").string());
+    fs::remove_all(*dir_);
+    Scenario s = LoadScenario(std::string(POMONA_SOURCE_DIR) + "/scenarios/quickstart.yaml");
+    s.cameras.base.width = s.cameras.wrist.width = 320;
+    s.cameras.base.height = s.cameras.wrist.height = 240;
+    DatasetOptions o;
+    o.frames = 4;
+    o.out = *dir_;
+    o.split = {{"train", 0.5}, {"val", 0.5}};
+    WriteDataset(s, o);
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*dir_);
+    delete dir_;
+  }
+  static std::string* dir_;
+};
+std::string* A3nEvalTest::dir_ = nullptr;
+
+TEST_F(A3nEvalTest, TheReaderGivesBackTheWrittenFrames) {
+  const DatasetReader d(*dir_);
+  ASSERT_EQ(d.Frames().size(), 4u);
+  EXPECT_EQ(d.Frames("train").size() + d.Frames("val").size(), 4u);
+  const RgbdFrame f = d.LoadFrame(1);
+  EXPECT_EQ(f.rgb.width, 320);
+  EXPECT_EQ(f.camera, d.Label(1).camera);
+  ASSERT_FALSE(d.Label(1).fruits.empty());
+  // Each label's mask box holds exactly its instance's pixels.
+  for (const FruitLabel& fl : d.Label(1).fruits) {
+    int n = 0, inside = 0;
+    for (int y = 0; y < f.rgb.height; ++y)
+      for (int x = 0; x < f.rgb.width; ++x)
+        if (f.instances.at(x, y) == fl.id) {
+          ++n;
+          inside += x >= fl.box[0] && x < fl.box[0] + fl.box[2] && y >= fl.box[1] && y < fl.box[1] + fl.box[3];
+        }
+    EXPECT_EQ(n, inside);
+    EXPECT_EQ(n, fl.visible_pixels);
+  }
+  EXPECT_THROW(DatasetReader(*dir_ + "/rgb"), std::invalid_argument);
+  EXPECT_THROW(d.LoadFrame(7), std::out_of_range);
+}
+
+TEST_F(A3nEvalTest, TheOracleScoresPerfectlyAndNoiseShowsInTheRmse) {
+  const DatasetReader d(*dir_);
+  EvalOptions o;
+  OracleDetector oracle(20);  // the dataset labels fruit of 20 visible pixels or more
+  OracleGraspEstimator exact(0.0, 0.0, 1);
+  const MethodMetrics m = Evaluate(d, d.Frames(), oracle, exact, o);
+  EXPECT_GT(m.true_positives, 20);
+  EXPECT_EQ(m.false_positives, 0);
+  EXPECT_EQ(m.false_negatives, 0);
+  EXPECT_DOUBLE_EQ(m.f1, 1.0);
+  EXPECT_NEAR(m.iou_mask, 1.0, 1e-12);
+  EXPECT_GT(m.all.fruit, 10);
+  EXPECT_NEAR(m.all.centre_cm, 0.0, 1e-6);
+  EXPECT_NEAR(m.all.orientation_deg, 0.0, 1e-3);
+  ASSERT_EQ(m.robustness.size(), 6u);
+
+  // 1 cm of noise on each centre coordinate: RMSE of the distance = sqrt(3) cm (within 30 % on
+  // this sample); 5 deg of tilt: 5 deg.
+  OracleGraspEstimator noisy(0.01, 5.0, 7);
+  const MethodMetrics n = Evaluate(d, d.Frames(), oracle, noisy, o);
+  EXPECT_NEAR(n.all.centre_cm, std::sqrt(3.0), 0.3 * std::sqrt(3.0));
+  EXPECT_NEAR(n.all.orientation_deg, 5.0, 1.5);
+
+  // The classical detector finds some fruit, not all, and not only fruit.
+  ClassicalDetector classical(40);
+  ClassicalGraspEstimator fit;
+  const MethodMetrics c = Evaluate(d, d.Frames(), classical, fit, o);
+  EXPECT_GT(c.f1, 0.2);
+  EXPECT_LT(c.f1, 1.0);
+  EXPECT_GT(c.all.centre_cm, 0.0);
+}
+
+TEST_F(A3nEvalTest, GraspSamplesHoldTheFruitAndItsSurroundings) {
+  const DatasetReader d(*dir_);
+  const std::vector<GraspSample> s = ExtractGraspSamples(d, {0, 1});
+  ASSERT_GT(s.size(), 5u);
+  for (const GraspSample& g : s) {
+    ASSERT_GE(g.fruit_C.size(), 10u);
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (const auto& p : g.fruit_C) c += p;
+    c /= static_cast<double>(g.fruit_C.size());
+    // The visible cap lies in front of the centre, within an apple's radius of it.
+    EXPECT_LT((c - g.centre_C).norm(), 0.06);
+    EXPECT_LT(c.z(), g.centre_C.z());
+    for (const auto& p : g.env_C) EXPECT_LE((p - c).norm(), 0.3 + 1e-9);
+  }
+}
+
+TEST(A3nDegradeTest, RemovesAndReplacesTheAskedFractions) {
+  std::vector<Eigen::Vector3d> pts;
+  for (int i = 0; i < 2000; ++i) pts.emplace_back(0.001 * (i % 40), 0.001 * (i / 40), 0.5);
+  Rng rng(3);
+  EXPECT_NEAR(Degrade(pts, 0.4, 0.0, rng).size(), 1200.0, 80.0);
+  const auto out = Degrade(pts, 0.0, 0.2, rng);
+  ASSERT_EQ(out.size(), pts.size());
+  int moved = 0;
+  for (size_t i = 0; i < pts.size(); ++i) {
+    if ((out[i] - pts[i]).norm() > 1e-12) ++moved;
+    EXPECT_GE(out[i].z(), 0.47 - 1e-12);
+    EXPECT_LE(out[i].z(), 0.53 + 1e-12);
+  }
+  EXPECT_NEAR(moved, 400, 60);
+}
+
+}  // namespace
+}  // namespace pomona::a3n
