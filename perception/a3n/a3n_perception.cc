@@ -3,6 +3,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <thread>
 
 #include "common/robot_model.h"
 #include "perception/a3n/grasp_net.h"
@@ -85,8 +86,16 @@ GraspEstimate A3nGraspEstimator::Estimate(const GraspInput& in) {
   for (const auto& p : in.obstacles_W) env_C.push_back(X_CW * p);
   const GraspPoints g = PrepareGraspPoints(fruit_C, env_C, impl_->net->config());
   if (!g.fruit.defined()) return e;
-  torch::NoGradGuard guard;
-  const GraspOutput out = impl_->net->forward(g.fruit.unsqueeze(0), g.env.unsqueeze(0));
+  // One fruit is many tiny operations: on one libtorch thread it runs 4 - 6x faster than on two
+  // (3.4 against 16 - 21 ms). The thread count is per OS thread, so the net runs on a thread of
+  // its own and the caller's (the RPN's) stays as it is.
+  GraspOutput out;
+  std::thread worker([&] {
+    torch::set_num_threads(1);
+    torch::NoGradGuard guard;
+    out = impl_->net->forward(g.fruit.unsqueeze(0), g.env.unsqueeze(0));
+  });
+  worker.join();
   const torch::Tensor centre = out.centre_cm[0].contiguous(), euler = out.euler[0].contiguous();
   const auto c = centre.accessor<float, 1>();
   const auto a = euler.accessor<float, 1>();

@@ -56,7 +56,7 @@ struct Accum {
 
 const std::vector<std::pair<std::string, std::pair<double, double>>>& Levels() {
   static const std::vector<std::pair<std::string, std::pair<double, double>>> levels = {
-      {"missing_10", {0.1, 0.0}},  {"missing_20", {0.2, 0.0}},  {"missing_40", {0.4, 0.0}},
+      {"none", {0.0, 0.0}},        {"missing_10", {0.1, 0.0}},  {"missing_20", {0.2, 0.0}},  {"missing_40", {0.4, 0.0}},
       {"outliers_10", {0.0, 0.1}}, {"outliers_20", {0.0, 0.2}}, {"outliers_40", {0.0, 0.4}}};
   return levels;
 }
@@ -232,14 +232,13 @@ std::string MetricsMarkdown(const std::map<std::string, MethodMetrics>& methods,
                   m.at_08.centre_cm, m.at_08.orientation_deg, m.rpn_ms_per_frame, m.grasp_ms_per_fruit);
     s << buf;
   }
-  s << "\nRobustness (all distances; centre RMSE cm / orientation RMSE deg):\n\n| method | none |";
+  s << "\nRobustness (the same fruit at every level, all distances; centre RMSE cm / orientation RMSE deg):\n\n| method |";
   for (const auto& l : Levels()) s << ' ' << l.first << " |";
-  s << "\n|---|---|";
+  s << "\n|---|";
   for (size_t i = 0; i < Levels().size(); ++i) s << "---|";
   s << '\n';
   for (const auto& [name, m] : methods) {
-    std::snprintf(buf, sizeof buf, "| %s | %.2f / %.1f |", name.c_str(), m.all.centre_cm, m.all.orientation_deg);
-    s << buf;
+    s << "| " << name << " |";
     for (const auto& l : Levels()) {
       const auto it = m.robustness.find(l.first);
       if (it == m.robustness.end()) {

@@ -10,8 +10,9 @@
 //     obstacle depth points within 0.3 m (IsGraspObstacle; so detection errors do not enter); centre error is
 //     the distance to the true centre, orientation error the angle between the estimated and the
 //     true approach; RMSEs in distance bins 0.25 - 0.55 m ("0.4 m") and 0.65 - 0.95 m ("0.8 m").
-//   robustness: the same at all distances with 10 / 20 / 40 % of the fruit points removed, and
-//     with 10 / 20 / 40 % of them replaced by outliers uniform in their bounding box grown by 3 cm.
+//   robustness: on one sample of fruit at all distances, the same as is ("none"), with 10 / 20 /
+//     40 % of the fruit points removed, and with 10 / 20 / 40 % of them replaced by outliers
+//     uniform in their bounding box grown by 3 cm.
 
 #include <Eigen/Core>
 #include <functional>
@@ -45,7 +46,7 @@ struct MethodMetrics {
   double precision = 0, recall = 0, f1 = 0, iou_mask = 0;
   RmsePair at_04, at_08, all;
   int grasp_failures = 0;  // fruit the estimator gave no estimate for (not in the RMSEs)
-  std::map<std::string, RmsePair> robustness;  // "missing_10", ..., "outliers_40"
+  std::map<std::string, RmsePair> robustness;  // "none", "missing_10", ..., "outliers_40"
   double rpn_ms_per_frame = 0, grasp_ms_per_fruit = 0;
 };
 

@@ -73,7 +73,8 @@ TEST_F(A3nEvalTest, TheOracleScoresPerfectlyAndNoiseShowsInTheRmse) {
   EXPECT_GT(m.all.fruit, 10);
   EXPECT_NEAR(m.all.centre_cm, 0.0, 1e-6);
   EXPECT_NEAR(m.all.orientation_deg, 0.0, 1e-3);
-  ASSERT_EQ(m.robustness.size(), 6u);
+  ASSERT_EQ(m.robustness.size(), 7u);
+  EXPECT_NEAR(m.robustness.at("outliers_40").centre_cm, 0.0, 1e-6);  // the oracle reads labels, not points
 
   // 1 cm of noise on each centre coordinate: RMSE of the distance = sqrt(3) cm (within 30 % on
   // this sample); 5 deg of tilt: 5 deg.

@@ -1,10 +1,13 @@
 // Speed of the A3N networks on this machine's CPU: region proposal per frame (inference, both
-// backbones, eager and channels-last) and one training step; see the README for figures.
+// backbones, eager and channels-last), one training step, and the grasp net per fruit; see the
+// README for figures.
 #include <benchmark/benchmark.h>
 #include <malloc.h>
 
 #include <climits>
+#include <thread>
 
+#include "perception/a3n/grasp_net.h"
 #include "perception/a3n/rpn_net.h"
 
 namespace {
@@ -62,6 +65,21 @@ void TrainStep(benchmark::State& state, bool channels_last) {
   state.counters["images/s"] = benchmark::Counter(4.0 * state.iterations(), benchmark::Counter::kIsRate);
 }
 
+// One fruit at a time, as the harvest loop asks: two sets of 256 points.
+void GraspForward(benchmark::State& state) {
+  torch::set_num_threads(static_cast<int>(state.range(0)));
+  torch::manual_seed(1);
+  pomona::a3n::GraspNet net(pomona::a3n::GraspConfig{});
+  net->eval();
+  torch::NoGradGuard guard;
+  const torch::Tensor f = torch::randn({1, 3, 256}), e = torch::randn({1, 3, 256});
+  for (auto _ : state) {
+    auto out = net->forward(f, e);
+    benchmark::DoNotOptimize(out.euler.data_ptr());
+  }
+  torch::set_num_threads(2);
+}
+
 void Setup() {
   mallopt(M_MMAP_MAX, 0);
   mallopt(M_TRIM_THRESHOLD, INT_MAX);
@@ -78,6 +96,29 @@ BENCHMARK_CAPTURE(Inference, resnet50_channels_last, std::string("resnet50"), tr
     ->Arg(416)->Unit(benchmark::kMillisecond)->Iterations(5);
 BENCHMARK_CAPTURE(TrainStep, channels_last, true)->Arg(416)->Unit(benchmark::kMillisecond)->Iterations(5);
 BENCHMARK_CAPTURE(TrainStep, eager, false)->Arg(416)->Unit(benchmark::kMillisecond)->Iterations(5);
+
+// As A3nGraspEstimator runs it: on a thread of its own set to one libtorch thread, while the
+// caller (and the RPN) keep two.
+void GraspForwardOwnThread(benchmark::State& state) {
+  torch::manual_seed(1);
+  pomona::a3n::GraspNet net(pomona::a3n::GraspConfig{});
+  net->eval();
+  const torch::Tensor f = torch::randn({1, 3, 256}), e = torch::randn({1, 3, 256});
+  for (auto _ : state) {
+    pomona::a3n::GraspOutput out;
+    std::thread t([&] {
+      torch::set_num_threads(1);
+      torch::NoGradGuard guard;
+      out = net->forward(f, e);
+    });
+    t.join();
+    benchmark::DoNotOptimize(out.euler.data_ptr());
+  }
+  state.counters["caller_threads"] = torch::get_num_threads();
+}
+
+BENCHMARK(GraspForwardOwnThread)->Unit(benchmark::kMillisecond);
+BENCHMARK(GraspForward)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
 int main(int argc, char** argv) {
   Setup();
