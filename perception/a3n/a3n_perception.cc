@@ -99,10 +99,11 @@ GraspEstimate A3nGraspEstimator::Estimate(const GraspInput& in) {
   const torch::Tensor centre = out.centre_cm[0].contiguous(), euler = out.euler[0].contiguous();
   const auto c = centre.accessor<float, 1>();
   const auto a = euler.accessor<float, 1>();
-  const Eigen::Vector3d centre_C = g.centroid_C + Eigen::Vector3d(c[0], c[1], c[2]) * 0.01;
+  const Eigen::Matrix3d R_CV = g.R_VC.transpose();
+  const Eigen::Vector3d centre_C = g.centroid_C + R_CV * Eigen::Vector3d(c[0], c[1], c[2]) * 0.01;
   e.ok = true;
   e.centre_W = in.frame->X_WC * centre_C;
-  e.approach_W = (in.frame->X_WC.linear() * ApproachFromEuler(a[0], a[1])).normalized();
+  e.approach_W = (in.frame->X_WC.linear() * R_CV * ApproachFromEuler(a[0], a[1])).normalized();
   double r = 0.0;
   for (const auto& p : in.fruit_W) r += (p - e.centre_W).norm();
   e.radius = r / static_cast<double>(in.fruit_W.size());

@@ -121,8 +121,8 @@ GraspOutput GraspNetImpl::forward(Tensor fruit, Tensor env) {
 
 namespace {
 
-// `n` of `points` (camera frame, m) relative to `c`, in dm, as a [3, n] tensor.
-Tensor Sample(const Points& points, const Eigen::Vector3d& c, int n, Rng* rng) {
+// `n` of `points` (camera frame, m) relative to `c` in the axes of R, in dm, as a [3, n] tensor.
+Tensor Sample(const Points& points, const Eigen::Vector3d& c, const Eigen::Matrix3d& R, int n, Rng* rng) {
   Tensor t = torch::empty({3, n});
   auto a = t.accessor<float, 2>();
   const int have = static_cast<int>(points.size());
@@ -132,7 +132,8 @@ Tensor Sample(const Points& points, const Eigen::Vector3d& c, int n, Rng* rng) {
       const int j = rng ? rng->UniformInt(0, have - 1) : static_cast<int>(static_cast<int64_t>(i) * have / n);
       p = points[static_cast<size_t>(j)];
     }
-    for (int k = 0; k < 3; ++k) a[k][i] = static_cast<float>((p[k] - c[k]) * 10.0);
+    const Eigen::Vector3d v = R * (p - c) * 10.0;
+    for (int k = 0; k < 3; ++k) a[k][i] = static_cast<float>(v[k]);
   }
   return t;
 }
@@ -147,9 +148,20 @@ GraspPoints PrepareGraspPoints(const std::vector<Eigen::Vector3d>& fruit_C, cons
   Eigen::Vector3d c = Eigen::Vector3d::Zero();
   for (const auto& p : fruit) c += p;
   g.centroid_C = c / static_cast<double>(fruit.size());
-  g.fruit = Sample(fruit, g.centroid_C, config.fruit_points, rng);
-  g.env = Sample(VoxelDownsample(env_C, 0.005), g.centroid_C, config.env_points, rng);
+  g.R_VC = ViewRotation(g.centroid_C);
+  g.fruit = Sample(fruit, g.centroid_C, g.R_VC, config.fruit_points, rng);
+  g.env = Sample(VoxelDownsample(env_C, 0.005), g.centroid_C, g.R_VC, config.env_points, rng);
   return g;
+}
+
+Eigen::Matrix3d ViewRotation(const Eigen::Vector3d& p_C) {
+  const Eigen::Vector3d z = p_C.normalized();
+  const Eigen::Vector3d x = Eigen::Vector3d::UnitY().cross(z).normalized();
+  Eigen::Matrix3d R;
+  R.row(0) = x.transpose();
+  R.row(1) = z.cross(x).transpose();
+  R.row(2) = z.transpose();
+  return R;
 }
 
 GraspLosses ComputeGraspLosses(const GraspOutput& out, const Tensor& centre_cm, const Tensor& euler) {

@@ -5,10 +5,14 @@
 // 64, a 64 x 64 feature transform net, two more shared layers to m (256), max-pool. The two
 // 256-vectors are concatenated (512) -> three fully connected layers -> the fruit centre's offset
 // from the fruit points' centroid (x, y, z, in cm, camera axes) and the grasp orientation as the
-// paper's Euler angles (alpha, beta, gamma) limited to [-pi/4, pi/4] by a scaled tanh.
+// Euler angles (alpha, beta, gamma) limited to [-pi/4, pi/4] by a scaled tanh.
 //
-// Inputs are in the camera's axes, centred at the fruit points' centroid, in decimetres;
-// both sets are voxel-resampled (5 mm) and then sampled to a fixed count.
+// Inputs are in the view frame V of the fruit: origin at the fruit points' centroid, z along the
+// line of sight to it, x perpendicular to z and the camera's y (so V is the camera frame for a
+// fruit at the image centre); decimetres; both sets voxel-resampled (5 mm), then sampled to a
+// fixed count. The outputs are in V too: a free line of sight (the ground truth's usual answer)
+// is the angles (0, 0) wherever the fruit is in the image. The estimator turns them back into the
+// camera frame (and the paper's camera-frame angles).
 
 #include <torch/torch.h>
 
@@ -32,8 +36,8 @@ struct GraspConfig {
 };
 
 struct GraspOutput {
-  torch::Tensor centre_cm;  // [B, 3] offset of the centre from the fruit centroid, cm
-  torch::Tensor euler;      // [B, 3] rad, in [-pi/4, pi/4]
+  torch::Tensor centre_cm;  // [B, 3] offset of the centre from the fruit centroid, cm, view frame
+  torch::Tensor euler;      // [B, 3] rad, in [-pi/4, pi/4], of the approach in the view frame
   torch::Tensor feature_transforms;  // [2, B, 64, 64], for the orthogonality regulariser
 };
 
@@ -62,12 +66,15 @@ class GraspNetImpl : public torch::nn::Module {
 };
 TORCH_MODULE(GraspNet);
 
-// One fruit, ready for the network: both point sets in the local frame (camera axes, origin at
-// the fruit points' centroid), decimetres, [3, N].
+// One fruit, ready for the network: both point sets in its view frame, decimetres, [3, N].
 struct GraspPoints {
   torch::Tensor fruit, env;
   Eigen::Vector3d centroid_C = Eigen::Vector3d::Zero();  // m
+  Eigen::Matrix3d R_VC = Eigen::Matrix3d::Identity();    // camera axes -> view axes
 };
+
+// The view frame's rotation for a fruit whose points' centroid is p_C (camera frame).
+Eigen::Matrix3d ViewRotation(const Eigen::Vector3d& p_C);
 
 // Camera-frame points (m) -> network input. With `rng`, the resampling is random (training);
 // without, evenly strided (deterministic). Returns an undefined `fruit` when there are fewer

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "common/grasp_geometry.h"
+
 #include "perception/point_cloud.h"
 
 namespace pomona::a3n {
@@ -37,7 +39,7 @@ std::vector<GraspSample> ExtractGraspSamples(const DatasetReader& data, const st
       c /= static_cast<double>(s.fruit_C.size());
       s.env_C = VoxelDownsample(Neighbourhood(env_C, c, 0.3), 0.005);
       s.centre_C = fl.centre_C;
-      s.euler = fl.euler;
+      s.approach_C = fl.approach_C;
       s.distance_m = fl.distance_m;
       out.push_back(std::move(s));
     }
@@ -114,10 +116,11 @@ class GraspTask : public TrainingTask {
       if (!g.fruit.defined()) g = PrepareGraspPoints(s->fruit_C, s->env_C, net_->config(), rng);  // too few left
       fruit.push_back(g.fruit);
       env.push_back(g.env);
-      const Eigen::Vector3d d = (s->centre_C - g.centroid_C) * 100.0;
+      // Targets in the view frame: the centre's offset (cm) and the approach's angles.
+      const Eigen::Vector3d d = g.R_VC * (s->centre_C - g.centroid_C) * 100.0;
+      const std::array<double, 3> e = ApproachEuler(g.R_VC * s->approach_C);
       centre.push_back(torch::tensor({static_cast<float>(d.x()), static_cast<float>(d.y()), static_cast<float>(d.z())}));
-      euler.push_back(torch::tensor({static_cast<float>(s->euler[0]), static_cast<float>(s->euler[1]),
-                                     static_cast<float>(s->euler[2])}));
+      euler.push_back(torch::tensor({static_cast<float>(e[0]), static_cast<float>(e[1]), static_cast<float>(e[2])}));
     }
     const GraspOutput out = net_->forward(torch::stack(fruit), torch::stack(env));
     return ComputeGraspLosses(out, torch::stack(centre), torch::stack(euler));

@@ -20,7 +20,7 @@ namespace pomona::a3n {
 struct GraspSample {
   std::vector<Eigen::Vector3d> fruit_C, env_C;  // m, camera frame
   Eigen::Vector3d centre_C = Eigen::Vector3d::Zero();
-  std::array<double, 3> euler{0, 0, 0};
+  Eigen::Vector3d approach_C = Eigen::Vector3d::UnitZ();  // unit, the true approach
   double distance_m = 0.0;
 };
 

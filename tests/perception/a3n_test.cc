@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <Eigen/LU>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -204,6 +206,26 @@ TEST(A3nGraspTest, EulerAnglesRoundTripAndTheOutputIsLimited) {
   const GraspOutput out = g->forward(torch::randn({4, 3, 32}) * 100, torch::randn({4, 3, 32}) * 100);
   EXPECT_LE(out.euler.abs().max().item<float>(), M_PI / 4 + 1e-6);
   ASSERT_EQ(out.centre_cm.sizes(), (std::vector<int64_t>{4, 3}));
+}
+
+TEST(A3nGraspTest, TheViewFrameLooksAlongTheLineOfSight) {
+  EXPECT_TRUE(ViewRotation({0, 0, 0.7}).isApprox(Eigen::Matrix3d::Identity(), 1e-12));
+  for (const Eigen::Vector3d p : {Eigen::Vector3d(0.3, -0.2, 0.6), Eigen::Vector3d(-0.4, 0.3, 0.5)}) {
+    const Eigen::Matrix3d R = ViewRotation(p);
+    EXPECT_TRUE((R * R.transpose()).isApprox(Eigen::Matrix3d::Identity(), 1e-12));
+    EXPECT_NEAR(R.determinant(), 1.0, 1e-12);
+    EXPECT_TRUE((R * p.normalized()).isApprox(Eigen::Vector3d::UnitZ(), 1e-12));
+    EXPECT_NEAR((R.transpose() * Eigen::Vector3d::UnitX()).y(), 0.0, 1e-12);  // x stays level with the camera's x
+  }
+  // Points sampled from a cloud come back centred and rotated: the centroid sits at the origin.
+  std::vector<Eigen::Vector3d> fruit;
+  for (int i = 0; i < 40; ++i) fruit.emplace_back(0.3 + 0.01 * (i % 7), -0.2 + 0.01 * (i / 7), 0.6);
+  GraspConfig gc;
+  gc.fruit_points = gc.env_points = 32;
+  const GraspPoints g = PrepareGraspPoints(fruit, {}, gc);
+  ASSERT_TRUE(g.fruit.defined());
+  EXPECT_LT(g.env.abs().max().item<float>(), 1e-6);  // no obstacles: the centroid repeated
+  EXPECT_TRUE(g.R_VC.isApprox(ViewRotation(g.centroid_C), 1e-12));
 }
 
 // Points of spheres seen from the camera: the centre lies behind the visible cap by a known
