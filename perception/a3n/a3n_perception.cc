@@ -24,6 +24,7 @@ struct A3nDetector::Impl {
 A3nDetector::A3nDetector(const std::string& path, double score_threshold, int min_pixels)
     : impl_(std::make_unique<Impl>()) {
   impl_->net = LoadRpn(path);
+  FuseForInference(impl_->net);
   ToChannelsLast(*impl_->net);
   impl_->score_threshold = score_threshold;
   impl_->min_pixels = min_pixels;

@@ -72,16 +72,30 @@ class ConvBnImpl : public nn::Module {
         bn_(register_module("bn", nn::BatchNorm2d(out))),
         act_(act) {}
   Tensor forward(Tensor x) {
-    x = bn_(conv_(x));
+    x = fused_bias_.defined() ? torch::nn::functional::conv2d(x, conv_->weight,
+                                                              torch::nn::functional::Conv2dFuncOptions()
+                                                                  .bias(fused_bias_)
+                                                                  .stride(conv_->options.stride())
+                                                                  .padding(conv_->options.padding())
+                                                                  .groups(conv_->options.groups()))
+                              : bn_(conv_(x));
     if (act_ == Act::kRelu) return torch::relu(x);
     if (act_ == Act::kRelu6) return torch::clamp(x, 0.0, 6.0);
     return x;
+  }
+  // Folds the batch norm (its running statistics) into the convolution, for inference.
+  void Fuse() {
+    torch::NoGradGuard guard;
+    const Tensor scale = bn_->weight / torch::sqrt(bn_->running_var + bn_->options.eps());
+    conv_->weight.set_data((conv_->weight * scale.view({-1, 1, 1, 1})).contiguous(conv_->weight.suggest_memory_format()));
+    fused_bias_ = bn_->bias - bn_->running_mean * scale;
   }
 
  private:
   nn::Conv2d conv_;
   nn::BatchNorm2d bn_;
   Act act_;
+  Tensor fused_bias_;
 };
 TORCH_MODULE(ConvBn);
 
@@ -485,6 +499,13 @@ std::vector<RpnDetection> Decode(const RpnOutput& out, int64_t image, const Tens
 }
 
 // ---------------------------------------------------------------------------------------- files
+
+void FuseForInference(RpnNet& net) {
+  net->eval();
+  for (const auto& m : net->modules(/*include_self=*/false)) {
+    if (auto* c = dynamic_cast<ConvBnImpl*>(m.get())) c->Fuse();
+  }
+}
 
 void ToChannelsLast(torch::nn::Module& m) {
   torch::NoGradGuard guard;

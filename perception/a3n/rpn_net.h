@@ -132,6 +132,10 @@ std::vector<RpnDetection> Decode(const RpnOutput& out, int64_t image, const torc
 // the CPU with oneDNN; feed it channels-last inputs).
 void ToChannelsLast(torch::nn::Module& m);
 
+// Folds every batch norm into its convolution (inference only: the net must not be trained or
+// saved afterwards). Same outputs within float rounding, fewer passes over the features.
+void FuseForInference(RpnNet& net);
+
 // Model files: one torch archive holding the weights and the config (as JSON). Load throws
 // std::runtime_error naming the file when it is missing, corrupt or not an RPN model.
 void SaveRpn(RpnNet& net, const std::string& path);

@@ -183,6 +183,20 @@ TEST(A3nModelFileTest, SaveLoadRoundTripsAndBadFilesAreNamed) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("corrupt.pt"), std::string::npos) << e.what();
   }
+  // Folding the batch norms changes nothing but rounding (after a training step, so that the
+  // running statistics are not the identity).
+  {
+    torch::AutoGradMode train_mode(true);
+    net->train();
+    net->forward(torch::randn({2, 3, 64, 64}) * 2 + 1);
+    net->eval();
+    const RpnOutput before = net->forward(x);
+    FuseForInference(net);
+    const RpnOutput after = net->forward(x);
+    EXPECT_LT((before.conf - after.conf).abs().max().item<float>(), 1e-3);
+    EXPECT_LT((before.protos - after.protos).abs().max().item<float>(), 1e-3);
+    EXPECT_GT(before.conf.abs().max().item<float>(), 0.1);
+  }
   EXPECT_THROW(LoadRpn((d / "missing.pt").string()), std::runtime_error);
   EXPECT_THROW(LoadRpn(gpath), std::runtime_error);  // a grasp model is not an RPN
 }

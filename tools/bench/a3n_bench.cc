@@ -30,10 +30,12 @@ torch::Tensor Input(int batch, int size, bool channels_last) {
   return channels_last ? x.contiguous(torch::MemoryFormat::ChannelsLast) : x;
 }
 
-void Inference(benchmark::State& state, const std::string& backbone, bool channels_last) {
+void Inference(benchmark::State& state, const std::string& backbone, bool channels_last, bool fused) {
   const int size = static_cast<int>(state.range(0));
-  RpnNet net = MakeNet(backbone, size, channels_last);
+  RpnNet net = MakeNet(backbone, size, false);
   net->eval();
+  if (fused) pomona::a3n::FuseForInference(net);
+  if (channels_last) pomona::a3n::ToChannelsLast(*net);
   torch::NoGradGuard guard;
   const torch::Tensor x = Input(1, size, channels_last);
   for (int i = 0; i < 2; ++i) net->forward(x);  // warm-up
@@ -88,11 +90,14 @@ void Setup() {
 
 }  // namespace
 
-BENCHMARK_CAPTURE(Inference, mobilenet_v2_channels_last, std::string("mobilenet_v2"), true)
+// As A3nDetector runs it: batch norm folded, channels-last.
+BENCHMARK_CAPTURE(Inference, mobilenet_v2_fused_channels_last, std::string("mobilenet_v2"), true, true)
     ->Arg(416)->Arg(320)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(Inference, mobilenet_v2_eager, std::string("mobilenet_v2"), false)
+BENCHMARK_CAPTURE(Inference, mobilenet_v2_channels_last, std::string("mobilenet_v2"), true, false)
     ->Arg(416)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(Inference, resnet50_channels_last, std::string("resnet50"), true)
+BENCHMARK_CAPTURE(Inference, mobilenet_v2_eager, std::string("mobilenet_v2"), false, false)
+    ->Arg(416)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(Inference, resnet50_fused_channels_last, std::string("resnet50"), true, true)
     ->Arg(416)->Unit(benchmark::kMillisecond)->Iterations(5);
 BENCHMARK_CAPTURE(TrainStep, channels_last, true)->Arg(416)->Unit(benchmark::kMillisecond)->Iterations(5);
 BENCHMARK_CAPTURE(TrainStep, eager, false)->Arg(416)->Unit(benchmark::kMillisecond)->Iterations(5);
