@@ -38,6 +38,9 @@ void Inference(benchmark::State& state, const std::string& backbone, bool channe
   if (channels_last) pomona::a3n::ToChannelsLast(*net);
   torch::NoGradGuard guard;
   const torch::Tensor x = Input(1, size, channels_last);
+  int64_t params = 0;
+  for (const auto& p : net->parameters()) params += p.numel();
+  state.counters["parameters"] = static_cast<double>(params);
   for (int i = 0; i < 2; ++i) net->forward(x);  // warm-up
   for (auto _ : state) {
     auto out = net->forward(x);
