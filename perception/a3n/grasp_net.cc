@@ -6,6 +6,7 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "perception/a3n/model_file.h"
 #include "perception/point_cloud.h"
 
 namespace pomona::a3n {
@@ -178,30 +179,8 @@ Eigen::Vector3d ApproachFromEuler(double alpha, double beta) {
   return {std::sin(beta), -std::sin(alpha) * std::cos(beta), std::cos(alpha) * std::cos(beta)};
 }
 
-void SaveGrasp(GraspNet& net, const std::string& path) {
-  torch::serialize::OutputArchive archive;
-  net->save(archive);
-  archive.write("a3n_config", c10::IValue(net->config().ToJson()));
-  archive.save_to(path + ".tmp");
-  if (std::rename((path + ".tmp").c_str(), path.c_str()) != 0) throw std::runtime_error("cannot write " + path);
-}
+void SaveGrasp(GraspNet& net, const std::string& path) { SaveModelFile(*net, net->config().ToJson(), path); }
 
-GraspNet LoadGrasp(const std::string& path) {
-  if (!std::ifstream(path).good()) throw std::runtime_error("model file not found: " + path);
-  try {
-    torch::serialize::InputArchive archive;
-    archive.load_from(path);
-    c10::IValue config;
-    if (!archive.try_read("a3n_config", config) || !config.isString()) throw std::runtime_error("no A3N config inside");
-    GraspNet net(GraspConfig::FromJson(config.toStringRef()));
-    net->load(archive);
-    net->eval();
-    return net;
-  } catch (const c10::Error& e) {
-    throw std::runtime_error("model file " + path + " is not a usable A3N grasp model: " + e.what_without_backtrace());
-  } catch (const std::exception& e) {
-    throw std::runtime_error("model file " + path + " is not a usable A3N grasp model: " + e.what());
-  }
-}
+GraspNet LoadGrasp(const std::string& path) { return LoadModelFile<GraspNet, GraspConfig>(path, "grasp"); }
 
 }  // namespace pomona::a3n

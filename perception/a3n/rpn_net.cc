@@ -1,5 +1,7 @@
 #include "perception/a3n/rpn_net.h"
 
+#include "perception/a3n/model_file.h"
+
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -124,7 +126,28 @@ class InvertedResidualImpl : public nn::Module {
 };
 TORCH_MODULE(InvertedResidual);
 
-class MobileNetV2Impl : public BackboneImpl {
+// A backbone as three consecutive parts whose outputs are C3, C4, C5.
+class StagedBackbone : public BackboneImpl {
+ public:
+  std::vector<Tensor> forward(Tensor x) override {
+    std::vector<Tensor> c;
+    for (auto& p : parts_) c.push_back(x = p->forward(x));
+    return c;
+  }
+
+ protected:
+  // Ends a part: `stage` (whose output has `out` channels) becomes the next of C3, C4, C5.
+  void EndPart(nn::Sequential& stage, int64_t out) {
+    parts_.push_back(register_module("part" + std::to_string(parts_.size()), stage));
+    channels.push_back(out);
+    stage = nn::Sequential();
+  }
+
+ private:
+  std::vector<nn::Sequential> parts_;
+};
+
+class MobileNetV2Impl : public StagedBackbone {
  public:
   explicit MobileNetV2Impl(double w) {
     // expansion, channels, repeats, stride; C3 after stage 2, C4 after stage 4, C5 after 6.
@@ -133,28 +156,15 @@ class MobileNetV2Impl : public BackboneImpl {
     int64_t in = Divisible(32 * w);
     nn::Sequential stage;
     stage->push_back(ConvBn(3, in, 3, 2, 1, Act::kRelu6));
-    int part = 0;
     for (int s = 0; s < 7; ++s) {
       const int64_t out = Divisible(spec[s][1] * w);
       for (int r = 0; r < spec[s][2]; ++r) {
         stage->push_back(InvertedResidual(in, out, r == 0 ? spec[s][3] : 1, spec[s][0]));
         in = out;
       }
-      if (s == 2 || s == 4 || s == 6) {
-        parts_.push_back(register_module("part" + std::to_string(part++), stage));
-        channels.push_back(out);
-        stage = nn::Sequential();
-      }
+      if (s == 2 || s == 4 || s == 6) EndPart(stage, out);
     }
   }
-  std::vector<Tensor> forward(Tensor x) override {
-    std::vector<Tensor> c;
-    for (auto& p : parts_) c.push_back(x = p->forward(x));
-    return c;
-  }
-
- private:
-  std::vector<nn::Sequential> parts_;
 };
 
 // ResNet's bottleneck: 1x1 reduce, 3x3 (strided), 1x1 expand, projection shortcut where needed.
@@ -180,7 +190,7 @@ class BottleneckImpl : public nn::Module {
 };
 TORCH_MODULE(Bottleneck);
 
-class ResNet50Impl : public BackboneImpl {
+class ResNet50Impl : public StagedBackbone {
  public:
   explicit ResNet50Impl(double w) {
     const int64_t stem = Divisible(64 * w);
@@ -190,28 +200,15 @@ class ResNet50Impl : public BackboneImpl {
     const int repeats[4] = {3, 4, 6, 3};
     int64_t in = stem;
     nn::Sequential stage = first;
-    int part = 0;
     for (int s = 0; s < 4; ++s) {
       const int64_t mid = Divisible(64 * w * (1 << s)), out = mid * 4;
       for (int r = 0; r < repeats[s]; ++r) {
         stage->push_back(Bottleneck(in, mid, out, r == 0 && s > 0 ? 2 : 1));
         in = out;
       }
-      if (s >= 1) {
-        parts_.push_back(register_module("part" + std::to_string(part++), stage));
-        channels.push_back(out);
-        stage = nn::Sequential();
-      }
+      if (s >= 1) EndPart(stage, out);
     }
   }
-  std::vector<Tensor> forward(Tensor x) override {
-    std::vector<Tensor> c;
-    for (auto& p : parts_) c.push_back(x = p->forward(x));
-    return c;
-  }
-
- private:
-  std::vector<nn::Sequential> parts_;
 };
 
 nn::Sequential Seq(ConvBn a) {
@@ -513,35 +510,8 @@ void ToChannelsLast(torch::nn::Module& m) {
     if (p.dim() == 4) p.set_data(p.contiguous(torch::MemoryFormat::ChannelsLast));
 }
 
-void SaveRpn(RpnNet& net, const std::string& path) {
-  torch::serialize::OutputArchive archive;
-  net->save(archive);
-  archive.write("a3n_config", c10::IValue(net->config().ToJson()));
-  const std::string tmp = path + ".tmp";
-  archive.save_to(tmp);
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    throw std::runtime_error("cannot write model file " + path);
-  }
-}
+void SaveRpn(RpnNet& net, const std::string& path) { SaveModelFile(*net, net->config().ToJson(), path); }
 
-RpnNet LoadRpn(const std::string& path) {
-  if (!std::ifstream(path).good()) throw std::runtime_error("model file not found: " + path);
-  try {
-    torch::serialize::InputArchive archive;
-    archive.load_from(path);
-    c10::IValue config;
-    if (!archive.try_read("a3n_config", config) || !config.isString()) {
-      throw std::runtime_error("no A3N config inside");
-    }
-    RpnNet net(RpnConfig::FromJson(config.toStringRef()));
-    net->load(archive);
-    net->eval();
-    return net;
-  } catch (const c10::Error& e) {
-    throw std::runtime_error("model file " + path + " is not a usable A3N RPN model: " + e.what_without_backtrace());
-  } catch (const std::exception& e) {
-    throw std::runtime_error("model file " + path + " is not a usable A3N RPN model: " + e.what());
-  }
-}
+RpnNet LoadRpn(const std::string& path) { return LoadModelFile<RpnNet, RpnConfig>(path, "RPN"); }
 
 }  // namespace pomona::a3n
