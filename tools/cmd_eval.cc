@@ -17,7 +17,7 @@ void TuneTorchForCpu(int threads);  // cmd_train.cc
 
 void AddEvalCommand(CLI::App& app, int& code) {
   struct Options {
-    std::string data, rpn, grasp, out;
+    std::string data, rpn, grasp, out, split;
     std::vector<std::string> methods{"a3n", "classical", "oracle"};
     a3n::EvalOptions eval;
     double score_threshold = 0.5;
@@ -25,7 +25,8 @@ void AddEvalCommand(CLI::App& app, int& code) {
   };
   auto o = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand("eval", "Perception metrics (detection F1, mask IoU, grasp RMSE, robustness) on a dataset");
-  sub->add_option("--data", o->data, "dataset folder written by `pomona dataset` (every frame is used)")->required();
+  sub->add_option("--data", o->data, "dataset folder written by `pomona dataset`")->required();
+  sub->add_option("--split", o->split, "only the frames of this split (default: every frame)");
   sub->add_option("--rpn", o->rpn, "region proposal weights (default assets/models/a3n_rpn.pt)");
   sub->add_option("--grasp", o->grasp, "grasp weights (default assets/models/a3n_grasp.pt)");
   sub->add_option("--out", o->out, "output folder (metrics.json, metrics.md)")->required();
@@ -64,8 +65,11 @@ void AddEvalCommand(CLI::App& app, int& code) {
       }
     }
     const a3n::DatasetReader data(o->data);
-    const std::vector<int> frames = data.Frames();
-    if (frames.empty()) throw std::invalid_argument("--data " + o->data + ": no finished frames");
+    const std::vector<int> frames = data.Frames(o->split);
+    if (frames.empty()) {
+      throw std::invalid_argument("--data " + o->data + ": no finished frames" +
+                                  (o->split.empty() ? "" : " in split '" + o->split + "'"));
+    }
     std::map<std::string, a3n::MethodMetrics> results;
     const int n = o->eval.max_frames > 0 ? std::min<int>(o->eval.max_frames, static_cast<int>(frames.size()))
                                          : static_cast<int>(frames.size());
