@@ -3,6 +3,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <thread>
 
 #include "common/robot_model.h"
@@ -43,17 +44,29 @@ std::vector<Detection> A3nDetector::Detect(const RgbdFrame& frame) const {
   const double sx = static_cast<double>(w) / s, sy = static_cast<double>(h) / s;
   std::vector<Detection> dets;
   for (const RpnDetection& d : Decode(out, 0, impl_->net->anchors(), impl_->score_threshold)) {
+    // The mask (prototype resolution, a quarter of the input) sampled bilinearly at the frame's
+    // pixels inside the box only.
     const torch::Tensor m = d.mask.contiguous();
-    cv::Mat small(static_cast<int>(m.size(0)), static_cast<int>(m.size(1)), CV_32F, m.data_ptr<float>()), full;
-    cv::resize(small, full, {w, h}, 0, 0, cv::INTER_LINEAR);
+    const int mh = static_cast<int>(m.size(0)), mw = static_cast<int>(m.size(1));
+    const float* mp = m.data_ptr<float>();
+    auto at = [&](int u, int v) { return mp[std::clamp(v, 0, mh - 1) * mw + std::clamp(u, 0, mw - 1)]; };
+    const double ku = static_cast<double>(mw) / w, kv = static_cast<double>(mh) / h;
     const int x0 = std::clamp(static_cast<int>(d.x1 * sx), 0, w - 1), x1 = std::clamp(static_cast<int>(d.x2 * sx + 1), 0, w);
     const int y0 = std::clamp(static_cast<int>(d.y1 * sy), 0, h - 1), y1 = std::clamp(static_cast<int>(d.y2 * sy + 1), 0, h);
     Detection det;
     det.score = d.score;
     int bx0 = w, by0 = h, bx1 = -1, by1 = -1;
     for (int y = y0; y < y1; ++y) {
+      const double v = (y + 0.5) * kv - 0.5;
+      const int vi = static_cast<int>(std::floor(v));
+      const double fv = v - vi;
       for (int x = x0; x < x1; ++x) {
-        if (full.at<float>(y, x) < 0.5f) continue;
+        const double u = (x + 0.5) * ku - 0.5;
+        const int ui = static_cast<int>(std::floor(u));
+        const double fu = u - ui;
+        const double value = (1 - fv) * ((1 - fu) * at(ui, vi) + fu * at(ui + 1, vi)) +
+                             fv * ((1 - fu) * at(ui, vi + 1) + fu * at(ui + 1, vi + 1));
+        if (value < 0.5) continue;
         det.pixels.push_back(y * w + x);
         bx0 = std::min(bx0, x), by0 = std::min(by0, y), bx1 = std::max(bx1, x), by1 = std::max(by1, y);
       }

@@ -1,7 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <filesystem>
 
+#include "perception/a3n/a3n_perception.h"
 #include "perception/a3n/dataset.h"
 #include "perception/a3n/evaluation.h"
 #include "perception/a3n/grasp_train.h"
@@ -106,6 +108,32 @@ TEST_F(A3nEvalTest, GraspSamplesHoldTheFruitAndItsSurroundings) {
     EXPECT_LT(c.z(), g.centre_C.z());
     for (const auto& p : g.env_C) EXPECT_LE((p - c).norm(), 0.3 + 1e-9);
   }
+}
+
+// The committed weights find the fruit of frames they never saw: another scenario (quickstart)
+// and seed than their training data, full 640 x 480 frames.
+TEST(A3nCommittedWeightsTest, DetectFruitInRenderedFrames) {
+  const std::string dir = (fs::temp_directory_path() / "pomona_a3n_weights_ds").string();
+  fs::remove_all(dir);
+  Scenario s = LoadScenario(std::string(POMONA_SOURCE_DIR) + "/scenarios/quickstart.yaml");
+  s.seed = 4242;
+  DatasetOptions o;
+  o.frames = 6;
+  o.out = dir;
+  WriteDataset(s, o);
+  const DatasetReader d(dir);
+  A3nDetector detector(DefaultRpnModel(), 0.5, 40);
+  A3nGraspEstimator estimator(DefaultGraspModel());
+  EvalOptions eo;
+  eo.max_fruit = 60;
+  eo.robustness_fruit = 1;
+  const MethodMetrics m = Evaluate(d, d.Frames(), detector, estimator, eo);
+  EXPECT_GT(m.true_positives + m.false_negatives, 50) << "too few fruit in view to tell";
+  std::printf("committed weights: F1 %.3f (precision %.3f, recall %.3f), mask IoU %.3f, centre RMSE %.2f cm, orientation RMSE %.1f deg\n", m.f1, m.precision, m.recall, m.iou_mask, m.all.centre_cm, m.all.orientation_deg);
+  EXPECT_GT(m.f1, 0.8) << "precision " << m.precision << " recall " << m.recall;
+  EXPECT_GT(m.iou_mask, 0.6);
+  EXPECT_LT(m.all.centre_cm, 3.0);  // the grasp net on the true masks' points
+  fs::remove_all(dir);
 }
 
 TEST(A3nDegradeTest, RemovesAndReplacesTheAskedFractions) {
