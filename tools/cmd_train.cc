@@ -105,11 +105,15 @@ void AddTrainCommand(CLI::App& app, int& code) {
     const fs::path ckpt = a3n::CheckpointDir(o->out);
     const fs::path config_path = ckpt / "config.json";
     const bool rpn = o->network == "rpn";
+    if (!o->train.resume && fs::exists(ckpt / "state.json")) {  // before any slow preparation
+      throw std::invalid_argument("a checkpoint of an earlier run is in " + ckpt.string() +
+                                  ": pass --resume to continue it, or remove it to start over");
+    }
     o->grasp.env_points = o->grasp.fruit_points;
     if (o->train.resume && fs::exists(config_path)) {
       if (rpn) o->rpn = a3n::RpnConfig::FromJson(ReadAll(config_path));
       else o->grasp = a3n::GraspConfig::FromJson(ReadAll(config_path));
-    } else if (!fs::exists(ckpt / "state.json")) {
+    } else {
       rpn ? o->rpn.Validate() : o->grasp.Validate();
       fs::create_directories(ckpt);
       std::ofstream(config_path) << (rpn ? o->rpn.ToJson() : o->grasp.ToJson()) << "\n";
