@@ -13,8 +13,6 @@
 
 namespace pomona {
 
-void TuneTorchForCpu(int threads);  // cmd_train.cc
-
 void AddEvalCommand(CLI::App& app, int& code) {
   struct Options {
     std::string data, rpn, grasp, out, split;

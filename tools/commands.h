@@ -15,4 +15,8 @@ void AddRunCommand(CLI::App& app, int& code);
 void AddTrainCommand(CLI::App& app, int& code);
 void AddEvalCommand(CLI::App& app, int& code);
 
+// libtorch settings for a CPU (cmd_train.cc): keep freed tensors' pages, one OpenBLAS thread,
+// `threads` libtorch threads.
+void TuneTorchForCpu(int threads);
+
 }  // namespace pomona

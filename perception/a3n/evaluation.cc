@@ -35,6 +35,16 @@ bool IsGraspObstacle(const RgbdFrame& f, int pixel) {
          f.depth.data[static_cast<size_t>(pixel)] > 0;
 }
 
+LabelledPixels SplitPixels(const RgbdFrame& f) {
+  LabelledPixels out;
+  for (int p = 0; p < f.rgb.width * f.rgb.height; ++p) {
+    const std::uint16_t id = f.instances.data[static_cast<size_t>(p)];
+    if (id >= 1 && id <= instance::kMaxFruit) out.fruit[id].push_back(p);
+    else if (IsGraspObstacle(f, p)) out.obstacles.push_back(p);
+  }
+  return out;
+}
+
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -84,13 +94,7 @@ MethodMetrics Evaluate(const DatasetReader& data, const std::vector<int>& all_fr
     const RgbdFrame f = data.LoadFrame(index);
     const FrameLabel& label = data.Label(index);
     const int npix = f.rgb.width * f.rgb.height;
-    std::map<int, std::vector<int>> truth_pixels;
-    std::vector<int> env_pixels;
-    for (int p = 0; p < npix; ++p) {
-      const std::uint16_t id = f.instances.data[static_cast<size_t>(p)];
-      if (id >= 1 && id <= instance::kMaxFruit) truth_pixels[id].push_back(p);
-      else if (IsGraspObstacle(f, p)) env_pixels.push_back(p);
-    }
+    LabelledPixels pixels = SplitPixels(f);
 
     // Detection.
     const auto t0 = Clock::now();
@@ -113,7 +117,7 @@ MethodMetrics Evaluate(const DatasetReader& data, const std::vector<int>& all_fr
       }
       matched[static_cast<size_t>(best)] = true;
       ++m.true_positives;
-      const std::vector<int>& tp = truth_pixels[label.fruits[static_cast<size_t>(best)].id];
+      const std::vector<int>& tp = pixels.fruit[label.fruits[static_cast<size_t>(best)].id];
       for (int p : tp) mark[static_cast<size_t>(p)] = 1;
       int inter = 0;
       for (int p : d.pixels) inter += mark[static_cast<size_t>(p)];
@@ -130,10 +134,10 @@ MethodMetrics Evaluate(const DatasetReader& data, const std::vector<int>& all_fr
       const size_t k = fruit_index++;
       const bool main = k % stride == 0, robustness = k % robust_stride == 0;
       if (!main && !robustness) continue;
-      const std::vector<int>& px = truth_pixels[fl.id];
+      const std::vector<int>& px = pixels.fruit[fl.id];
       const Points fruit_W = BackProject(f, px);
       if (fruit_W.size() < 30) continue;
-      if (!env_ready) env_W = BackProject(f, env_pixels), env_ready = true;
+      if (!env_ready) env_W = BackProject(f, pixels.obstacles), env_ready = true;
       Eigen::Vector3d c = Eigen::Vector3d::Zero();
       for (const auto& p : fruit_W) c += p;
       c /= static_cast<double>(fruit_W.size());

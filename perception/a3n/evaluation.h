@@ -31,6 +31,14 @@ namespace pomona::a3n {
 // with depth (leaves give way, as in the ground-truth grasp and the harvest loop's map).
 bool IsGraspObstacle(const RgbdFrame& frame, int pixel);
 
+// A labelled frame's depth pixels by role: each fruit instance's pixels (by id) and the grasp
+// obstacles' (IsGraspObstacle), as pixel indices y * width + x.
+struct LabelledPixels {
+  std::map<int, std::vector<int>> fruit;
+  std::vector<int> obstacles;
+};
+LabelledPixels SplitPixels(const RgbdFrame& frame);
+
 // Removes `missing` of the points and replaces `outliers` of the rest by points uniform in their
 // bounding box grown by 3 cm (fractions in [0, 1)); deterministic in `rng`.
 std::vector<Eigen::Vector3d> Degrade(const std::vector<Eigen::Vector3d>& points, double missing, double outliers,

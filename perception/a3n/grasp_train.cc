@@ -16,19 +16,11 @@ std::vector<GraspSample> ExtractGraspSamples(const DatasetReader& data, const st
     const RgbdFrame f = data.LoadFrame(index);
     const FrameLabel& label = data.Label(index);
     const Eigen::Isometry3d X_CW = f.X_WC.inverse();
-    std::vector<int> env_pixels;
-    for (int i = 0; i < f.rgb.width * f.rgb.height; ++i) {
-      if (IsGraspObstacle(f, i)) env_pixels.push_back(i);
-    }
-    Points env_C = BackProject(f, env_pixels);
+    LabelledPixels pixels = SplitPixels(f);
+    Points env_C = BackProject(f, pixels.obstacles);
     for (auto& p : env_C) p = X_CW * p;
-    std::vector<std::vector<int>> fruit_pixels(instance::kMaxFruit + 1);
-    for (int i = 0; i < f.rgb.width * f.rgb.height; ++i) {
-      const std::uint16_t id = f.instances.data[static_cast<size_t>(i)];
-      if (id >= 1 && id <= instance::kMaxFruit) fruit_pixels[id].push_back(i);
-    }
     for (const FruitLabel& fl : label.fruits) {
-      Points fruit = BackProject(f, fruit_pixels[static_cast<size_t>(fl.id)]);
+      Points fruit = BackProject(f, pixels.fruit[fl.id]);
       if (static_cast<int>(fruit.size()) < min_points) continue;
       GraspSample s;
       for (auto& p : fruit) p = X_CW * p;
@@ -40,7 +32,6 @@ std::vector<GraspSample> ExtractGraspSamples(const DatasetReader& data, const st
       s.env_C = VoxelDownsample(Neighbourhood(env_C, c, 0.3), 0.005);
       s.centre_C = fl.centre_C;
       s.approach_C = fl.approach_C;
-      s.distance_m = fl.distance_m;
       out.push_back(std::move(s));
     }
     if (progress) progress(++done, static_cast<int>(frames.size()));
@@ -61,14 +52,10 @@ class GraspTask : public TrainingTask {
 
   std::pair<torch::Tensor, LossTerms> Step(int epoch, int64_t step) override {
     if (epoch != order_epoch_) {
-      order_.resize(train_.size());
-      for (size_t i = 0; i < order_.size(); ++i) order_[i] = i;
-      Rng rng(o_.seed ^ (0x9e3779b97f4a7c15ULL * static_cast<std::uint64_t>(epoch + 1)), "grasp_order");
-      for (size_t i = order_.size(); i > 1; --i)
-        std::swap(order_[i - 1], order_[static_cast<size_t>(rng.UniformInt(0, static_cast<int>(i) - 1))]);
+      order_ = EpochOrder(train_.size(), o_.seed, epoch, "grasp_order");
       order_epoch_ = epoch;
     }
-    Rng rng(o_.seed + 1000003ULL * static_cast<std::uint64_t>(epoch) + static_cast<std::uint64_t>(step), "grasp_augment");
+    Rng rng = StepRng(o_.seed, epoch, step, "grasp_augment");
     std::vector<const GraspSample*> batch;
     for (int b = 0; b < o_.batch; ++b) batch.push_back(&train_[order_[static_cast<size_t>(step * o_.batch + b)]]);
     const auto l = Losses(batch, &rng);

@@ -21,7 +21,6 @@ struct GraspSample {
   std::vector<Eigen::Vector3d> fruit_C, env_C;  // m, camera frame
   Eigen::Vector3d centre_C = Eigen::Vector3d::Zero();
   Eigen::Vector3d approach_C = Eigen::Vector3d::UnitZ();  // unit, the true approach
-  double distance_m = 0.0;
 };
 
 // The samples of the given frames (fruit with at least `min_points` depth pixels); `progress`

@@ -90,17 +90,16 @@ class RpnTask : public TrainingTask {
   int64_t StepsPerEpoch() const override { return static_cast<int64_t>(frames_.size()) / o_.batch; }
 
   std::pair<torch::Tensor, LossTerms> Step(int epoch, int64_t step) override {
-    if (epoch != order_epoch_) {  // the epoch's order: a function of the seed and the epoch alone
-      order_ = frames_;
-      Rng rng(o_.seed ^ (0x9e3779b97f4a7c15ULL * static_cast<std::uint64_t>(epoch + 1)), "rpn_order");
-      for (size_t i = order_.size(); i > 1; --i) std::swap(order_[i - 1], order_[static_cast<size_t>(rng.UniformInt(0, static_cast<int>(i) - 1))]);
+    if (epoch != order_epoch_) {
+      order_ = EpochOrder(frames_.size(), o_.seed, epoch, "rpn_order");
       order_epoch_ = epoch;
     }
-    Rng rng(o_.seed + 1000003ULL * static_cast<std::uint64_t>(epoch) + static_cast<std::uint64_t>(step), "rpn_augment");
+    Rng rng = StepRng(o_.seed, epoch, step, "rpn_augment");
     std::vector<torch::Tensor> images;
     std::vector<RpnTarget> targets;
     for (int b = 0; b < o_.batch; ++b) {
-      RpnSample s = MakeRpnSample(train_, order_[static_cast<size_t>(step * o_.batch + b)], net_->config().input_size, &rng);
+      const int frame = frames_[order_[static_cast<size_t>(step * o_.batch + b)]];
+      RpnSample s = MakeRpnSample(train_, frame, net_->config().input_size, &rng);
       images.push_back(s.image);
       targets.push_back(s.target);
     }
@@ -131,7 +130,8 @@ class RpnTask : public TrainingTask {
   RpnNet net_;
   const DatasetReader& train_;
   const DatasetReader* val_;
-  std::vector<int> frames_, val_frames_, order_;
+  std::vector<int> frames_, val_frames_;
+  std::vector<size_t> order_;
   int order_epoch_ = -1;
   RpnTrainOptions o_;
 };

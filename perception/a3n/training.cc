@@ -1,5 +1,7 @@
 #include "perception/a3n/training.h"
 
+#include "common/atomic_file.h"
+
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -23,6 +25,18 @@ std::string LossesCsv(const std::string& model_path) {
   return (fs::path(model_path).replace_extension("").string()) + ".losses.csv";
 }
 
+std::vector<size_t> EpochOrder(size_t n, std::uint64_t seed, int epoch, std::string_view stream) {
+  std::vector<size_t> order(n);
+  for (size_t i = 0; i < n; ++i) order[i] = i;
+  Rng rng(seed ^ (0x9e3779b97f4a7c15ULL * static_cast<std::uint64_t>(epoch + 1)), stream);
+  for (size_t i = n; i > 1; --i) std::swap(order[i - 1], order[static_cast<size_t>(rng.UniformInt(0, static_cast<int>(i) - 1))]);
+  return order;
+}
+
+Rng StepRng(std::uint64_t seed, int epoch, int64_t step, std::string_view stream) {
+  return Rng(seed + 1000003ULL * static_cast<std::uint64_t>(epoch) + static_cast<std::uint64_t>(step), stream);
+}
+
 namespace {
 
 struct Row {
@@ -31,16 +45,6 @@ struct Row {
   std::string split;
   std::vector<double> values;
 };
-
-void WriteText(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::trunc);
-    out << text;
-    if (!out) throw std::runtime_error("cannot write " + tmp);
-  }
-  fs::rename(tmp, path);
-}
 
 std::string CsvText(const std::vector<std::string>& names, const std::vector<Row>& rows) {
   std::ostringstream s;
@@ -80,6 +84,8 @@ void ReadCsv(const std::string& path, std::vector<std::string>& names, std::vect
     rows.push_back(r);
   }
 }
+
+void DrawLosses(const std::vector<std::string>& names, const std::vector<Row>& rows, const std::string& png_path);
 
 void SaveModule(torch::nn::Module& m, const std::string& path) {
   torch::serialize::OutputArchive a;
@@ -142,10 +148,10 @@ void RunTraining(TrainingTask& task, const TrainOptions& o, const std::function<
     SaveModule(task.Model(), (ckpt / "model.pt").string());
     torch::save(optim, (ckpt / "optim.pt.tmp").string());
     fs::rename(ckpt / "optim.pt.tmp", ckpt / "optim.pt");
-    WriteText(csv, CsvText(names, rows));
-    WriteText(state_path.string(),
+    WriteFileAtomic(csv, CsvText(names, rows));
+    WriteFileAtomic(state_path.string(),
               nlohmann::json{{"epoch", next_epoch}, {"step", next_step}}.dump() + "\n");
-    if (rows.size() >= 2) PlotLosses(csv, png);
+    if (rows.size() >= 2) DrawLosses(names, rows, png);
     sums.assign(sums.size(), 0.0);
     counted = 0;
   };
@@ -184,10 +190,9 @@ void RunTraining(TrainingTask& task, const TrainOptions& o, const std::function<
   }
 }
 
-void PlotLosses(const std::string& csv_path, const std::string& png_path) {
-  std::vector<std::string> names;
-  std::vector<Row> rows;
-  ReadCsv(csv_path, names, rows);
+namespace {
+
+void DrawLosses(const std::vector<std::string>& names, const std::vector<Row>& rows, const std::string& png_path) {
   const int pw = 420, ph = 260, cols = 2;
   const int panels = static_cast<int>(names.size());
   const int rows_n = (panels + cols - 1) / cols;
@@ -233,6 +238,15 @@ void PlotLosses(const std::string& csv_path, const std::string& png_path) {
   const std::string tmp = png_path + ".tmp.png";
   if (!cv::imwrite(tmp, img)) throw std::runtime_error("cannot write " + tmp);
   fs::rename(tmp, png_path);
+}
+
+}  // namespace
+
+void PlotLosses(const std::string& csv_path, const std::string& png_path) {
+  std::vector<std::string> names;
+  std::vector<Row> rows;
+  ReadCsv(csv_path, names, rows);
+  DrawLosses(names, rows, png_path);
 }
 
 }  // namespace pomona::a3n

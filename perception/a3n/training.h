@@ -18,8 +18,11 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
+
+#include "common/rng.h"
 
 namespace pomona::a3n {
 
@@ -50,6 +53,12 @@ struct TrainProgress {
   int64_t step = 0, steps = 0;  // within the epoch
   LossTerms running;            // means since the last checkpoint
 };
+
+// The order of an epoch's n items: a permutation of 0 .. n-1 that depends only on (seed, epoch,
+// stream), so a resumed run sees the same batches.
+std::vector<size_t> EpochOrder(size_t n, std::uint64_t seed, int epoch, std::string_view stream);
+// The augmentation stream of one training step, a function of (seed, epoch, step, stream).
+Rng StepRng(std::uint64_t seed, int epoch, int64_t step, std::string_view stream);
 
 // Runs (or resumes) training to `epochs`. Throws std::invalid_argument when a checkpoint exists
 // and `resume` is false (nothing is overwritten), or `resume` is set and the checkpoint is corrupt.
