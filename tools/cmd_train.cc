@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 #include "perception/a3n/grasp_train.h"
@@ -40,7 +41,7 @@ std::string ReadAll(const fs::path& p) {
 
 void AddTrainCommand(CLI::App& app, int& code) {
   struct Options {
-    std::string network, data, val, out;
+    std::string network, data, val, out, init;
     a3n::TrainOptions train;
     a3n::RpnConfig rpn;
     a3n::RpnTrainOptions rpn_train;
@@ -60,6 +61,12 @@ void AddTrainCommand(CLI::App& app, int& code) {
   sub->add_option("--epochs", o->train.epochs, "epochs")->check(CLI::Range(1, 100000))->capture_default_str();
   sub->add_flag("--resume", o->train.resume, "continue from the checkpoint in M.ckpt/");
   sub->add_option("--lr", o->train.lr, "Adam learning rate")->check(CLI::PositiveNumber)->capture_default_str();
+  sub->add_option("--lr-schedule", o->train.lr_schedule, "constant, or cosine (down to lr / 100 by the last epoch)")
+      ->check(CLI::IsMember({"constant", "cosine"}))
+      ->capture_default_str();
+  sub->add_option("--init", o->init,
+                  "start from the weights (and architecture) of this model file instead of random ones "
+                  "(ignored when --resume finds a checkpoint)");
   o->batch_given = sub->add_option("--batch", o->rpn_train.batch, "images (rpn, default 4) or fruit (grasp, default 32) per batch")
                        ->check(CLI::Range(2, 1024));
   sub->add_option("--seed", o->rpn_train.seed, "seed of the initial weights, data order and augmentation")
@@ -110,7 +117,24 @@ void AddTrainCommand(CLI::App& app, int& code) {
                                   ": pass --resume to continue it, or remove it to start over");
     }
     o->grasp.env_points = o->grasp.fruit_points;
-    if (o->train.resume && fs::exists(config_path)) {
+    const bool resuming = o->train.resume && fs::exists(config_path);
+    std::optional<a3n::RpnNet> init_rpn;
+    std::optional<a3n::GraspNet> init_grasp;
+    if (!o->init.empty() && !resuming) {  // its architecture replaces the flags'
+      try {
+        if (rpn) {
+          init_rpn = a3n::LoadRpn(o->init);
+          o->rpn = (*init_rpn)->config();
+        } else {
+          init_grasp = a3n::LoadGrasp(o->init);
+          o->grasp = (*init_grasp)->config();
+        }
+      } catch (const std::runtime_error& e) {
+        throw std::invalid_argument(std::string("--init: ") + e.what());
+      }
+      std::printf("train %s  starting from the weights in %s\n", o->network.c_str(), o->init.c_str());
+    }
+    if (resuming) {
       if (rpn) o->rpn = a3n::RpnConfig::FromJson(ReadAll(config_path));
       else o->grasp = a3n::GraspConfig::FromJson(ReadAll(config_path));
     } else {
@@ -122,7 +146,7 @@ void AddTrainCommand(CLI::App& app, int& code) {
     std::unique_ptr<a3n::TrainingTask> task;
     int64_t params = 0;
     if (rpn) {
-      a3n::RpnNet net(o->rpn);
+      a3n::RpnNet net = init_rpn ? *init_rpn : a3n::RpnNet(o->rpn);
       a3n::ToChannelsLast(*net);
       for (const auto& p : net->parameters()) params += p.numel();
       std::printf("train rpn  %s backbone (width %.2f), input %d, %d prototypes from %s, %.2f M parameters\n",
@@ -131,7 +155,7 @@ void AddTrainCommand(CLI::App& app, int& code) {
       const a3n::DatasetReader* val = val_data ? val_data.get() : (val_frames.empty() ? nullptr : &data);
       task = a3n::MakeRpnTask(net, data, val, train_frames, val_frames, o->rpn_train);
     } else {
-      a3n::GraspNet net(o->grasp);
+      a3n::GraspNet net = init_grasp ? *init_grasp : a3n::GraspNet(o->grasp);
       for (const auto& p : net->parameters()) params += p.numel();
       std::printf("train grasp  two PointNets of %d points each, %.2f M parameters\n", o->grasp.fruit_points,
                   params / 1e6);
@@ -159,7 +183,8 @@ void AddTrainCommand(CLI::App& app, int& code) {
     const bool tty = isatty(STDERR_FILENO);
     a3n::RunTraining(*task, o->train, [&](const a3n::TrainProgress& p) {
       char note[160];
-      std::snprintf(note, sizeof note, "epoch %d/%d  loss %.4f", p.epoch + 1, p.epochs, p.running[0].second);
+      std::snprintf(note, sizeof note, "epoch %d/%d  loss %.4f  lr %.2g", p.epoch + 1, p.epochs, p.running[0].second,
+                    p.lr);
       const int64_t done = p.epoch * p.steps + p.step, total = p.epochs * p.steps;
       if (tty) {
         bar.Update(static_cast<int>(done), static_cast<int>(total), note);

@@ -96,6 +96,14 @@ void SaveModule(torch::nn::Module& m, const std::string& path) {
 
 }  // namespace
 
+double ScheduledLr(const TrainOptions& o, int epoch, int64_t step, int64_t steps) {
+  if (o.lr_schedule == "constant") return o.lr;
+  if (o.lr_schedule != "cosine") throw std::invalid_argument("training: unknown lr schedule '" + o.lr_schedule + "'");
+  const double t = (epoch * static_cast<double>(steps) + step) / std::max<double>(1.0, o.epochs * static_cast<double>(steps));
+  const double lo = o.lr / 100.0;
+  return lo + 0.5 * (o.lr - lo) * (1.0 + std::cos(M_PI * std::min(1.0, t)));
+}
+
 void RunTraining(TrainingTask& task, const TrainOptions& o, const std::function<void(const TrainProgress&)>& progress) {
   if (o.out.empty()) throw std::invalid_argument("training: no output model path");
   const fs::path ckpt = CheckpointDir(o.out);
@@ -160,6 +168,8 @@ void RunTraining(TrainingTask& task, const TrainOptions& o, const std::function<
     task.Model().train();
     while (step < steps) {
       auto [loss, terms] = task.Step(epoch, step);
+      const double lr = ScheduledLr(o, epoch, step, steps);
+      for (auto& group : optim.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
       optim.zero_grad();
       loss.backward();
       optim.step();
@@ -170,7 +180,7 @@ void RunTraining(TrainingTask& task, const TrainOptions& o, const std::function<
       for (size_t i = 0; i < terms.size(); ++i) sums[i] += terms[i].second;
       ++counted;
       if (progress) {
-        TrainProgress p{epoch, o.epochs, step, steps, {}};
+        TrainProgress p{epoch, o.epochs, step, steps, {}, lr};
         for (size_t i = 0; i < terms.size(); ++i) p.running.push_back({names[i], sums[i] / counted});
         progress(p);
       }

@@ -45,13 +45,20 @@ struct TrainOptions {
   int epochs = 30;
   bool resume = false;
   double lr = 1e-3;
+  // "constant", or "cosine": from lr down to lr / 100 over the whole run (a function of epoch
+  // and step, so a resumed run with the same --epochs follows the same curve).
+  std::string lr_schedule = "constant";
   int checkpoint_every = 100;  // steps
 };
+
+// The learning rate of step `step` of epoch `epoch` (of `epochs`, `steps` per epoch).
+double ScheduledLr(const TrainOptions& o, int epoch, int64_t step, int64_t steps);
 
 struct TrainProgress {
   int epoch = 0, epochs = 0;
   int64_t step = 0, steps = 0;  // within the epoch
   LossTerms running;            // means since the last checkpoint
+  double lr = 0.0;              // of the last step
 };
 
 // The order of an epoch's n items: a permutation of 0 .. n-1 that depends only on (seed, epoch,

@@ -342,5 +342,39 @@ TEST(A3nTrainingTest, ResumingGivesTheSameWeightsAsOneRunAndAnOldCheckpointIsNev
   EXPECT_TRUE(fs::exists(d / "split.losses.png"));
 }
 
+
+TEST(A3nTrainingTest, ACosineScheduleFallsFromTheRateToAHundredthOverTheRun) {
+  TrainOptions o;
+  o.lr = 1e-3;
+  o.epochs = 4;
+  EXPECT_DOUBLE_EQ(ScheduledLr(o, 2, 5, 10), 1e-3);  // constant by default
+  o.lr_schedule = "cosine";
+  EXPECT_NEAR(ScheduledLr(o, 0, 0, 10), 1e-3, 1e-12);
+  EXPECT_NEAR(ScheduledLr(o, 2, 0, 10), 0.5 * (1e-3 + 1e-5), 1e-12);  // half-way
+  EXPECT_NEAR(ScheduledLr(o, 3, 10, 10), 1e-5, 1e-12);                // the end
+  EXPECT_GT(ScheduledLr(o, 1, 3, 10), ScheduledLr(o, 1, 4, 10));
+  o.lr_schedule = "step";
+  EXPECT_THROW(ScheduledLr(o, 0, 0, 10), std::invalid_argument);
+
+  // The loop applies it: the rates it reports follow the schedule, and training with it still
+  // lowers the loss.
+  const fs::path d = TempDir("cosine");
+  torch::manual_seed(1);
+  LineTask task;
+  const double before = task.Validate()[0].second;
+  o.lr = 0.05;
+  o.lr_schedule = "cosine";
+  o.out = (d / "m.pt").string();
+  std::vector<double> seen;
+  RunTraining(task, o, [&](const TrainProgress& p) {
+    EXPECT_DOUBLE_EQ(p.lr, ScheduledLr(o, p.epoch, p.step - 1, p.steps));
+    seen.push_back(p.lr);
+  });
+  ASSERT_EQ(seen.size(), static_cast<size_t>(4 * task.StepsPerEpoch()));
+  EXPECT_NEAR(seen.front(), 0.05, 1e-12);
+  EXPECT_LT(seen.back(), 0.1 * 0.05);
+  EXPECT_LT(task.Validate()[0].second, 0.5 * before);
+}
+
 }  // namespace
 }  // namespace pomona::a3n

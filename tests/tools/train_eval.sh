@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # train_eval.sh POMONA SCENARIO DIR: a tiny dataset; `pomona train rpn` and `train grasp` for an
-# epoch each (small nets), refusing to overwrite a checkpoint and resuming it; `pomona eval` with
+# epoch each (small nets), refusing to overwrite a checkpoint and resuming it; starting from
+# trained weights (--init) and refusing an unusable file; `pomona eval` with
 # the new weights writes metrics for a3n, classical and oracle; `pomona run` takes them.
 set -eu
 pomona=$1 scenario=$2 dir=$3
@@ -20,6 +21,16 @@ set -e
 grep -q "pass --resume" "$dir/err.txt"
 "$pomona" train rpn --data "$dir/ds" --out "$dir/m/rpn.pt" --epochs 2 --resume 2> /dev/null | grep -q "done"
 [ "$(grep -c ',train,' "$dir/m/rpn.losses.csv")" -eq 2 ] || { echo "expected 2 train rows"; exit 1; }
+# --init: the architecture and weights come from the file (no tiny flags given), a cosine schedule
+"$pomona" train rpn --data "$dir/ds" --init "$dir/m/rpn.pt" --out "$dir/m/rpn2.pt" --epochs 1 --batch 2 \
+  --lr-schedule cosine 2> "$dir/train2.txt" | grep -q "starting from the weights in $dir/m/rpn.pt"
+grep -q '"width":0.35' "$dir/m/rpn2.ckpt/config.json" || { echo "--init did not take the file's architecture"; exit 1; }
+set +e
+"$pomona" train rpn --data "$dir/ds" --init "$dir/ds/annotations.json" --out "$dir/m/bad.pt" 2> "$dir/err.txt"
+rc=$?
+set -e
+[ "$rc" -eq 2 ] && grep -q -- "--init: .*annotations.json" "$dir/err.txt" || { echo "bad --init: rc $rc"; cat "$dir/err.txt"; exit 1; }
+[ ! -e "$dir/m/bad.ckpt" ] || { echo "a bad --init left a checkpoint folder"; exit 1; }
 "$pomona" train grasp --data "$dir/ds" --out "$dir/m/grasp.pt" --epochs 1 --points 32 --batch 8 2> /dev/null \
   | grep -q "training fruit"
 "$pomona" eval --data "$dir/ds" --rpn "$dir/m/rpn.pt" --grasp "$dir/m/grasp.pt" --out "$dir/eval" \
