@@ -64,6 +64,10 @@ struct Accum {
   RmsePair Get() const { return n ? RmsePair{std::sqrt(c2 / n), std::sqrt(o2 / n), n} : RmsePair{}; }
 };
 
+constexpr std::array<const char*, 4> kOcclusionBins = {"0-25", "25-50", "50-75", "75-100"};
+
+size_t OcclusionBin(double occlusion) { return static_cast<size_t>(std::clamp(occlusion * 4.0, 0.0, 3.0)); }
+
 const std::vector<std::pair<std::string, std::pair<double, double>>>& Levels() {
   static const std::vector<std::pair<std::string, std::pair<double, double>>> levels = {
       {"none", {0.0, 0.0}},        {"missing_10", {0.1, 0.0}},  {"missing_20", {0.2, 0.0}},  {"missing_40", {0.4, 0.0}},
@@ -125,7 +129,12 @@ MethodMetrics Evaluate(const DatasetReader& data, const std::vector<int>& all_fr
       const double uni = static_cast<double>(tp.size() + d.pixels.size() - inter);
       iou_sum += uni > 0 ? inter / uni : 0.0;
     }
-    for (bool b : matched) m.false_negatives += b ? 0 : 1;
+    for (size_t g = 0; g < label.fruits.size(); ++g) {
+      m.false_negatives += matched[g] ? 0 : 1;
+      const size_t bin = OcclusionBin(label.fruits[g].occlusion);
+      ++m.labelled_by_occlusion[bin];
+      m.detected_by_occlusion[bin] += matched[g] ? 1 : 0;
+    }
 
     // Grasp estimation on the true masks.
     Points env_W;
@@ -191,6 +200,21 @@ MethodMetrics Evaluate(const DatasetReader& data, const std::vector<int>& all_fr
   return m;
 }
 
+namespace {
+
+nlohmann::json RecallByOcclusionJson(const MethodMetrics& m) {
+  nlohmann::json j;
+  for (size_t b = 0; b < kOcclusionBins.size(); ++b) {
+    const int n = m.labelled_by_occlusion[b];
+    j[kOcclusionBins[b]] = {{"recall", n ? static_cast<double>(m.detected_by_occlusion[b]) / n : 0.0},
+                            {"detected", m.detected_by_occlusion[b]},
+                            {"labelled", n}};
+  }
+  return j;
+}
+
+}  // namespace
+
 std::string MetricsJson(const std::map<std::string, MethodMetrics>& methods, const std::string& dataset, int frames) {
   nlohmann::json out{{"dataset", dataset}, {"frames", frames}, {"methods", nlohmann::json::object()}};
   for (const auto& [name, m] : methods) {
@@ -217,7 +241,8 @@ std::string MetricsJson(const std::map<std::string, MethodMetrics>& methods, con
                             {"grasp_failures", m.grasp_failures},
                             {"rpn_ms_per_frame", m.rpn_ms_per_frame},
                             {"grasp_ms_per_fruit", m.grasp_ms_per_fruit},
-                            {"robustness", r}};
+                            {"robustness", r},
+                            {"recall_by_occlusion", RecallByOcclusionJson(m)}};
   }
   return out.dump(2) + "\n";
 }
@@ -235,6 +260,19 @@ std::string MetricsMarkdown(const std::map<std::string, MethodMetrics>& methods,
                   name.c_str(), m.f1, m.precision, m.recall, m.iou_mask, m.at_04.centre_cm, m.at_04.orientation_deg,
                   m.at_08.centre_cm, m.at_08.orientation_deg, m.rpn_ms_per_frame, m.grasp_ms_per_fruit);
     s << buf;
+  }
+  s << "\nRecall by the hidden fraction of each labelled fruit (detected / labelled):\n\n| method |";
+  for (const char* bin : kOcclusionBins) s << " occlusion " << bin << " % |";
+  s << "\n|---|---|---|---|---|\n";
+  for (const auto& [name, m] : methods) {
+    s << "| " << name << " |";
+    for (size_t b = 0; b < kOcclusionBins.size(); ++b) {
+      const int n = m.labelled_by_occlusion[b];
+      std::snprintf(buf, sizeof buf, " %.3f (%d / %d) |", n ? static_cast<double>(m.detected_by_occlusion[b]) / n : 0.0,
+                    m.detected_by_occlusion[b], n);
+      s << buf;
+    }
+    s << '\n';
   }
   s << "\nRobustness (the same fruit at every level, all distances; centre RMSE cm / orientation RMSE deg):\n\n| method |";
   for (const auto& l : Levels()) s << ' ' << l.first << " |";

@@ -15,6 +15,7 @@
 //     uniform in their bounding box grown by 3 cm.
 
 #include <Eigen/Core>
+#include <array>
 #include <functional>
 #include <map>
 #include <string>
@@ -56,6 +57,9 @@ struct MethodMetrics {
   int grasp_failures = 0;  // fruit the estimator gave no estimate for (not in the RMSEs)
   std::map<std::string, RmsePair> robustness;  // "none", "missing_10", ..., "outliers_40"
   double rpn_ms_per_frame = 0, grasp_ms_per_fruit = 0;
+  // Labelled fruit and those detected, by the hidden fraction of each (occlusion 0 - 25 %,
+  // 25 - 50 %, 50 - 75 %, 75 - 100 %): where the misses are.
+  std::array<int, 4> labelled_by_occlusion{}, detected_by_occlusion{};
 };
 
 struct EvalOptions {

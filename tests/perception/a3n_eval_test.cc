@@ -72,6 +72,11 @@ TEST_F(A3nEvalTest, TheOracleScoresPerfectlyAndNoiseShowsInTheRmse) {
   EXPECT_EQ(m.false_negatives, 0);
   EXPECT_DOUBLE_EQ(m.f1, 1.0);
   EXPECT_NEAR(m.iou_mask, 1.0, 1e-12);
+  EXPECT_EQ(m.labelled_by_occlusion, m.detected_by_occlusion);  // every bin found in full
+  int labelled = 0;
+  for (int n : m.labelled_by_occlusion) labelled += n;
+  EXPECT_EQ(labelled, m.true_positives);
+  EXPECT_GT(m.labelled_by_occlusion[0], 0);
   EXPECT_GT(m.all.fruit, 10);
   EXPECT_NEAR(m.all.centre_cm, 0.0, 1e-6);
   EXPECT_NEAR(m.all.orientation_deg, 0.0, 1e-3);
@@ -92,6 +97,14 @@ TEST_F(A3nEvalTest, TheOracleScoresPerfectlyAndNoiseShowsInTheRmse) {
   EXPECT_GT(c.f1, 0.2);
   EXPECT_LT(c.f1, 1.0);
   EXPECT_GT(c.all.centre_cm, 0.0);
+  int found = 0, labelled_c = 0;
+  for (size_t b = 0; b < 4; ++b) {
+    EXPECT_LE(c.detected_by_occlusion[b], c.labelled_by_occlusion[b]);
+    found += c.detected_by_occlusion[b], labelled_c += c.labelled_by_occlusion[b];
+  }
+  EXPECT_EQ(found, c.true_positives);
+  EXPECT_EQ(labelled_c, c.true_positives + c.false_negatives);
+  EXPECT_EQ(labelled_c, labelled);  // the same fruit, whatever the method
 }
 
 TEST_F(A3nEvalTest, GraspSamplesHoldTheFruitAndItsSurroundings) {
