@@ -295,7 +295,7 @@ struct RenderConfig {
 };
 
 struct PerceptionConfig {
-  std::string kind = "classical";        // oracle | classical | a3n
+  std::string kind = "a3n";              // oracle | classical | a3n (the committed weights)
   int min_pixels = 40;                   // smallest fruit blob that counts as a detection
   double oracle_centre_noise_m = 0.0;    // oracle: std dev added to each centre coordinate
   double oracle_angle_noise_deg = 0.0;   // oracle: std dev of the approach's tilt

@@ -24,7 +24,7 @@ robot:
   row_distance_m: 0.8
   arm_height_m: 1.3
 perception:
-  kind: classical
+  kind: a3n
 strategy:
   kind: global_to_local
 planner:

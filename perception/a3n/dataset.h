@@ -19,7 +19,7 @@ struct FruitLabel {
   Eigen::Vector3d approach_C = Eigen::Vector3d::UnitZ(); // unit, camera frame
   std::array<double, 3> euler{0.0, 0.0, 0.0};            // the paper's angles, rad
   double distance_m = 0.0;
-  double occlusion = 0.0;
+  double occlusion = 0.0;  // as labelled: the visible fraction of the unoccluded fruit
   int visible_pixels = 0;
 };
 

@@ -66,7 +66,7 @@ struct Accum {
 
 constexpr std::array<const char*, 4> kOcclusionBins = {"0-25", "25-50", "50-75", "75-100"};
 
-size_t OcclusionBin(double occlusion) { return static_cast<size_t>(std::clamp(occlusion * 4.0, 0.0, 3.0)); }
+size_t OcclusionBin(double hidden) { return static_cast<size_t>(std::clamp(hidden * 4.0, 0.0, 3.0)); }
 
 const std::vector<std::pair<std::string, std::pair<double, double>>>& Levels() {
   static const std::vector<std::pair<std::string, std::pair<double, double>>> levels = {
@@ -131,7 +131,7 @@ MethodMetrics Evaluate(const DatasetReader& data, const std::vector<int>& all_fr
     }
     for (size_t g = 0; g < label.fruits.size(); ++g) {
       m.false_negatives += matched[g] ? 0 : 1;
-      const size_t bin = OcclusionBin(label.fruits[g].occlusion);
+      const size_t bin = OcclusionBin(1.0 - label.fruits[g].occlusion);  // the label is the visible fraction
       ++m.labelled_by_occlusion[bin];
       m.detected_by_occlusion[bin] += matched[g] ? 1 : 0;
     }

@@ -105,6 +105,12 @@ TEST_F(A3nEvalTest, TheOracleScoresPerfectlyAndNoiseShowsInTheRmse) {
   EXPECT_EQ(found, c.true_positives);
   EXPECT_EQ(labelled_c, c.true_positives + c.false_negatives);
   EXPECT_EQ(labelled_c, labelled);  // the same fruit, whatever the method
+  // Fruit mostly in view are found more often than fruit mostly hidden.
+  const int hidden = c.labelled_by_occlusion[2] + c.labelled_by_occlusion[3];
+  ASSERT_GT(c.labelled_by_occlusion[0], 0);
+  ASSERT_GT(hidden, 0);
+  EXPECT_GT(static_cast<double>(c.detected_by_occlusion[0]) / c.labelled_by_occlusion[0],
+            static_cast<double>(c.detected_by_occlusion[2] + c.detected_by_occlusion[3]) / hidden);
 }
 
 TEST_F(A3nEvalTest, GraspSamplesHoldTheFruitAndItsSurroundings) {
