@@ -1,4 +1,6 @@
 include(GoogleTest)
+# Listing a test binary at build time loads libtorch for some; on a loaded 2-core machine that
+# can take longer than the default 5 s, which fails the link step: every binary gets 60 s.
 
 add_executable(pomona_common_tests
   common/atomic_file_test.cc
@@ -6,7 +8,7 @@ add_executable(pomona_common_tests
   common/rng_test.cc
 )
 target_link_libraries(pomona_common_tests PRIVATE pomona::common GTest::gtest_main)
-gtest_discover_tests(pomona_common_tests)
+gtest_discover_tests(pomona_common_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(pomona_sim_tests
   sim/coco_rle_test.cc
@@ -21,7 +23,7 @@ add_executable(pomona_sim_tests
 target_compile_definitions(pomona_sim_tests PRIVATE POMONA_SOURCE_DIR="${POMONA_SOURCE_DIR}")
 target_link_libraries(pomona_sim_tests PRIVATE pomona::sim pomona::planning assimp::assimp
                       PkgConfig::TINYXML2 GTest::gtest_main)
-gtest_discover_tests(pomona_sim_tests)
+gtest_discover_tests(pomona_sim_tests DISCOVERY_TIMEOUT 60)
 
 # The CLI's contracts: exit codes and messages.
 set(EXPECT ${CMAKE_CURRENT_SOURCE_DIR}/tools/expect_exit.sh)
@@ -78,13 +80,13 @@ add_executable(pomona_planning_tests
 find_package(Threads REQUIRED)
 target_link_libraries(pomona_planning_tests PRIVATE pomona::planning GTest::gtest_main Threads::Threads)
 target_compile_definitions(pomona_planning_tests PRIVATE POMONA_SOURCE_DIR="${POMONA_SOURCE_DIR}")
-gtest_discover_tests(pomona_planning_tests)
+gtest_discover_tests(pomona_planning_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(pomona_tools_tests tools/harvest_episode_test.cc tools/harvest_report_test.cc tools/oracle_pick_test.cc
                tools/reachability_test.cc)
 target_compile_definitions(pomona_tools_tests PRIVATE POMONA_SOURCE_DIR="${POMONA_SOURCE_DIR}")
 target_link_libraries(pomona_tools_tests PRIVATE pomona::tools GTest::gtest_main)
-gtest_discover_tests(pomona_tools_tests)
+gtest_discover_tests(pomona_tools_tests DISCOVERY_TIMEOUT 60)
 add_test(NAME cli.pick.json COMMAND ${EXPECT} 0 "\"outcome\":"
          ${POMONA} pick ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml --fruit 1 --oracle --json)
 add_test(NAME cli.pick.bad_fruit COMMAND ${EXPECT} 2 "--fruit 999"
@@ -106,7 +108,7 @@ add_executable(pomona_perception_tests
 target_compile_definitions(pomona_perception_tests PRIVATE POMONA_SOURCE_DIR="${POMONA_SOURCE_DIR}")
 target_link_libraries(pomona_perception_tests PRIVATE pomona::perception pomona::sim octomap octomath
                       GTest::gtest_main)
-gtest_discover_tests(pomona_perception_tests)
+gtest_discover_tests(pomona_perception_tests DISCOVERY_TIMEOUT 60)
 
 # pomona run: determinism, --expect gating, bad input.
 add_test(NAME cli.run.deterministic
@@ -149,4 +151,4 @@ add_test(NAME cli.run.unwritable_out COMMAND ${EXPECT} 2 "cannot create output f
 add_executable(pomona_a3n_tests perception/a3n_test.cc perception/a3n_eval_test.cc)
 target_compile_definitions(pomona_a3n_tests PRIVATE POMONA_SOURCE_DIR="${POMONA_SOURCE_DIR}")
 target_link_libraries(pomona_a3n_tests PRIVATE pomona::perception pomona::sim GTest::gtest_main)
-gtest_discover_tests(pomona_a3n_tests)
+gtest_discover_tests(pomona_a3n_tests DISCOVERY_TIMEOUT 60)

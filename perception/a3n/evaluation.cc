@@ -68,6 +68,11 @@ constexpr std::array<const char*, 4> kOcclusionBins = {"0-25", "25-50", "50-75",
 
 size_t OcclusionBin(double hidden) { return static_cast<size_t>(std::clamp(hidden * 4.0, 0.0, 3.0)); }
 
+double RecallInBin(const MethodMetrics& m, size_t bin) {
+  const int n = m.labelled_by_occlusion[bin];
+  return n ? static_cast<double>(m.detected_by_occlusion[bin]) / n : 0.0;
+}
+
 const std::vector<std::pair<std::string, std::pair<double, double>>>& Levels() {
   static const std::vector<std::pair<std::string, std::pair<double, double>>> levels = {
       {"none", {0.0, 0.0}},        {"missing_10", {0.1, 0.0}},  {"missing_20", {0.2, 0.0}},  {"missing_40", {0.4, 0.0}},
@@ -205,10 +210,9 @@ namespace {
 nlohmann::json RecallByOcclusionJson(const MethodMetrics& m) {
   nlohmann::json j;
   for (size_t b = 0; b < kOcclusionBins.size(); ++b) {
-    const int n = m.labelled_by_occlusion[b];
-    j[kOcclusionBins[b]] = {{"recall", n ? static_cast<double>(m.detected_by_occlusion[b]) / n : 0.0},
+    j[kOcclusionBins[b]] = {{"recall", RecallInBin(m, b)},
                             {"detected", m.detected_by_occlusion[b]},
-                            {"labelled", n}};
+                            {"labelled", m.labelled_by_occlusion[b]}};
   }
   return j;
 }
@@ -267,9 +271,8 @@ std::string MetricsMarkdown(const std::map<std::string, MethodMetrics>& methods,
   for (const auto& [name, m] : methods) {
     s << "| " << name << " |";
     for (size_t b = 0; b < kOcclusionBins.size(); ++b) {
-      const int n = m.labelled_by_occlusion[b];
-      std::snprintf(buf, sizeof buf, " %.3f (%d / %d) |", n ? static_cast<double>(m.detected_by_occlusion[b]) / n : 0.0,
-                    m.detected_by_occlusion[b], n);
+      std::snprintf(buf, sizeof buf, " %.3f (%d / %d) |", RecallInBin(m, b), m.detected_by_occlusion[b],
+                    m.labelled_by_occlusion[b]);
       s << buf;
     }
     s << '\n';
