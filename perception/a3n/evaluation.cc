@@ -73,6 +73,16 @@ double RecallInBin(const MethodMetrics& m, size_t bin) {
   return n ? static_cast<double>(m.detected_by_occlusion[bin]) / n : 0.0;
 }
 
+nlohmann::json RecallByOcclusionJson(const MethodMetrics& m) {
+  nlohmann::json j;
+  for (size_t b = 0; b < kOcclusionBins.size(); ++b) {
+    j[kOcclusionBins[b]] = {{"recall", RecallInBin(m, b)},
+                            {"detected", m.detected_by_occlusion[b]},
+                            {"labelled", m.labelled_by_occlusion[b]}};
+  }
+  return j;
+}
+
 const std::vector<std::pair<std::string, std::pair<double, double>>>& Levels() {
   static const std::vector<std::pair<std::string, std::pair<double, double>>> levels = {
       {"none", {0.0, 0.0}},        {"missing_10", {0.1, 0.0}},  {"missing_20", {0.2, 0.0}},  {"missing_40", {0.4, 0.0}},
@@ -204,20 +214,6 @@ MethodMetrics Evaluate(const DatasetReader& data, const std::vector<int>& all_fr
   m.grasp_ms_per_fruit = grasp_calls ? grasp_ms / grasp_calls : 0.0;
   return m;
 }
-
-namespace {
-
-nlohmann::json RecallByOcclusionJson(const MethodMetrics& m) {
-  nlohmann::json j;
-  for (size_t b = 0; b < kOcclusionBins.size(); ++b) {
-    j[kOcclusionBins[b]] = {{"recall", RecallInBin(m, b)},
-                            {"detected", m.detected_by_occlusion[b]},
-                            {"labelled", m.labelled_by_occlusion[b]}};
-  }
-  return j;
-}
-
-}  // namespace
 
 std::string MetricsJson(const std::map<std::string, MethodMetrics>& methods, const std::string& dataset, int frames) {
   nlohmann::json out{{"dataset", dataset}, {"frames", frames}, {"methods", nlohmann::json::object()}};

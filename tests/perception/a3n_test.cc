@@ -342,7 +342,6 @@ TEST(A3nTrainingTest, ResumingGivesTheSameWeightsAsOneRunAndAnOldCheckpointIsNev
   EXPECT_TRUE(fs::exists(d / "split.losses.png"));
 }
 
-
 TEST(A3nTrainingTest, ACosineScheduleFallsFromTheRateToAHundredthOverTheRun) {
   TrainOptions o;
   o.lr = 1e-3;
