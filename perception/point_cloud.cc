@@ -67,6 +67,48 @@ Points Neighbourhood(const Points& points, const Eigen::Vector3d& centre, double
   return out;
 }
 
+namespace {
+
+std::int64_t CellKey(int x, int y, int z) {
+  return (static_cast<std::int64_t>(x & 0x1fffff) << 42) | (static_cast<std::int64_t>(y & 0x1fffff) << 21) |
+         static_cast<std::int64_t>(z & 0x1fffff);
+}
+
+Eigen::Vector3i CellOf(const Eigen::Vector3d& p, double cell) {
+  return {static_cast<int>(std::floor(p.x() / cell)), static_cast<int>(std::floor(p.y() / cell)),
+          static_cast<int>(std::floor(p.z() / cell))};
+}
+
+}  // namespace
+
+Points WithoutSparseOutliers(const Points& points, double cell, double fraction) {
+  std::unordered_map<std::int64_t, int> count;
+  for (const Eigen::Vector3d& p : points) {
+    const Eigen::Vector3i c = CellOf(p, cell);
+    ++count[CellKey(c.x(), c.y(), c.z())];
+  }
+  std::vector<int> around(points.size(), 0);
+  for (size_t i = 0; i < points.size(); ++i) {
+    const Eigen::Vector3i c = CellOf(points[i], cell);
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          const auto it = count.find(CellKey(c.x() + dx, c.y() + dy, c.z() + dz));
+          if (it != count.end()) around[i] += it->second;
+        }
+  }
+  if (around.empty()) return {};
+  std::vector<int> sorted = around;
+  const size_t q = sorted.size() * 3 / 4;  // a surface point while outliers are under 3/4
+  std::nth_element(sorted.begin(), sorted.begin() + q, sorted.end());
+  const double least = std::max(2.0, fraction * sorted[q]);
+  Points out;
+  out.reserve(points.size());
+  for (size_t i = 0; i < points.size(); ++i)
+    if (around[i] >= least) out.push_back(points[i]);
+  return out;
+}
+
 Points VoxelDownsample(const Points& points, double voxel) {
   struct Cell {
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
@@ -75,9 +117,8 @@ Points VoxelDownsample(const Points& points, double voxel) {
   std::unordered_map<std::int64_t, size_t> index;
   std::vector<Cell> cells;
   for (const Eigen::Vector3d& p : points) {
-    const auto k = [&](int i) { return static_cast<std::int64_t>(std::floor(p[i] / voxel)) & 0x1fffff; };
-    const std::int64_t key = (k(0) << 42) | (k(1) << 21) | k(2);
-    auto [it, fresh] = index.emplace(key, cells.size());
+    const Eigen::Vector3i c = CellOf(p, voxel);
+    auto [it, fresh] = index.emplace(CellKey(c.x(), c.y(), c.z()), cells.size());
     if (fresh) cells.emplace_back();
     cells[it->second].sum += p;
     ++cells[it->second].n;

@@ -144,7 +144,7 @@ Tensor Sample(const Points& points, const Eigen::Vector3d& c, const Eigen::Matri
 GraspPoints PrepareGraspPoints(const std::vector<Eigen::Vector3d>& fruit_C, const std::vector<Eigen::Vector3d>& env_C,
                                const GraspConfig& config, Rng* rng) {
   GraspPoints g;
-  const Points fruit = VoxelDownsample(fruit_C, 0.005);
+  const Points fruit = VoxelDownsample(WithoutSparseOutliers(fruit_C), 0.005);
   if (fruit.size() < 10) return g;
   Eigen::Vector3d c = Eigen::Vector3d::Zero();
   for (const auto& p : fruit) c += p;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
 
 namespace pomona {
 namespace {
@@ -37,6 +38,75 @@ TEST(PointCloudTest, VoxelDownsampleKeepsOneMeanPerVoxel) {
   EXPECT_NEAR(out[0].x(), 0.0045, 1e-12);
   EXPECT_NEAR(out[1].x(), 0.1015, 1e-12);
   EXPECT_NEAR(out[2].x(), -0.01, 1e-12);
+}
+
+// The near half of a 4 cm sphere 0.4 m (fine spacing) or 0.8 m (coarse) from the camera, with a
+// share of its points moved to random places in its box grown by 3 cm: what eval's robustness
+// table does. Returns the surface points; `outliers` gets the moved ones.
+Points CapWithOutliers(double spacing, double share, Points* outliers) {
+  const Vector3d c(0.0, 0.0, 0.4);
+  const double r = 0.04;
+  Points surface;
+  for (double x = -r; x <= r; x += spacing)
+    for (double y = -r; y <= r; y += spacing)
+      if (x * x + y * y < r * r) surface.emplace_back(x, y, c.z() - std::sqrt(r * r - x * x - y * y));
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  Points kept;
+  for (const Vector3d& p : surface) {
+    if (u(rng) < share) {
+      outliers->emplace_back(-r - 0.03 + u(rng) * (2 * r + 0.06), -r - 0.03 + u(rng) * (2 * r + 0.06),
+                             c.z() - r - 0.03 + u(rng) * (r + 0.06));
+    } else {
+      kept.push_back(p);
+    }
+  }
+  return kept;
+}
+
+TEST(PointCloudTest, WithoutSparseOutliersKeepsTheSurfaceAndDropsScatteredPoints) {
+  // Raw 0.65 mm spacing (a D435 pixel at 0.4 m), 2 mm (a pixel at 1.2 m), and the 5 mm voxel
+  // points the grasp net's training samples hold; 40 % outliers each time.
+  for (double spacing : {0.00065, 0.002, 0.005}) {
+    SCOPED_TRACE(spacing);
+    Points outliers;
+    const Points surface = CapWithOutliers(spacing, 0.4, &outliers);
+    Points all = surface;
+    all.insert(all.end(), outliers.begin(), outliers.end());
+    const Points out = WithoutSparseOutliers(all);
+    auto on_surface = [](const Vector3d& p) { return std::abs((p - Vector3d(0, 0, 0.4)).norm() - 0.04) < 1e-9; };
+    const auto surface_kept = std::count_if(out.begin(), out.end(), on_surface);
+    const auto outliers_kept = static_cast<long>(out.size()) - surface_kept;
+    const auto far_kept = std::count_if(out.begin(), out.end(), [](const Vector3d& p) {
+      return std::abs((p - Vector3d(0, 0, 0.4)).norm() - 0.04) > 0.012;
+    });
+    EXPECT_GE(surface_kept, 0.97 * surface.size());  // the rim loses a few, no more
+    // Outliers survive only within a cell or two of the surface (a shell of ~10 % of the box).
+    EXPECT_LE(outliers_kept, 0.15 * outliers.size()) << outliers_kept << " of " << outliers.size();
+    EXPECT_LE(far_kept, 0.01 * outliers.size()) << far_kept << " of " << outliers.size();
+    // In the 5 mm voxel resampling the grasp net takes, scattered outliers fill far more voxels
+    // than their share of the points (each its own: 83 % of the voxels at raw density), unless
+    // filtered out first (17 %, those within a cell of the surface).
+    auto off_surface_share = [](const Points& p) {
+      const Points v = VoxelDownsample(p, 0.005);
+      return std::count_if(v.begin(), v.end(), [](const Vector3d& q) {
+               return std::abs((q - Vector3d(0, 0, 0.4)).norm() - 0.04) > 0.005;
+             }) / static_cast<double>(v.size());
+    };
+    const double before = off_surface_share(all), after = off_surface_share(out);
+    EXPECT_GT(before, 0.3) << before;
+    EXPECT_LT(after, std::min(0.2, 0.25 * before)) << after << " before " << before;
+  }
+  // Order kept, and a clean surface loses (almost) nothing.
+  Points none;
+  const Points clean = CapWithOutliers(0.002, 0.0, &none);
+  const Points out = WithoutSparseOutliers(clean);
+  EXPECT_GE(out.size(), 0.98 * clean.size());
+  EXPECT_TRUE(std::is_sorted(out.begin(), out.end(), [&](const Vector3d& a, const Vector3d& b) {
+    return std::find(clean.begin(), clean.end(), a) < std::find(clean.begin(), clean.end(), b);
+  }));
+  EXPECT_TRUE(WithoutSparseOutliers({}).empty());
+  EXPECT_TRUE(WithoutSparseOutliers({Vector3d(0, 0, 1)}).empty());  // a lone point is an outlier
 }
 
 TEST(PointCloudTest, NeighbourhoodIsABall) {
