@@ -64,6 +64,10 @@ void AddTrainCommand(CLI::App& app, int& code) {
   sub->add_option("--lr-schedule", o->train.lr_schedule, "constant, or cosine (down to lr / 100 by the last epoch)")
       ->check(CLI::IsMember({"constant", "cosine"}))
       ->capture_default_str();
+  sub->add_option("--warmup", o->train.warmup_steps,
+                  "steps over which the lr rises from a hundredth of its value (for runs from --init)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   sub->add_option("--init", o->init,
                   "start from the weights (and architecture) of this model file instead of random ones "
                   "(ignored when --resume finds a checkpoint)");

@@ -24,8 +24,9 @@ std::vector<GraspSample> ExtractGraspSamples(const DatasetReader& data, const st
       if (static_cast<int>(fruit.size()) < min_points) continue;
       GraspSample s;
       for (auto& p : fruit) p = X_CW * p;
-      s.fruit_C = VoxelDownsample(fruit, 0.005);
-      if (s.fruit_C.size() < 10) continue;
+      s.fruit_C = VoxelDownsample(WithoutSparseOutliers(fruit), 0.005);  // as the net's input is made
+      // PrepareGraspPoints filters again (the augmentation adds outliers) and wants 10 points.
+      if (WithoutSparseOutliers(s.fruit_C).size() < 10) continue;
       Eigen::Vector3d c = Eigen::Vector3d::Zero();
       for (const auto& p : s.fruit_C) c += p;
       c /= static_cast<double>(s.fruit_C.size());

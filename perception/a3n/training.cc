@@ -97,11 +97,13 @@ void SaveModule(torch::nn::Module& m, const std::string& path) {
 }  // namespace
 
 double ScheduledLr(const TrainOptions& o, int epoch, int64_t step, int64_t steps) {
-  if (o.lr_schedule == "constant") return o.lr;
+  const double done = epoch * static_cast<double>(steps) + step;  // steps of the run before this one
+  const double warm = done < o.warmup_steps ? 0.01 + 0.99 * done / o.warmup_steps : 1.0;
+  if (o.lr_schedule == "constant") return warm * o.lr;
   if (o.lr_schedule != "cosine") throw std::invalid_argument("training: unknown lr schedule '" + o.lr_schedule + "'");
-  const double t = (epoch * static_cast<double>(steps) + step) / std::max<double>(1.0, o.epochs * static_cast<double>(steps));
+  const double t = done / std::max<double>(1.0, o.epochs * static_cast<double>(steps));
   const double lo = o.lr / 100.0;
-  return lo + 0.5 * (o.lr - lo) * (1.0 + std::cos(M_PI * std::min(1.0, t)));
+  return warm * (lo + 0.5 * (o.lr - lo) * (1.0 + std::cos(M_PI * std::min(1.0, t))));
 }
 
 void RunTraining(TrainingTask& task, const TrainOptions& o, const std::function<void(const TrainProgress&)>& progress) {

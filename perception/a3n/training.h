@@ -48,6 +48,10 @@ struct TrainOptions {
   // "constant", or "cosine": from lr down to lr / 100 over the whole run (a function of epoch
   // and step, so a resumed run with the same --epochs follows the same curve).
   std::string lr_schedule = "constant";
+  // Over the run's first `warmup_steps` steps the rate rises linearly from a hundredth of the
+  // scheduled one to all of it: Adam's first steps, with no history of gradient sizes, move
+  // every weight by about the learning rate, which knocks a trained net (--init) off its optimum.
+  int64_t warmup_steps = 0;
   int checkpoint_every = 100;  // steps
 };
 

@@ -342,7 +342,7 @@ TEST(A3nTrainingTest, ResumingGivesTheSameWeightsAsOneRunAndAnOldCheckpointIsNev
   EXPECT_TRUE(fs::exists(d / "split.losses.png"));
 }
 
-TEST(A3nTrainingTest, ACosineScheduleFallsFromTheRateToAHundredthOverTheRun) {
+TEST(A3nTrainingTest, ACosineScheduleFallsToAHundredthAndAWarmupRisesFromAHundredth) {
   TrainOptions o;
   o.lr = 1e-3;
   o.epochs = 4;
@@ -352,6 +352,20 @@ TEST(A3nTrainingTest, ACosineScheduleFallsFromTheRateToAHundredthOverTheRun) {
   EXPECT_NEAR(ScheduledLr(o, 2, 0, 10), 0.5 * (1e-3 + 1e-5), 1e-12);  // half-way
   EXPECT_NEAR(ScheduledLr(o, 3, 10, 10), 1e-5, 1e-12);                // the end
   EXPECT_GT(ScheduledLr(o, 1, 3, 10), ScheduledLr(o, 1, 4, 10));
+  // A warm-up of 20 steps: a hundredth at the first step, half-way at the tenth (of the cosine
+  // value there), the schedule itself from the twentieth on, in either schedule.
+  o.warmup_steps = 20;
+  const double at10 = 1e-3 * 0.5 * (1.0 + 1e-2) + 1e-3 * 0.5 * (1.0 - 1e-2) * std::cos(M_PI * 10 / 40);
+  EXPECT_NEAR(ScheduledLr(o, 0, 0, 10), 1e-5, 1e-12);
+  EXPECT_NEAR(ScheduledLr(o, 1, 0, 10), (0.01 + 0.99 * 0.5) * at10, 1e-12);
+  o.warmup_steps = 0;
+  const double at20 = ScheduledLr(o, 2, 0, 10);
+  o.warmup_steps = 20;
+  EXPECT_DOUBLE_EQ(ScheduledLr(o, 2, 0, 10), at20);
+  o.lr_schedule = "constant";
+  EXPECT_NEAR(ScheduledLr(o, 0, 5, 10), 1e-3 * (0.01 + 0.99 * 0.25), 1e-12);
+  EXPECT_DOUBLE_EQ(ScheduledLr(o, 2, 5, 10), 1e-3);
+  o.warmup_steps = 0;
   o.lr_schedule = "step";
   EXPECT_THROW(ScheduledLr(o, 0, 0, 10), std::invalid_argument);
 
