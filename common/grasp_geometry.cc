@@ -6,17 +6,16 @@
 
 namespace pomona {
 
-std::vector<Eigen::Vector3d> ApproachCandidates(const Eigen::Vector3d& axis) {
-  constexpr int kSamples = 240;
+std::vector<Eigen::Vector3d> ApproachCandidates(const Eigen::Vector3d& axis, int samples, double phase) {
   const Eigen::Vector3d helper =
       std::abs(axis.z()) < 0.9 ? Eigen::Vector3d::UnitZ() : Eigen::Vector3d::UnitX();
   const Eigen::Vector3d e1 = axis.cross(helper).normalized(), e2 = axis.cross(e1);
   std::vector<Eigen::Vector3d> out{axis};
   const double cos_min = std::cos(kApproachCone);
-  for (int k = 0; k < kSamples; ++k) {
-    const double cos_t = 1.0 - (k + 0.5) / kSamples * (1.0 - cos_min);
+  for (int k = 0; k < samples; ++k) {
+    const double cos_t = 1.0 - (k + 0.5) / samples * (1.0 - cos_min);
     const double sin_t = std::sqrt(1.0 - cos_t * cos_t);
-    const double phi = k * M_PI * (3.0 - std::sqrt(5.0));
+    const double phi = k * M_PI * (3.0 - std::sqrt(5.0)) + phase;
     out.push_back(cos_t * axis + sin_t * (std::cos(phi) * e1 + std::sin(phi) * e2));
   }
   return out;

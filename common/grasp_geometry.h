@@ -16,9 +16,13 @@ constexpr double kGripperFar = 0.30;         // m from the fruit centre, where i
 constexpr double kApproachCone = M_PI / 4.0; // rad, largest angle to the line of sight
 constexpr double kSafeClearance = 0.03;      // m; more clearance than this buys nothing
 
+constexpr int kApproachSamples = 240;
+
 // Unit directions within kApproachCone of the unit `sight` (camera to fruit): `sight` itself,
-// then 240 on a Fibonacci spiral, ordered by their angle to it.
-std::vector<Eigen::Vector3d> ApproachCandidates(const Eigen::Vector3d& sight);
+// then `samples` on a Fibonacci spiral turned by `phase` (rad) about it, ordered by their angle
+// to it. Other samples or phases than the defaults only measure how much a label owes to them.
+std::vector<Eigen::Vector3d> ApproachCandidates(const Eigen::Vector3d& sight, int samples = kApproachSamples,
+                                                double phase = 0.0);
 
 // Index of the chosen candidate given each one's clearance (m): the best clearance, capped at
 // kSafeClearance, and among those within 1 mm of it the first (closest to the line of sight).

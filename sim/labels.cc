@@ -9,7 +9,7 @@
 namespace pomona {
 
 GraspLabel GroundTruthGrasp(const Orchard& o, const Eigen::Vector3d& p_WF, double radius,
-                            const Eigen::Isometry3d& X_WC) {
+                            const Eigen::Isometry3d& X_WC, int samples, double phase) {
   // Obstacles that a gripper cylinder from this fruit could reach at all.
   std::vector<const Segment*> near;
   const double reach = kGripperFar + kGripperRadius + 0.3;
@@ -19,7 +19,7 @@ GraspLabel GroundTruthGrasp(const Orchard& o, const Eigen::Vector3d& p_WF, doubl
     }
   }
   const Eigen::Vector3d sight = (p_WF - X_WC.translation()).normalized();
-  const std::vector<Eigen::Vector3d> dirs = ApproachCandidates(sight);
+  const std::vector<Eigen::Vector3d> dirs = ApproachCandidates(sight, samples, phase);
   std::vector<double> clearance(dirs.size(), 1e3);
   for (size_t i = 0; i < dirs.size(); ++i) {
     const Eigen::Vector3d q0 = p_WF - dirs[i] * (radius + kGripperNear);

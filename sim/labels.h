@@ -17,6 +17,7 @@
 #include <array>
 #include <vector>
 
+#include "common/grasp_geometry.h"
 #include "common/rgbd_frame.h"
 #include "sim/orchard.h"
 
@@ -42,9 +43,10 @@ struct FruitLabel {
   GraspLabel grasp;
 };
 
-// The grasp label of a fruit centred at p_WF with radius r, seen from a camera at p_WC.
+// The grasp label of a fruit centred at p_WF with radius r, seen from a camera at p_WC, chosen
+// from ApproachCandidates(sight, samples, phase).
 GraspLabel GroundTruthGrasp(const Orchard& orchard, const Eigen::Vector3d& p_WF, double radius,
-                            const Eigen::Isometry3d& X_WC);
+                            const Eigen::Isometry3d& X_WC, int samples = kApproachSamples, double phase = 0.0);
 
 // Labels of every fruit with at least one visible pixel, ordered by id. `centres_W[i]` is fruit
 // i's current centre (Orchard::fruits order); empty means the rest poses.

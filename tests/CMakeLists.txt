@@ -5,6 +5,7 @@ include(GoogleTest)
 add_executable(pomona_common_tests
   common/atomic_file_test.cc
   common/config_test.cc
+  common/grasp_geometry_test.cc
   common/rng_test.cc
 )
 target_link_libraries(pomona_common_tests PRIVATE pomona::common GTest::gtest_main)

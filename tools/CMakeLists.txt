@@ -46,3 +46,7 @@ target_link_libraries(pomona_bench_collision PRIVATE pomona::tools benchmark::be
 
 add_executable(pomona_bench_a3n bench/a3n_bench.cc)
 target_link_libraries(pomona_bench_a3n PRIVATE pomona::perception benchmark::benchmark)
+
+add_executable(pomona_label_resolution bench/label_resolution.cc)
+target_compile_definitions(pomona_label_resolution PRIVATE POMONA_SOURCE_DIR="${POMONA_SOURCE_DIR}")
+target_link_libraries(pomona_label_resolution PRIVATE pomona::sim)
