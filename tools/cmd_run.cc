@@ -50,6 +50,7 @@ void AddRunCommand(CLI::App& app, int& code) {
       ReportValue(empty, expectations.back().key);  // an unknown key is bad input, before any work
     }
     MakePerception(s.perception, 0);  // an unavailable kind is bad input, before any work
+    if (s.perception.kind == "a3n") TuneTorchForCpu(0);
     const std::filesystem::path out(opts->out);
     PrepareOutputPath((out / "report.json").string());
     if (!opts->record.empty()) PrepareOutputPath((std::filesystem::path(opts->record) / "x").string());

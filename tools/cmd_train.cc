@@ -20,12 +20,13 @@ namespace pomona {
 namespace fs = std::filesystem;
 
 // Settings that matter for libtorch on a CPU (see the README's A3N section): keep freed
-// tensors' pages, and one OpenBLAS thread beside libtorch's own.
+// tensors' pages, and one OpenBLAS thread beside libtorch's own. `threads` 0 keeps libtorch's
+// thread count.
 void TuneTorchForCpu(int threads) {
   mallopt(M_MMAP_MAX, 0);
   mallopt(M_TRIM_THRESHOLD, INT_MAX);
   setenv("OPENBLAS_NUM_THREADS", "1", 0);
-  torch::set_num_threads(threads);
+  if (threads > 0) torch::set_num_threads(threads);
 }
 
 namespace {

@@ -114,7 +114,13 @@ GraspEstimate A3nGraspEstimator::Estimate(const GraspInput& in) {
   const auto c = centre.accessor<float, 1>();
   const auto a = euler.accessor<float, 1>();
   const Eigen::Matrix3d R_CV = g.R_VC.transpose();
-  const Eigen::Vector3d centre_C = g.centroid_C + R_CV * Eigen::Vector3d(c[0], c[1], c[2]) * 0.01;
+  // The centre lies about a radius behind the centroid of the fruit's visible points; the net
+  // knows no such bound, and on a few far, sparse point sets with 40 % of them removed or
+  // replaced it answered metres (the held-out robustness table, 1.3 - 1.6 m). Longer offsets
+  // are cut to kMaxCentreOffset.
+  Eigen::Vector3d offset = Eigen::Vector3d(c[0], c[1], c[2]) * 0.01;
+  if (offset.norm() > kMaxCentreOffset) offset *= kMaxCentreOffset / offset.norm();
+  const Eigen::Vector3d centre_C = g.centroid_C + R_CV * offset;
   e.ok = true;
   e.centre_W = in.frame->X_WC * centre_C;
   e.approach_W = (in.frame->X_WC.linear() * R_CV * ApproachFromEuler(a[0], a[1])).normalized();

@@ -32,6 +32,9 @@ class A3nDetector : public Detector {
   std::unique_ptr<Impl> impl_;
 };
 
+// m: the longest centre offset from the fruit points' centroid the grasp estimator believes.
+constexpr double kMaxCentreOffset = 0.08;
+
 class A3nGraspEstimator : public GraspEstimator {
  public:
   explicit A3nGraspEstimator(const std::string& model_path);

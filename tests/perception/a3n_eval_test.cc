@@ -6,7 +6,9 @@
 #include "perception/a3n/a3n_perception.h"
 #include "perception/a3n/dataset.h"
 #include "perception/a3n/evaluation.h"
+#include "perception/a3n/grasp_net.h"
 #include "perception/a3n/grasp_train.h"
+#include "perception/point_cloud.h"
 #include "sim/dataset_writer.h"
 
 namespace pomona::a3n {
@@ -153,6 +155,45 @@ TEST(A3nCommittedWeightsTest, DetectFruitInRenderedFrames) {
   EXPECT_GT(m.iou_mask, 0.6);
   EXPECT_LT(m.all.centre_cm, 3.0);  // the grasp net on the true masks' points
   fs::remove_all(dir);
+}
+
+// A net that answers a centre 5 m from the points (what the committed one did on a few sparse,
+// degraded point sets): the estimator cuts it to kMaxCentreOffset along the same direction.
+TEST(A3nGraspEstimatorTest, ACentreFarFromThePointsIsCutToTheLongestBelievableOffset) {
+  torch::manual_seed(1);
+  GraspNet net(GraspConfig{});
+  {
+    torch::NoGradGuard g;
+    auto params = net->named_parameters();
+    params["head.6.weight"].zero_();
+    params["head.6.bias"].copy_(torch::tensor({0.f, 0.f, 500.f, 0.f, 0.f, 0.f}));  // cm, view frame
+  }
+  const std::string path = (fs::temp_directory_path() / "pomona_far_centre_grasp.pt").string();
+  SaveGrasp(net, path);
+  A3nGraspEstimator estimator(path);
+  RgbdFrame frame;
+  frame.X_WC = Eigen::Translation3d(0.2, -0.1, 1.0) * Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitX());
+  GraspInput in;
+  in.frame = &frame;
+  const Eigen::Vector3d centre_C(0.05, 0.02, 0.5);
+  for (int i = 0; i < 400; ++i) {  // the near cap of a 4 cm sphere
+    const double a = 0.05 * i, b = 0.7 * std::sqrt((i % 20) / 20.0);
+    in.fruit_W.push_back(frame.X_WC * (centre_C + 0.04 * Eigen::Vector3d(std::sin(b) * std::cos(a), std::sin(b) * std::sin(a), -std::cos(b))));
+  }
+  const GraspEstimate e = estimator.Estimate(in);
+  ASSERT_TRUE(e.ok);
+  // The centroid the net's input is taken at: of the filtered 5 mm voxels, camera frame.
+  Points fruit_C;
+  for (const auto& p : in.fruit_W) fruit_C.push_back(frame.X_WC.inverse() * p);
+  const Points voxels = VoxelDownsample(WithoutSparseOutliers(fruit_C), 0.005);
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (const auto& p : voxels) centroid += p / static_cast<double>(voxels.size());
+  centroid = frame.X_WC * centroid;
+  const Eigen::Vector3d offset = e.centre_W - centroid;
+  EXPECT_NEAR(offset.norm(), kMaxCentreOffset, 1e-6);
+  // Along the view frame's z: away from the camera, through the centroid.
+  EXPECT_GT(offset.normalized().dot((centroid - frame.X_WC.translation()).normalized()), 0.999);
+  fs::remove(path);
 }
 
 TEST(A3nDegradeTest, RemovesAndReplacesTheAskedFractions) {
