@@ -6,10 +6,28 @@
 #include <chrono>
 #include <cmath>
 #include <sstream>
+#include <utility>
 
 #include "perception/point_cloud.h"
 
 namespace pomona::a3n {
+
+namespace {
+
+// The bounding box of non-empty `points`, grown by 3 cm: where outliers are drawn.
+std::pair<Eigen::Vector3d, Eigen::Vector3d> OutlierBox(const std::vector<Eigen::Vector3d>& points) {
+  Eigen::Vector3d lo = points[0], hi = points[0];
+  for (const auto& p : points) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  return {lo.array() - 0.03, hi.array() + 0.03};
+}
+
+Eigen::Vector3d UniformIn(const std::pair<Eigen::Vector3d, Eigen::Vector3d>& box, Rng& rng) {
+  Eigen::Vector3d p;
+  for (int k = 0; k < 3; ++k) p[k] = rng.Uniform(box.first[k], box.second[k]);
+  return p;
+}
+
+}  // namespace
 
 std::vector<Eigen::Vector3d> Degrade(const std::vector<Eigen::Vector3d>& points, double missing, double outliers,
                                      Rng& rng) {
@@ -17,16 +35,18 @@ std::vector<Eigen::Vector3d> Degrade(const std::vector<Eigen::Vector3d>& points,
   for (const auto& p : points)
     if (!rng.Bernoulli(missing)) kept.push_back(p);
   if (kept.empty() || outliers <= 0) return kept;
-  Eigen::Vector3d lo = kept[0], hi = kept[0];
-  for (const auto& p : kept) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
-  lo.array() -= 0.03;
-  hi.array() += 0.03;
+  const auto box = OutlierBox(kept);
   for (auto& p : kept) {
-    if (rng.Bernoulli(outliers)) {
-      for (int k = 0; k < 3; ++k) p[k] = rng.Uniform(lo[k], hi[k]);
-    }
+    if (rng.Bernoulli(outliers)) p = UniformIn(box, rng);
   }
   return kept;
+}
+
+std::vector<Eigen::Vector3d> WithScatteredPoints(std::vector<Eigen::Vector3d> points, int count, Rng& rng) {
+  if (points.empty() || count <= 0) return points;
+  const auto box = OutlierBox(points);
+  for (int i = 0; i < count; ++i) points.push_back(UniformIn(box, rng));
+  return points;
 }
 
 bool IsGraspObstacle(const RgbdFrame& f, int pixel) {

@@ -45,6 +45,11 @@ LabelledPixels SplitPixels(const RgbdFrame& frame);
 std::vector<Eigen::Vector3d> Degrade(const std::vector<Eigen::Vector3d>& points, double missing, double outliers,
                                      Rng& rng);
 
+// `points` with `count` more, uniform in their bounding box grown by 3 cm: the outliers Degrade
+// puts in place of `count` points, for a set thinner than the one they are counted in (the
+// grasp net's 5 mm voxels of a fruit's raw depth points, in training).
+std::vector<Eigen::Vector3d> WithScatteredPoints(std::vector<Eigen::Vector3d> points, int count, Rng& rng);
+
 struct RmsePair {
   double centre_cm = 0.0, orientation_deg = 0.0;
   int fruit = 0;

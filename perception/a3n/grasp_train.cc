@@ -1,6 +1,7 @@
 #include "perception/a3n/grasp_train.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "common/grasp_geometry.h"
 
@@ -23,6 +24,7 @@ std::vector<GraspSample> ExtractGraspSamples(const DatasetReader& data, const st
       Points fruit = BackProject(f, pixels.fruit[fl.id]);
       if (static_cast<int>(fruit.size()) < min_points) continue;
       GraspSample s;
+      s.raw_points = static_cast<int>(fruit.size());
       for (auto& p : fruit) p = X_CW * p;
       s.fruit_C = VoxelDownsample(WithoutSparseOutliers(fruit), 0.005);  // as the net's input is made
       // PrepareGraspPoints filters again (the augmentation adds outliers) and wants 10 points.
@@ -98,7 +100,12 @@ class GraspTask : public TrainingTask {
         for (auto& p : f) p += Eigen::Vector3d(rng->Normal(0, sigma), rng->Normal(0, sigma), rng->Normal(0, sigma));
         const double missing = rng->Bernoulli(0.5) ? rng->Uniform(0.0, 0.4) : 0.0;
         const double outliers = rng->Bernoulli(0.3) ? rng->Uniform(0.0, 0.4) : 0.0;
-        f = Degrade(f, missing, outliers, *rng);
+        // Outliers as many as that share of the fruit's raw depth points, as eval's robustness
+        // table replaces them before the net's voxels. A share of the voxels is far fewer, which
+        // the input filter removes almost all of: a net trained on those met many more beside
+        // the surface in eval (centre RMSE 2.03 cm at 40 % outliers, 0.54 clean).
+        f = WithScatteredPoints(Degrade(f, missing, 0.0, *rng),
+                                static_cast<int>(std::lround(outliers * s->raw_points)), *rng);
       }
       GraspPoints g = PrepareGraspPoints(f, s->env_C, net_->config(), rng);
       if (!g.fruit.defined()) g = PrepareGraspPoints(s->fruit_C, s->env_C, net_->config(), rng);  // too few left

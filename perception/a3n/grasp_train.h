@@ -21,6 +21,7 @@ struct GraspSample {
   std::vector<Eigen::Vector3d> fruit_C, env_C;  // m, camera frame
   Eigen::Vector3d centre_C = Eigen::Vector3d::Zero();
   Eigen::Vector3d approach_C = Eigen::Vector3d::UnitZ();  // unit, the true approach
+  int raw_points = 0;  // the fruit's depth points before the voxels of fruit_C
 };
 
 // The samples of the given frames (fruit with at least `min_points` depth pixels); `progress`

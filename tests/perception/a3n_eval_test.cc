@@ -210,6 +210,17 @@ TEST(A3nDegradeTest, RemovesAndReplacesTheAskedFractions) {
     EXPECT_LE(out[i].z(), 0.53 + 1e-12);
   }
   EXPECT_NEAR(moved, 400, 60);
+  // WithScatteredPoints keeps the points and adds that many inside the same grown box.
+  const auto more = WithScatteredPoints(pts, 300, rng);
+  ASSERT_EQ(more.size(), pts.size() + 300);
+  for (size_t i = 0; i < pts.size(); ++i) EXPECT_EQ(more[i], pts[i]);
+  for (size_t i = pts.size(); i < more.size(); ++i) {
+    EXPECT_GE(more[i].x(), -0.03 - 1e-12);
+    EXPECT_LE(more[i].x(), 0.039 + 0.03 + 1e-12);
+    EXPECT_GE(more[i].z(), 0.47 - 1e-12);
+    EXPECT_LE(more[i].z(), 0.53 + 1e-12);
+  }
+  EXPECT_TRUE(WithScatteredPoints({}, 5, rng).empty());
 }
 
 }  // namespace
