@@ -37,10 +37,9 @@ Points VoxelDownsample(const Points& points, double voxel);
 // The points of a surface without the stray points scattered through the space around it: a
 // point is kept when the 3 x 3 x 3 cells of size `cell` (m) round its own hold at least
 // `fraction` of the points that the point at the upper quartile has round its own, and at
-// least 2. A surface's
-// points crowd their cells, the same number of outliers spread over a volume hardly meet, so
-// the test holds however dense the surface is sampled (near or far, raw or voxel-resampled).
-// Order kept; deterministic.
+// least 2. A surface's points crowd their cells, the same number of outliers spread over a
+// volume hardly meet, so the test holds however densely the surface is sampled (near or far,
+// raw or voxel-resampled). Order kept; deterministic.
 Points WithoutSparseOutliers(const Points& points, double cell = 0.005, double fraction = 0.15);
 
 // Whether `frame` shows the place of a fruit (centre c_W, radius r, m, world) empty: most of the
