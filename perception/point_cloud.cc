@@ -82,14 +82,16 @@ Eigen::Vector3i CellOf(const Eigen::Vector3d& p, double cell) {
 }  // namespace
 
 Points WithoutSparseOutliers(const Points& points, double cell, double fraction) {
+  std::vector<Eigen::Vector3i> cells;
+  cells.reserve(points.size());
   std::unordered_map<std::int64_t, int> count;
   for (const Eigen::Vector3d& p : points) {
-    const Eigen::Vector3i c = CellOf(p, cell);
+    const Eigen::Vector3i& c = cells.emplace_back(CellOf(p, cell));
     ++count[CellKey(c.x(), c.y(), c.z())];
   }
   std::vector<int> around(points.size(), 0);
   for (size_t i = 0; i < points.size(); ++i) {
-    const Eigen::Vector3i c = CellOf(points[i], cell);
+    const Eigen::Vector3i& c = cells[i];
     for (int dx = -1; dx <= 1; ++dx)
       for (int dy = -1; dy <= 1; ++dy)
         for (int dz = -1; dz <= 1; ++dz) {

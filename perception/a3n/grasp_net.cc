@@ -145,7 +145,7 @@ GraspPoints PrepareGraspPoints(const std::vector<Eigen::Vector3d>& fruit_C, cons
                                const GraspConfig& config, Rng* rng) {
   GraspPoints g;
   const Points fruit = VoxelDownsample(WithoutSparseOutliers(fruit_C), 0.005);
-  if (fruit.size() < 10) return g;
+  if (fruit.size() < kMinFruitVoxels) return g;
   Eigen::Vector3d c = Eigen::Vector3d::Zero();
   for (const auto& p : fruit) c += p;
   g.centroid_C = c / static_cast<double>(fruit.size());

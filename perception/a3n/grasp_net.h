@@ -77,8 +77,10 @@ struct GraspPoints {
 Eigen::Matrix3d ViewRotation(const Eigen::Vector3d& p_C);
 
 // Camera-frame points (m) -> network input. With `rng`, the resampling is random (training);
-// without, evenly strided (deterministic). Returns an undefined `fruit` when there are fewer
-// than 10 fruit points. With no environment points at all, the env set is the centroid repeated.
+// without, evenly strided (deterministic). Returns an undefined `fruit` when fewer than
+// kMinFruitVoxels are left of the fruit points (filtered, 5 mm voxels). With no environment
+// points at all, the env set is the centroid repeated.
+constexpr size_t kMinFruitVoxels = 10;
 GraspPoints PrepareGraspPoints(const std::vector<Eigen::Vector3d>& fruit_C,
                                const std::vector<Eigen::Vector3d>& env_C, const GraspConfig& config,
                                Rng* rng = nullptr);
