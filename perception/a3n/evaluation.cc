@@ -123,7 +123,7 @@ MethodMetrics Evaluate(const DatasetReader& data, const std::vector<int>& all_fr
 
   MethodMetrics m;
   Accum near, far, all;
-  std::map<std::string, Accum> robust;
+  std::map<std::string, Accum> robust, robust_04, robust_08;
   double iou_sum = 0, rpn_ms = 0, grasp_ms = 0;
   int grasp_calls = 0;
   size_t fruit_index = 0;
@@ -203,19 +203,24 @@ MethodMetrics Evaluate(const DatasetReader& data, const std::vector<int>& all_fr
         return true;
       };
       double c_cm = 0, o_deg = 0;
+      const bool at_04 = fl.distance_m >= 0.25 && fl.distance_m < 0.55;
+      const bool at_08 = fl.distance_m >= 0.65 && fl.distance_m < 0.95;
       if (main) {
         if (error(fruit_W, c_cm, o_deg)) {
           all.Add(c_cm, o_deg);
-          if (fl.distance_m >= 0.25 && fl.distance_m < 0.55) near.Add(c_cm, o_deg);
-          if (fl.distance_m >= 0.65 && fl.distance_m < 0.95) far.Add(c_cm, o_deg);
+          if (at_04) near.Add(c_cm, o_deg);
+          if (at_08) far.Add(c_cm, o_deg);
         } else {
           ++m.grasp_failures;
         }
       }
-      if (robustness) {
+      std::map<std::string, Accum>* bin = !main ? nullptr : at_04 ? &robust_04 : at_08 ? &robust_08 : nullptr;
+      if (robustness || bin) {
         for (const auto& [name, level] : Levels()) {
           const Points degraded = Degrade(fruit_W, level.first, level.second, rng);
-          if (error(degraded, c_cm, o_deg)) robust[name].Add(c_cm, o_deg);
+          if (!error(degraded, c_cm, o_deg)) continue;
+          if (robustness) robust[name].Add(c_cm, o_deg);
+          if (bin) (*bin)[name].Add(c_cm, o_deg);
         }
       }
     }
@@ -230,6 +235,8 @@ MethodMetrics Evaluate(const DatasetReader& data, const std::vector<int>& all_fr
   m.at_08 = far.Get();
   m.all = all.Get();
   for (const auto& [name, a] : robust) m.robustness[name] = a.Get();
+  for (const auto& [name, a] : robust_04) m.robustness_at_04[name] = a.Get();
+  for (const auto& [name, a] : robust_08) m.robustness_at_08[name] = a.Get();
   m.rpn_ms_per_frame = frames.empty() ? 0.0 : rpn_ms / frames.size();
   m.grasp_ms_per_fruit = grasp_calls ? grasp_ms / grasp_calls : 0.0;
   return m;
@@ -237,11 +244,14 @@ MethodMetrics Evaluate(const DatasetReader& data, const std::vector<int>& all_fr
 
 std::string MetricsJson(const std::map<std::string, MethodMetrics>& methods, const std::string& dataset, int frames) {
   nlohmann::json out{{"dataset", dataset}, {"frames", frames}, {"methods", nlohmann::json::object()}};
-  for (const auto& [name, m] : methods) {
-    nlohmann::json r;
-    for (const auto& [level, v] : m.robustness) {
+  auto robustness_json = [](const std::map<std::string, RmsePair>& levels) {
+    nlohmann::json r = nlohmann::json::object();
+    for (const auto& [level, v] : levels) {
       r[level] = {{"rmse_centre_cm", v.centre_cm}, {"rmse_orientation_deg", v.orientation_deg}, {"fruit", v.fruit}};
     }
+    return r;
+  };
+  for (const auto& [name, m] : methods) {
     out["methods"][name] = {{"f1", m.f1},
                             {"precision", m.precision},
                             {"recall", m.recall},
@@ -261,7 +271,9 @@ std::string MetricsJson(const std::map<std::string, MethodMetrics>& methods, con
                             {"grasp_failures", m.grasp_failures},
                             {"rpn_ms_per_frame", m.rpn_ms_per_frame},
                             {"grasp_ms_per_fruit", m.grasp_ms_per_fruit},
-                            {"robustness", r},
+                            {"robustness", robustness_json(m.robustness)},
+                            {"robustness_at_0.4m", robustness_json(m.robustness_at_04)},
+                            {"robustness_at_0.8m", robustness_json(m.robustness_at_08)},
                             {"recall_by_occlusion", RecallByOcclusionJson(m)}};
   }
   return out.dump(2) + "\n";
@@ -293,23 +305,28 @@ std::string MetricsMarkdown(const std::map<std::string, MethodMetrics>& methods,
     }
     s << '\n';
   }
-  s << "\nRobustness (the same fruit at every level, all distances; centre RMSE cm / orientation RMSE deg):\n\n| method |";
+  s << "\nRobustness (the same fruit at every level; centre RMSE cm / orientation RMSE deg; fruit at the "
+       "0.4 m and 0.8 m bins are the grasp rows' own):\n\n| method | distance | fruit |";
   for (const auto& l : Levels()) s << ' ' << l.first << " |";
-  s << "\n|---|";
+  s << "\n|---|---|---|";
   for (size_t i = 0; i < Levels().size(); ++i) s << "---|";
   s << '\n';
   for (const auto& [name, m] : methods) {
-    s << "| " << name << " |";
-    for (const auto& l : Levels()) {
-      const auto it = m.robustness.find(l.first);
-      if (it == m.robustness.end()) {
-        s << " - |";
-      } else {
-        std::snprintf(buf, sizeof buf, " %.2f / %.1f |", it->second.centre_cm, it->second.orientation_deg);
-        s << buf;
+    for (const auto& [distance, levels] : {std::pair{"all", &m.robustness}, std::pair{"0.4 m", &m.robustness_at_04},
+                                           std::pair{"0.8 m", &m.robustness_at_08}}) {
+      const auto none = levels->find("none");
+      s << "| " << name << " | " << distance << " | " << (none == levels->end() ? 0 : none->second.fruit) << " |";
+      for (const auto& l : Levels()) {
+        const auto it = levels->find(l.first);
+        if (it == levels->end()) {
+          s << " - |";
+        } else {
+          std::snprintf(buf, sizeof buf, " %.2f / %.1f |", it->second.centre_cm, it->second.orientation_deg);
+          s << buf;
+        }
       }
+      s << '\n';
     }
-    s << '\n';
   }
   return s.str();
 }

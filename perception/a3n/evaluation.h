@@ -10,9 +10,10 @@
 //     obstacle depth points within 0.3 m (IsGraspObstacle; so detection errors do not enter); centre error is
 //     the distance to the true centre, orientation error the angle between the estimated and the
 //     true approach; RMSEs in distance bins 0.25 - 0.55 m ("0.4 m") and 0.65 - 0.95 m ("0.8 m").
-//   robustness: on one sample of fruit at all distances, the same as is ("none"), with 10 / 20 /
-//     40 % of the fruit points removed, and with 10 / 20 / 40 % of them replaced by outliers
-//     uniform in their bounding box grown by 3 cm.
+//   robustness: the same as is ("none"), with 10 / 20 / 40 % of the fruit points removed, and
+//     with 10 / 20 / 40 % of them replaced by outliers uniform in their bounding box grown by
+//     3 cm; on one sample of fruit at all distances, and on the grasp metrics' fruit of each
+//     distance bin (so its "none" is that bin's RMSE).
 
 #include <Eigen/Core>
 #include <array>
@@ -60,7 +61,8 @@ struct MethodMetrics {
   double precision = 0, recall = 0, f1 = 0, iou_mask = 0;
   RmsePair at_04, at_08, all;
   int grasp_failures = 0;  // fruit the estimator gave no estimate for (not in the RMSEs)
-  std::map<std::string, RmsePair> robustness;  // "none", "missing_10", ..., "outliers_40"
+  // "none", "missing_10", ..., "outliers_40": all distances, and the 0.4 m and 0.8 m bins.
+  std::map<std::string, RmsePair> robustness, robustness_at_04, robustness_at_08;
   double rpn_ms_per_frame = 0, grasp_ms_per_fruit = 0;
   // Labelled fruit and those detected, by the hidden fraction of each (occlusion 0 - 25 %,
   // 25 - 50 %, 50 - 75 %, 75 - 100 %): where the misses are.

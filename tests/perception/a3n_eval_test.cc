@@ -107,6 +107,22 @@ TEST_F(A3nEvalTest, TheOracleScoresPerfectlyAndNoiseShowsInTheRmse) {
   EXPECT_EQ(found, c.true_positives);
   EXPECT_EQ(labelled_c, c.true_positives + c.false_negatives);
   EXPECT_EQ(labelled_c, labelled);  // the same fruit, whatever the method
+  // The distance bins' robustness rows hold the bins' own fruit: as is, exactly their RMSEs
+  // (the classical fit is deterministic); the all-distance row its own sample.
+  for (const auto& [bin, levels] : {std::pair{c.at_04, c.robustness_at_04}, std::pair{c.at_08, c.robustness_at_08}}) {
+    if (bin.fruit == 0) {
+      EXPECT_TRUE(levels.empty());
+      continue;
+    }
+    ASSERT_EQ(levels.size(), 7u);
+    EXPECT_EQ(levels.at("none").fruit, bin.fruit);
+    EXPECT_DOUBLE_EQ(levels.at("none").centre_cm, bin.centre_cm);
+    EXPECT_DOUBLE_EQ(levels.at("none").orientation_deg, bin.orientation_deg);
+    EXPECT_NE(levels.at("outliers_40").centre_cm, bin.centre_cm);
+  }
+  EXPECT_GT(c.at_04.fruit + c.at_08.fruit, 0) << "no fruit in either bin to tell";
+  ASSERT_EQ(c.robustness.size(), 7u);
+  EXPECT_GE(c.robustness.at("none").fruit, c.at_04.fruit);
   // Fruit mostly in view are found more often than fruit mostly hidden.
   const int hidden = c.labelled_by_occlusion[2] + c.labelled_by_occlusion[3];
   ASSERT_GT(c.labelled_by_occlusion[0], 0);

@@ -35,7 +35,7 @@ set -e
   | grep -q "training fruit"
 "$pomona" eval --data "$dir/ds" --rpn "$dir/m/rpn.pt" --grasp "$dir/m/grasp.pt" --out "$dir/eval" \
   --max-fruit 40 --robustness-fruit 10 2> /dev/null > /dev/null
-for key in '"a3n"' '"classical"' '"oracle"' '"rmse_centre_cm_at_0.4m"' '"outliers_40"' '"rpn_ms_per_frame"'; do
+for key in '"a3n"' '"classical"' '"oracle"' '"rmse_centre_cm_at_0.4m"' '"outliers_40"' '"robustness_at_0.4m"' '"rpn_ms_per_frame"'; do
   grep -q "$key" "$dir/eval/metrics.json" || { echo "metrics.json lacks $key"; exit 1; }
 done
 grep -q "| oracle | 1.000 |" "$dir/eval/metrics.md" || { echo "oracle F1 is not 1"; cat "$dir/eval/metrics.md"; exit 1; }
