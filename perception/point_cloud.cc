@@ -81,7 +81,7 @@ Eigen::Vector3i CellOf(const Eigen::Vector3d& p, double cell) {
 
 }  // namespace
 
-Points WithoutSparseOutliers(const Points& points, double cell, double fraction) {
+Points WithoutSparseOutliers(const Points& points, double cell, double fraction, int min_count) {
   std::vector<Eigen::Vector3i> cells;
   cells.reserve(points.size());
   std::unordered_map<std::int64_t, int> count;
@@ -103,7 +103,7 @@ Points WithoutSparseOutliers(const Points& points, double cell, double fraction)
   std::vector<int> sorted = around;
   const size_t q = sorted.size() * 3 / 4;  // a surface point while outliers are under 3/4
   std::nth_element(sorted.begin(), sorted.begin() + q, sorted.end());
-  const double least = std::max(2.0, fraction * sorted[q]);
+  const double least = std::max(static_cast<double>(min_count), fraction * sorted[q]);
   Points out;
   out.reserve(points.size());
   for (size_t i = 0; i < points.size(); ++i)

@@ -37,10 +37,11 @@ Points VoxelDownsample(const Points& points, double voxel);
 // The points of a surface without the stray points scattered through the space around it: a
 // point is kept when the 3 x 3 x 3 cells of size `cell` (m) round its own hold at least
 // `fraction` of the points that the point at the upper quartile has round its own, and at
-// least 2. A surface's points crowd their cells, the same number of outliers spread over a
-// volume hardly meet, so the test holds however densely the surface is sampled (near or far,
-// raw or voxel-resampled). Order kept; deterministic.
-Points WithoutSparseOutliers(const Points& points, double cell = 0.005, double fraction = 0.15);
+// least `min_count` (itself included). A surface's points crowd their cells, the same number
+// of outliers spread over a volume hardly meet, so the test holds however densely the surface
+// is sampled (near or far, raw or voxel-resampled); on a thinly sampled surface (far, with
+// depth noise) `min_count` is what decides. Order kept; deterministic.
+Points WithoutSparseOutliers(const Points& points, double cell = 0.005, double fraction = 0.15, int min_count = 2);
 
 // Whether `frame` shows the place of a fruit (centre c_W, radius r, m, world) empty: most of the
 // depth pixels within half its projected radius of the centre lie beyond its far side (a fruit

@@ -141,10 +141,16 @@ Tensor Sample(const Points& points, const Eigen::Vector3d& c, const Eigen::Matri
 
 }  // namespace
 
+Points FruitVoxels(const Points& fruit_C) {
+  Points v = VoxelDownsample(WithoutSparseOutliers(fruit_C, 0.005, 0.15, 4), 0.005);
+  if (v.size() < kMinFruitVoxels) v = VoxelDownsample(WithoutSparseOutliers(fruit_C, 0.005, 0.15, 2), 0.005);
+  return v;
+}
+
 GraspPoints PrepareGraspPoints(const std::vector<Eigen::Vector3d>& fruit_C, const std::vector<Eigen::Vector3d>& env_C,
                                const GraspConfig& config, Rng* rng) {
   GraspPoints g;
-  const Points fruit = VoxelDownsample(WithoutSparseOutliers(fruit_C), 0.005);
+  const Points fruit = FruitVoxels(fruit_C);
   if (fruit.size() < kMinFruitVoxels) return g;
   Eigen::Vector3d c = Eigen::Vector3d::Zero();
   for (const auto& p : fruit) c += p;

@@ -76,11 +76,19 @@ struct GraspPoints {
 // The view frame's rotation for a fruit whose points' centroid is p_C (camera frame).
 Eigen::Matrix3d ViewRotation(const Eigen::Vector3d& p_C);
 
+constexpr size_t kMinFruitVoxels = 10;
+
+// The fruit points the net sees: 5 mm voxels of those WithoutSparseOutliers keeps, a point
+// needing 4 round it (itself included); a set that leaves fewer than kMinFruitVoxels that way
+// (a sparse, far fruit) is filtered needing 2. (Held-out, committed weights, 40 % outliers:
+// needing 2 gave 2.05 cm centre RMSE over all distances, most of it from fruit 1.25 - 1.8 m
+// away whose depth noise thins the surface to the outliers' density.)
+std::vector<Eigen::Vector3d> FruitVoxels(const std::vector<Eigen::Vector3d>& fruit_C);
+
 // Camera-frame points (m) -> network input. With `rng`, the resampling is random (training);
 // without, evenly strided (deterministic). Returns an undefined `fruit` when fewer than
-// kMinFruitVoxels are left of the fruit points (filtered, 5 mm voxels). With no environment
-// points at all, the env set is the centroid repeated.
-constexpr size_t kMinFruitVoxels = 10;
+// kMinFruitVoxels are left of the fruit points (FruitVoxels). With no environment points at
+// all, the env set is the centroid repeated.
 GraspPoints PrepareGraspPoints(const std::vector<Eigen::Vector3d>& fruit_C,
                                const std::vector<Eigen::Vector3d>& env_C, const GraspConfig& config,
                                Rng* rng = nullptr);

@@ -26,9 +26,9 @@ std::vector<GraspSample> ExtractGraspSamples(const DatasetReader& data, const st
       GraspSample s;
       s.raw_points = static_cast<int>(fruit.size());
       for (auto& p : fruit) p = X_CW * p;
-      s.fruit_C = VoxelDownsample(WithoutSparseOutliers(fruit), 0.005);  // as the net's input is made
+      s.fruit_C = FruitVoxels(fruit);  // as the net's input is made
       // PrepareGraspPoints filters again (the augmentation adds outliers): it must leave enough.
-      if (WithoutSparseOutliers(s.fruit_C).size() < kMinFruitVoxels) continue;
+      if (FruitVoxels(s.fruit_C).size() < kMinFruitVoxels) continue;
       Eigen::Vector3d c = Eigen::Vector3d::Zero();
       for (const auto& p : s.fruit_C) c += p;
       c /= static_cast<double>(s.fruit_C.size());

@@ -201,7 +201,7 @@ TEST(A3nGraspEstimatorTest, ACentreFarFromThePointsIsCutToTheLongestBelievableOf
   // The centroid the net's input is taken at: of the filtered 5 mm voxels, camera frame.
   Points fruit_C;
   for (const auto& p : in.fruit_W) fruit_C.push_back(frame.X_WC.inverse() * p);
-  const Points voxels = VoxelDownsample(WithoutSparseOutliers(fruit_C), 0.005);
+  const Points voxels = FruitVoxels(fruit_C);
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
   for (const auto& p : voxels) centroid += p / static_cast<double>(voxels.size());
   centroid = frame.X_WC * centroid;

@@ -10,6 +10,7 @@
 #include "perception/a3n/grasp_net.h"
 #include "perception/a3n/rpn_net.h"
 #include "perception/a3n/training.h"
+#include "perception/point_cloud.h"
 
 namespace pomona::a3n {
 namespace {
@@ -240,6 +241,54 @@ TEST(A3nGraspTest, TheViewFrameLooksAlongTheLineOfSight) {
   ASSERT_TRUE(g.fruit.defined());
   EXPECT_LT(g.env.abs().max().item<float>(), 1e-6);  // no obstacles: the centroid repeated
   EXPECT_TRUE(g.R_VC.isApprox(ViewRotation(g.centroid_C), 1e-12));
+}
+
+// The near cap of a 4 cm apple `z` m ahead, sampled every `spacing` m, with Gaussian depth noise
+// of `sigma` m; `share` of its points replaced by points uniform in its box grown by 3 cm (as
+// eval's robustness table does).
+std::vector<Eigen::Vector3d> NoisyCap(double z, double spacing, double sigma, double share, Rng& rng) {
+  const double r = 0.04;
+  std::vector<Eigen::Vector3d> out;
+  for (double x = -r; x <= r; x += spacing)
+    for (double y = -r; y <= r; y += spacing)
+      if (x * x + y * y < r * r) out.emplace_back(x, y, z - std::sqrt(r * r - x * x - y * y) + rng.Normal(0, sigma));
+  for (auto& p : out)
+    if (rng.Bernoulli(share)) p = {rng.Uniform(-r - 0.03, r + 0.03), rng.Uniform(-r - 0.03, r + 0.03), rng.Uniform(z - r - 0.03, z + 0.03)};
+  return out;
+}
+
+// Of the voxels, the share farther than `d` m from the cap's sphere.
+double ShareOff(const std::vector<Eigen::Vector3d>& voxels, double z, double d) {
+  int off = 0;
+  for (const auto& p : voxels) off += std::abs((p - Eigen::Vector3d(0, 0, z)).norm() - 0.04) > d;
+  return static_cast<double>(off) / static_cast<double>(voxels.size());
+}
+
+// A far fruit (1.5 m: a depth pixel every 2.5 mm, 6 mm of depth noise) with 40 % outliers: its
+// thin surface lets many outliers pass a filter needing 2 points round each; FruitVoxels needs
+// 4 and keeps far fewer. A sparse set that needing 4 would empty still gets its voxels.
+TEST(A3nGraspTest, FruitVoxelsDropTheStraysRoundAThinSurfaceAndKeepASparseOne) {
+  Rng rng(21);
+  auto lenient = [](const std::vector<Eigen::Vector3d>& p) {
+    return VoxelDownsample(WithoutSparseOutliers(p, 0.005, 0.15, 2), 0.005);
+  };
+  const std::vector<Eigen::Vector3d> far = NoisyCap(1.5, 0.0025, 0.006, 0.4, rng);
+  const auto loose = lenient(far), strict = FruitVoxels(far);
+  // Voxels more than 12 mm (2 sigma) off the sphere: 6.0 % needing 2, 1.5 % needing 4 (seed 21).
+  const double before = ShareOff(loose, 1.5, 0.012), after = ShareOff(strict, 1.5, 0.012);
+  EXPECT_GT(before, 0.04);
+  EXPECT_LT(after, 0.4 * before) << after << " before " << before;
+  // The surface stays: the strict set has (nearly) every on-surface voxel of the loose one.
+  const double on_loose = (1.0 - before) * loose.size(), on_strict = (1.0 - after) * strict.size();
+  EXPECT_GT(on_strict, 0.95 * on_loose);
+  // A clean surface loses nothing more than needing 2 loses.
+  const std::vector<Eigen::Vector3d> clean = NoisyCap(1.5, 0.0025, 0.006, 0.0, rng);
+  EXPECT_GE(FruitVoxels(clean).size(), 0.97 * lenient(clean).size());
+  // Points 9 mm apart: needing 4 leaves fewer than the net takes, so FruitVoxels needs 2.
+  const std::vector<Eigen::Vector3d> sparse = NoisyCap(1.5, 0.009, 0.0, 0.0, rng);
+  EXPECT_LT(VoxelDownsample(WithoutSparseOutliers(sparse, 0.005, 0.15, 4), 0.005).size(), kMinFruitVoxels);
+  EXPECT_GE(FruitVoxels(sparse).size(), kMinFruitVoxels);
+  EXPECT_EQ(FruitVoxels(sparse), lenient(sparse));
 }
 
 // Points of spheres seen from the camera: the centre lies behind the visible cap by a known
