@@ -33,6 +33,10 @@ A3nDetector::A3nDetector(const std::string& path, double score_threshold, int mi
 A3nDetector::~A3nDetector() = default;
 
 std::vector<Detection> A3nDetector::Detect(const RgbdFrame& frame) const {
+  // A pixel is the fruit's where its mask reads at least 0.4 (the validation split's first 150
+  // frames, stage-3 weights, mask IoU / F1: 0.3 0.700 / 0.874, 0.4 0.717 / 0.870, 0.45 0.719 /
+  // 0.864, 0.5 0.715 / 0.857; a detection needs min_pixels of them).
+  static const double kLeastLogit = std::log(0.4 / 0.6);
   torch::NoGradGuard guard;
   const int w = frame.rgb.width, h = frame.rgb.height, s = impl_->net->config().input_size;
   cv::Mat rgb(h, w, CV_8UC3, const_cast<std::uint8_t*>(frame.rgb.data.data())), img;
@@ -44,9 +48,10 @@ std::vector<Detection> A3nDetector::Detect(const RgbdFrame& frame) const {
   const double sx = static_cast<double>(w) / s, sy = static_cast<double>(h) / s;
   std::vector<Detection> dets;
   for (const RpnDetection& d : Decode(out, 0, impl_->net->anchors(), impl_->score_threshold)) {
-    // The mask (prototype resolution, a quarter of the input) sampled bilinearly at the frame's
-    // pixels inside the box only.
-    const torch::Tensor m = d.mask.contiguous();
+    // The mask logits (prototype resolution, a quarter of the input) sampled bilinearly at the
+    // frame's pixels inside the net's box only: that is the crop. The detection's box is the
+    // net's (what it was trained to give: the visible mask's box), not the mask's extent.
+    const torch::Tensor m = d.mask_logits.contiguous();
     const int mh = static_cast<int>(m.size(0)), mw = static_cast<int>(m.size(1));
     const float* mp = m.data_ptr<float>();
     auto at = [&](int u, int v) { return mp[std::clamp(v, 0, mh - 1) * mw + std::clamp(u, 0, mw - 1)]; };
@@ -55,7 +60,6 @@ std::vector<Detection> A3nDetector::Detect(const RgbdFrame& frame) const {
     const int y0 = std::clamp(static_cast<int>(d.y1 * sy), 0, h - 1), y1 = std::clamp(static_cast<int>(d.y2 * sy + 1), 0, h);
     Detection det;
     det.score = d.score;
-    int bx0 = w, by0 = h, bx1 = -1, by1 = -1;
     for (int y = y0; y < y1; ++y) {
       const double v = (y + 0.5) * kv - 0.5;
       const int vi = static_cast<int>(std::floor(v));
@@ -66,13 +70,11 @@ std::vector<Detection> A3nDetector::Detect(const RgbdFrame& frame) const {
         const double fu = u - ui;
         const double value = (1 - fv) * ((1 - fu) * at(ui, vi) + fu * at(ui + 1, vi)) +
                              fv * ((1 - fu) * at(ui, vi + 1) + fu * at(ui + 1, vi + 1));
-        if (value < 0.5) continue;
-        det.pixels.push_back(y * w + x);
-        bx0 = std::min(bx0, x), by0 = std::min(by0, y), bx1 = std::max(bx1, x), by1 = std::max(by1, y);
+        if (value >= kLeastLogit) det.pixels.push_back(y * w + x);
       }
     }
     if (static_cast<int>(det.pixels.size()) < impl_->min_pixels) continue;
-    det.box = {bx0, by0, bx1 - bx0 + 1, by1 - by0 + 1};
+    det.box = {x0, y0, x1 - x0, y1 - y0};
     dets.push_back(std::move(det));
   }
   return dets;

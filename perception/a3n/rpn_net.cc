@@ -381,11 +381,13 @@ Tensor CropMasks(const Tensor& masks, const Tensor& boxes) {
   return masks * inside.to(masks.dtype());
 }
 
-Tensor AssembleMasks(const Tensor& protos, const Tensor& coeffs, const Tensor& boxes_proto) {
+Tensor MaskLogits(const Tensor& protos, const Tensor& coeffs) {
   const int64_t h = protos.size(0), w = protos.size(1);
-  Tensor m = torch::sigmoid(torch::matmul(protos.reshape({h * w, -1}), coeffs.t()));  // [hw, P]
-  m = m.t().reshape({-1, h, w});
-  return CropMasks(m, boxes_proto);
+  return torch::matmul(protos.reshape({h * w, -1}), coeffs.t()).t().reshape({-1, h, w});  // [P, h, w]
+}
+
+Tensor AssembleMasks(const Tensor& protos, const Tensor& coeffs, const Tensor& boxes_proto) {
+  return CropMasks(torch::sigmoid(MaskLogits(protos, coeffs)), boxes_proto);
 }
 
 // ---------------------------------------------------------------------------------------- losses
@@ -485,7 +487,7 @@ std::vector<RpnDetection> Decode(const RpnOutput& out, int64_t image, const Tens
   const Tensor kb = boxes.index_select(0, keep), ks = s.index_select(0, keep);
   const Tensor kept_idx = idx.index_select(0, keep);
   const Tensor labels = out.classes[image].index_select(0, kept_idx).argmax(1);
-  const Tensor masks = AssembleMasks(out.protos[image], out.coeffs[image].index_select(0, kept_idx), kb / 4.0);
+  const Tensor masks = MaskLogits(out.protos[image], out.coeffs[image].index_select(0, kept_idx));
   std::vector<RpnDetection> dets;
   const auto b = kb.accessor<float, 2>();
   for (int64_t j = 0; j < kb.size(0); ++j) {

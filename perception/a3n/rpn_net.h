@@ -86,8 +86,10 @@ torch::Tensor DecodeBoxes(const torch::Tensor& offsets, const torch::Tensor& anc
 // still suppress). Returns the kept indices into `boxes`, best first.
 torch::Tensor FastNms(const torch::Tensor& boxes, const torch::Tensor& scores, double iou_threshold);
 
-// sigmoid(protos x coeffs) for P detections: protos [h, w, k], coeffs [P, k] -> [P, h, w], each
-// zeroed outside its box (boxes [P, 4] in prototype pixels).
+// protos x coeffs for P detections: protos [h, w, k], coeffs [P, k] -> [P, h, w] mask logits.
+torch::Tensor MaskLogits(const torch::Tensor& protos, const torch::Tensor& coeffs);
+// sigmoid(MaskLogits) each zeroed outside its box (boxes [P, 4] in prototype pixels): the
+// masks the loss compares.
 torch::Tensor AssembleMasks(const torch::Tensor& protos, const torch::Tensor& coeffs,
                             const torch::Tensor& boxes_proto);
 // Zero outside each box: masks [P, h, w], boxes [P, 4] x1, y1, x2, y2 in mask pixels.
@@ -120,11 +122,13 @@ struct RpnDetection {
   float x1, y1, x2, y2;  // input px
   float score;
   int label;
-  torch::Tensor mask;    // [h, w] float in [0, 1], prototype resolution, cropped by the box
+  // [h, w] mask logits at prototype resolution, not cropped: a caller sampling them at a finer
+  // resolution crops there (cropping the coarse cells first erodes a small fruit's mask).
+  torch::Tensor mask_logits;
 };
 
 // Decodes one image of a batch: sigmoid confidence above `score_threshold`, the best `top_k`,
-// fast NMS, masks assembled.
+// fast NMS, mask logits.
 std::vector<RpnDetection> Decode(const RpnOutput& out, int64_t image, const torch::Tensor& anchors,
                                  double score_threshold = 0.3, double nms_iou = 0.5, int top_k = 200);
 

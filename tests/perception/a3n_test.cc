@@ -70,6 +70,11 @@ TEST(A3nMasksTest, AssemblyIsSigmoidOfPrototypesTimesCoefficientsCroppedByTheBox
       EXPECT_NEAR(m[1][y][x].item<float>(), 0.5, 1e-6);  // zero coefficients: 0.5 over the whole box
     }
   }
+  // The logits Decode hands on: the same products, uncropped (x - 2 everywhere for the first).
+  const torch::Tensor logits = MaskLogits(protos, coeffs);
+  ASSERT_EQ(logits.sizes(), m.sizes());
+  for (int x = 0; x < 6; ++x) EXPECT_NEAR(logits[0][3][x].item<float>(), x - 2.0, 1e-6);
+  EXPECT_TRUE(torch::allclose(CropMasks(torch::sigmoid(logits), boxes), m));
 }
 
 // An output that matches one ground-truth box on anchor 0 exactly: confidence, box and class
