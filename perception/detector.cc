@@ -74,6 +74,18 @@ bool FoliageColoured(const std::uint8_t* p) {
 
 }  // namespace
 
+double MedianDepth(const RgbdFrame& frame, const std::vector<int>& pixels, size_t* with_depth) {
+  std::vector<float> z;
+  z.reserve(pixels.size());
+  for (int i : pixels) {
+    if (frame.depth.data[i] > 0.0f) z.push_back(frame.depth.data[i]);
+  }
+  if (with_depth) *with_depth = z.size();
+  if (z.empty()) return 0.0;
+  std::nth_element(z.begin(), z.begin() + z.size() / 2, z.end());
+  return z[z.size() / 2];
+}
+
 std::vector<Detection> OracleDetector::Detect(const RgbdFrame& frame) const {
   std::map<int, std::vector<int>> masks;
   const auto& ids = frame.instances.data;
@@ -125,13 +137,9 @@ std::vector<Detection> ClassicalDetector::Detect(const RgbdFrame& frame) const {
     if (static_cast<int>(blob.size()) < min_pixels_) continue;
     // Depth of the blob: its median; pixels far behind or in front of it belong to other things
     // seen through or past the fruit.
-    std::vector<float> z;
-    for (int i : blob) {
-      if (frame.depth.data[i] > 0.0f) z.push_back(frame.depth.data[i]);
-    }
-    if (z.size() < 10) continue;
-    std::nth_element(z.begin(), z.begin() + z.size() / 2, z.end());
-    const double median = z[z.size() / 2];
+    size_t with_depth = 0;
+    const double median = MedianDepth(frame, blob, &with_depth);
+    if (with_depth < 10) continue;
     std::vector<int> kept;
     for (int i : blob) {
       const float d = frame.depth.data[i];

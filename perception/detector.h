@@ -18,6 +18,10 @@
 
 namespace pomona {
 
+// The median depth (m) of those of `pixels` (indices y * width + x) that have depth; 0 when
+// none has. `with_depth`, when given, gets how many have.
+double MedianDepth(const RgbdFrame& frame, const std::vector<int>& pixels, size_t* with_depth = nullptr);
+
 class Detector {
  public:
   virtual ~Detector() = default;

@@ -37,6 +37,7 @@ std::vector<Detection> A3nDetector::Detect(const RgbdFrame& frame) const {
   // frames, stage-3 weights, mask IoU / F1: 0.3 0.700 / 0.874, 0.4 0.717 / 0.870, 0.45 0.719 /
   // 0.864, 0.5 0.715 / 0.857; a detection needs min_pixels of them).
   static const double kLeastLogit = std::log(0.4 / 0.6);
+  constexpr double kLargestRadius = 0.045;  // m (FACTS: apples, up to 90 mm across)
   torch::NoGradGuard guard;
   const int w = frame.rgb.width, h = frame.rgb.height, s = impl_->net->config().input_size;
   cv::Mat rgb(h, w, CV_8UC3, const_cast<std::uint8_t*>(frame.rgb.data.data())), img;
@@ -72,6 +73,19 @@ std::vector<Detection> A3nDetector::Detect(const RgbdFrame& frame) const {
                              fv * ((1 - fu) * at(ui, vi + 1) + fu * at(ui + 1, vi + 1));
         if (value >= kLeastLogit) det.pixels.push_back(y * w + x);
       }
+    }
+    // What the coarse mask spills onto beside the fruit lies at another depth: pixels more than
+    // the largest apple's radius from the mask's median depth are left out, those without depth
+    // kept (validation, 150 frames: mask IoU 0.717 -> 0.742 at 5 cm, 0.743 at 4 cm, 0.737 at
+    // 7 cm; F1 0.870 -> 0.868).
+    const double median = MedianDepth(frame, det.pixels);
+    if (median > 0.0) {
+      det.pixels.erase(std::remove_if(det.pixels.begin(), det.pixels.end(),
+                                      [&](int i) {
+                                        const float z = frame.depth.data[static_cast<size_t>(i)];
+                                        return z > 0.0f && std::abs(z - median) >= kLargestRadius;
+                                      }),
+                       det.pixels.end());
     }
     if (static_cast<int>(det.pixels.size()) < impl_->min_pixels) continue;
     det.box = {x0, y0, x1 - x0, y1 - y0};

@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <set>
 
 #include "perception/a3n/a3n_perception.h"
 #include "perception/a3n/dataset.h"
@@ -170,6 +171,32 @@ TEST(A3nCommittedWeightsTest, DetectFruitInRenderedFrames) {
   EXPECT_GT(m.f1, 0.8) << "precision " << m.precision << " recall " << m.recall;
   EXPECT_GT(m.iou_mask, 0.6);
   EXPECT_LT(m.all.centre_cm, 3.0);  // the grasp net on the true masks' points
+
+  // Depth trims a mask: the same image with every third pixel of a detection's mask pushed
+  // 0.5 m back, and every fifth without depth, gives the mask without the pushed pixels.
+  RgbdFrame f = d.LoadFrame(0);
+  const std::vector<Detection> before = detector.Detect(f);
+  ASSERT_FALSE(before.empty());
+  const Detection& big = *std::max_element(before.begin(), before.end(), [](const Detection& a, const Detection& b) {
+    return a.pixels.size() < b.pixels.size();
+  });
+  std::set<int> pushed, blank, rest;
+  for (size_t j = 0; j < big.pixels.size(); ++j) {
+    const int p = big.pixels[j];
+    if (j % 3 == 0) f.depth.data[static_cast<size_t>(p)] += 0.5f, pushed.insert(p);
+    else if (j % 5 == 0) f.depth.data[static_cast<size_t>(p)] = 0.0f, blank.insert(p);
+    else rest.insert(p);
+  }
+  bool found = false;
+  for (const Detection& a : detector.Detect(f)) {
+    if (a.box != big.box) continue;
+    found = true;
+    const std::set<int> got(a.pixels.begin(), a.pixels.end());
+    EXPECT_EQ(got.size(), blank.size() + rest.size());
+    for (int p : pushed) EXPECT_EQ(got.count(p), 0u);
+    for (int p : blank) EXPECT_EQ(got.count(p), 1u);
+  }
+  EXPECT_TRUE(found) << "the colour image is the same: so is the detection";
   fs::remove_all(dir);
 }
 
