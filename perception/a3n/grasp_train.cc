@@ -101,9 +101,8 @@ class GraspTask : public TrainingTask {
         const double missing = rng->Bernoulli(0.5) ? rng->Uniform(0.0, 0.4) : 0.0;
         const double outliers = rng->Bernoulli(0.3) ? rng->Uniform(0.0, 0.4) : 0.0;
         // Outliers as many as that share of the fruit's raw depth points, as eval's robustness
-        // table replaces them before the net's voxels. A share of the voxels is far fewer, which
-        // the input filter removes almost all of: a net trained on those met many more beside
-        // the surface in eval (centre RMSE 2.03 cm at 40 % outliers, 0.54 clean).
+        // table replaces them before the net's voxels (a share of the voxels is far fewer, and
+        // the input filter removes almost all of them).
         f = WithScatteredPoints(Degrade(f, missing, 0.0, *rng),
                                 static_cast<int>(std::lround(outliers * s->raw_points)), *rng);
       }

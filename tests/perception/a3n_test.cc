@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "common/grasp_geometry.h"
+#include "perception/a3n/evaluation.h"
 #include "perception/a3n/grasp_net.h"
 #include "perception/a3n/rpn_net.h"
 #include "perception/a3n/training.h"
@@ -249,17 +250,15 @@ TEST(A3nGraspTest, TheViewFrameLooksAlongTheLineOfSight) {
 }
 
 // The near cap of a 4 cm apple `z` m ahead, sampled every `spacing` m, with Gaussian depth noise
-// of `sigma` m; `share` of its points replaced by points uniform in its box grown by 3 cm (as
-// eval's robustness table does).
+// of `sigma` m; `share` of its points replaced by outliers as eval's robustness table does
+// (Degrade).
 std::vector<Eigen::Vector3d> NoisyCap(double z, double spacing, double sigma, double share, Rng& rng) {
   const double r = 0.04;
   std::vector<Eigen::Vector3d> out;
   for (double x = -r; x <= r; x += spacing)
     for (double y = -r; y <= r; y += spacing)
       if (x * x + y * y < r * r) out.emplace_back(x, y, z - std::sqrt(r * r - x * x - y * y) + rng.Normal(0, sigma));
-  for (auto& p : out)
-    if (rng.Bernoulli(share)) p = {rng.Uniform(-r - 0.03, r + 0.03), rng.Uniform(-r - 0.03, r + 0.03), rng.Uniform(z - r - 0.03, z + 0.03)};
-  return out;
+  return Degrade(out, 0.0, share, rng);
 }
 
 // Of the voxels, the share farther than `d` m from the cap's sphere.
@@ -279,7 +278,7 @@ TEST(A3nGraspTest, FruitVoxelsDropTheStraysRoundAThinSurfaceAndKeepASparseOne) {
   };
   const std::vector<Eigen::Vector3d> far = NoisyCap(1.5, 0.0025, 0.006, 0.4, rng);
   const auto loose = lenient(far), strict = FruitVoxels(far);
-  // Voxels more than 12 mm (2 sigma) off the sphere: 6.0 % needing 2, 1.5 % needing 4 (seed 21).
+  // Voxels more than 12 mm (2 sigma) off the sphere: 6.0 % needing 2, 2.3 % needing 4 (seed 21).
   const double before = ShareOff(loose, 1.5, 0.012), after = ShareOff(strict, 1.5, 0.012);
   EXPECT_GT(before, 0.04);
   EXPECT_LT(after, 0.4 * before) << after << " before " << before;
