@@ -72,6 +72,15 @@ bool FoliageColoured(const std::uint8_t* p) {
   return h > 62.0 && h < 180.0 && s >= 0.15;
 }
 
+// The sky: bright, pale blue. What depth its pixels have is the sensor's (a silhouette's edge
+// spread onto it), not a thing's: 54,000 such pixels in 40 held-out frames, each a sky colour.
+// Pale, not grey: sunlit steel wire is as bright but far less blue.
+bool SkyColoured(const std::uint8_t* p) {
+  double h, s, v;
+  Hsv(p, h, s, v);
+  return h >= 190.0 && h <= 230.0 && s >= 0.08 && s <= 0.35 && v >= 0.75;
+}
+
 }  // namespace
 
 double MedianDepth(const RgbdFrame& frame, const std::vector<int>& pixels, size_t* with_depth) {
@@ -182,7 +191,7 @@ std::vector<int> ClassicalDetector::ObstaclePixels(const RgbdFrame& frame, const
                                                    bool ignore_foliage) const {
   return ObstaclesWhere(frame, fruit, [&](size_t i) {
     const std::uint8_t* p = &frame.rgb.data[3 * i];
-    return !FruitColoured(p) && !(ignore_foliage && FoliageColoured(p));
+    return !FruitColoured(p) && !SkyColoured(p) && !(ignore_foliage && FoliageColoured(p));
   });
 }
 

@@ -18,7 +18,7 @@ Perception MakePerception(const PerceptionConfig& c, std::uint64_t seed) {
     const std::string rpn = c.a3n_rpn_model.empty() ? a3n::DefaultRpnModel() : c.a3n_rpn_model;
     const std::string grasp = c.a3n_grasp_model.empty() ? a3n::DefaultGraspModel() : c.a3n_grasp_model;
     try {
-      p.detector = std::make_unique<a3n::A3nDetector>(rpn, c.a3n_score_threshold, c.min_pixels);
+      p.detector = std::make_unique<a3n::A3nDetector>(rpn, c.a3n_score_threshold, c.min_pixels, c.a3n_refine_px);
       p.estimator = std::make_unique<a3n::A3nGraspEstimator>(grasp);
     } catch (const std::runtime_error& e) {
       throw std::invalid_argument(std::string("perception.kind a3n: ") + e.what());

@@ -6,6 +6,7 @@
 #include <map>
 
 #include "common/atomic_file.h"
+#include "common/scenario.h"
 #include "perception/a3n/a3n_perception.h"
 #include "perception/a3n/evaluation.h"
 #include "tools/commands.h"
@@ -19,6 +20,7 @@ void AddEvalCommand(CLI::App& app, int& code) {
     std::vector<std::string> methods{"a3n", "classical", "oracle"};
     a3n::EvalOptions eval;
     double score_threshold = 0.5;
+    int refine_px = PerceptionConfig{}.a3n_refine_px;
     int threads = 2;
   };
   auto o = std::make_shared<Options>();
@@ -42,6 +44,9 @@ void AddEvalCommand(CLI::App& app, int& code) {
   sub->add_option("--score-threshold", o->score_threshold, "a3n: lowest detection confidence kept")
       ->check(CLI::Range(0.01, 0.99))
       ->capture_default_str();
+  sub->add_option("--refine-px", o->refine_px, "a3n: radius of the guided filter fitting masks to colour edges (0 = off)")
+      ->check(CLI::Range(0, 64))
+      ->capture_default_str();
   sub->add_option("--threads", o->threads, "libtorch threads")->check(CLI::Range(1, 256))->capture_default_str();
   sub->callback([o, &code] {
     TuneTorchForCpu(o->threads);
@@ -51,7 +56,7 @@ void AddEvalCommand(CLI::App& app, int& code) {
       try {
         if (m == "a3n") {
           methods[m] = {std::make_unique<a3n::A3nDetector>(o->rpn.empty() ? a3n::DefaultRpnModel() : o->rpn,
-                                                           o->score_threshold, 40),
+                                                           o->score_threshold, 40, o->refine_px),
                         std::make_unique<a3n::A3nGraspEstimator>(o->grasp.empty() ? a3n::DefaultGraspModel() : o->grasp)};
         } else if (m == "classical") {
           methods[m] = {std::make_unique<ClassicalDetector>(40), std::make_unique<ClassicalGraspEstimator>()};

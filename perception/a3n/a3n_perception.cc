@@ -1,6 +1,7 @@
 #include "perception/a3n/a3n_perception.h"
 
 #include <opencv2/imgproc.hpp>
+#include <opencv2/ximgproc/edge_filter.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -19,16 +20,18 @@ struct A3nDetector::Impl {
   RpnNet net{nullptr};
   double score_threshold;
   int min_pixels;
+  int refine_px;
   ClassicalDetector colours{1};
 };
 
-A3nDetector::A3nDetector(const std::string& path, double score_threshold, int min_pixels)
+A3nDetector::A3nDetector(const std::string& path, double score_threshold, int min_pixels, int refine_px)
     : impl_(std::make_unique<Impl>()) {
   impl_->net = LoadRpn(path);
   FuseForInference(impl_->net);
   ToChannelsLast(*impl_->net);
   impl_->score_threshold = score_threshold;
   impl_->min_pixels = min_pixels;
+  impl_->refine_px = refine_px;
 }
 A3nDetector::~A3nDetector() = default;
 
@@ -36,7 +39,12 @@ std::vector<Detection> A3nDetector::Detect(const RgbdFrame& frame) const {
   // A pixel is the fruit's where its mask reads at least 0.4 (the validation split's first 150
   // frames, stage-3 weights, mask IoU / F1: 0.3 0.700 / 0.874, 0.4 0.717 / 0.870, 0.45 0.719 /
   // 0.864, 0.5 0.715 / 0.857; a detection needs min_pixels of them).
-  static const double kLeastLogit = std::log(0.4 / 0.6);
+  constexpr float kMaskThreshold = 0.4f;
+  // The guided filter's regularisation, on 0 - 1 intensities (validation as above, stage-4
+  // weights, mask IoU at radius 4 / 8 px: eps 0.01 0.794 / 0.802, 0.005 0.809 at 8 px, 0.002
+  // 0.803 at 8 px; radius 12 0.808, 16 0.794 at 0.005; no refinement 0.741).
+  constexpr double kRefineEps = 0.005;
+  const int refine = impl_->refine_px;
   constexpr double kLargestRadius = 0.045;  // m (FACTS: apples, up to 90 mm across)
   torch::NoGradGuard guard;
   const int w = frame.rgb.width, h = frame.rgb.height, s = impl_->net->config().input_size;
@@ -59,35 +67,69 @@ std::vector<Detection> A3nDetector::Detect(const RgbdFrame& frame) const {
     const double ku = static_cast<double>(mw) / w, kv = static_cast<double>(mh) / h;
     const int x0 = std::clamp(static_cast<int>(d.x1 * sx), 0, w - 1), x1 = std::clamp(static_cast<int>(d.x2 * sx + 1), 0, w);
     const int y0 = std::clamp(static_cast<int>(d.y1 * sy), 0, h - 1), y1 = std::clamp(static_cast<int>(d.y2 * sy + 1), 0, h);
-    Detection det;
-    det.score = d.score;
-    for (int y = y0; y < y1; ++y) {
+    // The probabilities over the box and a margin round it that the guided filter reads.
+    const int pad = refine > 0 ? refine + 1 : 0;
+    const int ex0 = std::max(0, x0 - pad), ex1 = std::min(w, x1 + pad);
+    const int ey0 = std::max(0, y0 - pad), ey1 = std::min(h, y1 + pad);
+    if (x1 <= x0 || y1 <= y0) continue;
+    cv::Mat prob(ey1 - ey0, ex1 - ex0, CV_32F);
+    for (int y = ey0; y < ey1; ++y) {
       const double v = (y + 0.5) * kv - 0.5;
       const int vi = static_cast<int>(std::floor(v));
       const double fv = v - vi;
-      for (int x = x0; x < x1; ++x) {
+      float* row = prob.ptr<float>(y - ey0);
+      for (int x = ex0; x < ex1; ++x) {
         const double u = (x + 0.5) * ku - 0.5;
         const int ui = static_cast<int>(std::floor(u));
         const double fu = u - ui;
-        const double value = (1 - fv) * ((1 - fu) * at(ui, vi) + fu * at(ui + 1, vi)) +
+        const double logit = (1 - fv) * ((1 - fu) * at(ui, vi) + fu * at(ui + 1, vi)) +
                              fv * ((1 - fu) * at(ui, vi + 1) + fu * at(ui + 1, vi + 1));
-        if (value >= kLeastLogit) det.pixels.push_back(y * w + x);
+        row[x - ex0] = static_cast<float>(1.0 / (1.0 + std::exp(-logit)));
       }
     }
-    // What the coarse mask spills onto beside the fruit lies at another depth: pixels more than
+    auto mask_of = [&](const cv::Mat& p) {
+      std::vector<int> out;
+      for (int y = y0; y < y1; ++y) {
+        const float* row = p.ptr<float>(y - ey0);
+        for (int x = x0; x < x1; ++x) {
+          if (row[x - ex0] >= kMaskThreshold) out.push_back(y * w + x);
+        }
+      }
+      return out;
+    };
+    // What a coarse mask spills onto beside the fruit lies at another depth: pixels more than
     // the largest apple's radius from the mask's median depth are left out, those without depth
     // kept (validation, 150 frames: mask IoU 0.717 -> 0.742 at 5 cm, 0.743 at 4 cm, 0.737 at
     // 7 cm; F1 0.870 -> 0.868).
-    const double median = MedianDepth(frame, det.pixels);
-    if (median > 0.0) {
-      det.pixels.erase(std::remove_if(det.pixels.begin(), det.pixels.end(),
-                                      [&](int i) {
-                                        const float z = frame.depth.data[static_cast<size_t>(i)];
-                                        return z > 0.0f && std::abs(z - median) >= kLargestRadius;
-                                      }),
-                       det.pixels.end());
+    auto depth_trimmed = [&](std::vector<int> px) {
+      const double median = MedianDepth(frame, px);
+      if (median > 0.0) {
+        px.erase(std::remove_if(px.begin(), px.end(),
+                                [&](int i) {
+                                  const float z = frame.depth.data[static_cast<size_t>(i)];
+                                  return z > 0.0f && std::abs(z - median) >= kLargestRadius;
+                                }),
+                 px.end());
+      }
+      return px;
+    };
+    // Whether there is a fruit is the net's mask's call (min_pixels of it, before any trim).
+    const std::vector<int> net_mask = mask_of(prob);
+    if (static_cast<int>(net_mask.size()) < impl_->min_pixels) continue;
+    Detection det;
+    det.score = d.score;
+    det.pixels = depth_trimmed(net_mask);
+    if (refine > 0) {
+      // The edges of the colour image sharpen the quarter-resolution mask: the probabilities
+      // through a guided filter with the frame's colours as the guide. A refined mask of fewer
+      // than min_pixels (a sliver of a fruit behind leaves, which the filter can wash out) is
+      // not taken.
+      cv::Mat guide, refined;
+      rgb(cv::Rect(ex0, ey0, ex1 - ex0, ey1 - ey0)).convertTo(guide, CV_32FC3, 1.0 / 255.0);
+      cv::ximgproc::guidedFilter(guide, prob, refined, refine, kRefineEps);
+      std::vector<int> px = depth_trimmed(mask_of(refined));
+      if (static_cast<int>(px.size()) >= impl_->min_pixels) det.pixels = std::move(px);
     }
-    if (static_cast<int>(det.pixels.size()) < impl_->min_pixels) continue;
     det.box = {x0, y0, x1 - x0, y1 - y0};
     dets.push_back(std::move(det));
   }

@@ -18,7 +18,9 @@ std::string DefaultGraspModel();
 class A3nDetector : public Detector {
  public:
   // Throws std::runtime_error naming the file when the model is missing or unusable.
-  A3nDetector(const std::string& model_path, double score_threshold, int min_pixels);
+  // refine_px: the radius of the guided filter that fits the masks to the colour image's edges
+  // (0: the network's masks as they are).
+  A3nDetector(const std::string& model_path, double score_threshold, int min_pixels, int refine_px);
   ~A3nDetector() override;
   // The frame is resized to the network's square input; boxes and masks are mapped back.
   std::vector<Detection> Detect(const RgbdFrame& frame) const override;

@@ -160,7 +160,7 @@ TEST(A3nCommittedWeightsTest, DetectFruitInRenderedFrames) {
   o.out = dir;
   WriteDataset(s, o);
   const DatasetReader d(dir);
-  A3nDetector detector(DefaultRpnModel(), 0.5, 40);
+  A3nDetector detector(DefaultRpnModel(), 0.5, 40, PerceptionConfig{}.a3n_refine_px);
   A3nGraspEstimator estimator(DefaultGraspModel());
   EvalOptions eo;
   eo.max_fruit = 60;
@@ -169,8 +169,18 @@ TEST(A3nCommittedWeightsTest, DetectFruitInRenderedFrames) {
   EXPECT_GT(m.true_positives + m.false_negatives, 50) << "too few fruit in view to tell";
   std::printf("committed weights: F1 %.3f (precision %.3f, recall %.3f), mask IoU %.3f, centre RMSE %.2f cm, orientation RMSE %.1f deg\n", m.f1, m.precision, m.recall, m.iou_mask, m.all.centre_cm, m.all.orientation_deg);
   EXPECT_GT(m.f1, 0.8) << "precision " << m.precision << " recall " << m.recall;
-  EXPECT_GT(m.iou_mask, 0.6);
+  EXPECT_GT(m.iou_mask, 0.7);
   EXPECT_LT(m.all.centre_cm, 3.0);  // the grasp net on the true masks' points
+
+  // The guided filter moves mask edges, not boxes: the same detections as the network's own
+  // masks give, with masks closer to the true ones.
+  A3nDetector unrefined(DefaultRpnModel(), 0.5, 40, 0);
+  eo.max_fruit = 1;
+  const MethodMetrics u = Evaluate(d, d.Frames(), unrefined, estimator, eo);
+  std::printf("without the refinement: mask IoU %.3f\n", u.iou_mask);
+  EXPECT_EQ(u.true_positives, m.true_positives);
+  EXPECT_EQ(u.false_positives, m.false_positives);
+  EXPECT_GT(m.iou_mask, u.iou_mask + 0.02);
 
   // Depth trims a mask: the same image with every third pixel of a detection's mask pushed
   // 0.5 m back, and some others without depth, gives the mask without the pushed pixels.

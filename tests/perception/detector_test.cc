@@ -5,6 +5,7 @@
 #include <set>
 
 #include "sim/camera_rig.h"
+#include "sim/d435_noise.h"
 #include "sim/orchard_generator.h"
 #include "sim/renderer.h"
 
@@ -101,6 +102,34 @@ TEST_F(DetectorTest, ClassicalObstaclesAreMostlyWoodAndGround) {
               static_cast<double>(solid) / obstacles.size(), static_cast<double>(wood_seen) / wood);
   // Measured 0.90 and 1.00: the rest are green apples, which look like foliage to colour.
   EXPECT_GE(static_cast<double>(solid) / obstacles.size(), 0.85);
+  EXPECT_GE(static_cast<double>(wood_seen) / wood, 0.95);
+}
+
+// The D435's lateral jitter and flying pixels give some sky pixels the depth of the leaf or
+// twig beside them; seen as obstacles they drew the foliage the map should leave out.
+TEST_F(DetectorTest, ClassicalObstaclesLeaveOutTheSkyPixelsThatDepthNoiseGaveADepth) {
+  const Scenario s = LoadScenario(std::string(POMONA_SOURCE_DIR) + "/scenarios/quickstart.yaml");
+  RgbdFrame noisy = *frame_;
+  Rng rng(7, "noise");
+  noisy.depth = ApplyD435Noise(*frame_, s.sensor, rng);
+  int sky_with_depth = 0;
+  for (size_t i = 0; i < noisy.depth.data.size(); ++i) {
+    sky_with_depth += noisy.instances.data[i] == instance::kSky && noisy.depth.data[i] > 0.0f;
+  }
+  const ClassicalDetector dut(40);
+  const std::vector<int> obstacles = dut.ObstaclePixels(noisy, dut.Detect(noisy), true);
+  int sky = 0, wood = 0, wood_seen = 0;
+  const std::set<int> set(obstacles.begin(), obstacles.end());
+  for (int i : obstacles) sky += noisy.instances.data[static_cast<size_t>(i)] == instance::kSky;
+  for (size_t i = 0; i < noisy.instances.data.size(); ++i) {
+    if (noisy.instances.data[i] != instance::kWood || !(noisy.depth.data[i] > 0.0f)) continue;
+    ++wood;
+    wood_seen += set.count(static_cast<int>(i));
+  }
+  std::printf("noisy frame: %d sky pixels with depth, %d of them obstacles; %.2f of the wood\n", sky_with_depth, sky,
+              static_cast<double>(wood_seen) / wood);
+  EXPECT_GT(sky_with_depth, 100) << "the noise should spread edges onto the sky";
+  EXPECT_EQ(sky, 0);
   EXPECT_GE(static_cast<double>(wood_seen) / wood, 0.95);
 }
 
