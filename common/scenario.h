@@ -302,7 +302,7 @@ struct PerceptionConfig {
   std::string a3n_rpn_model;             // a3n: region proposal weights ("" = assets/models/a3n_rpn.pt)
   std::string a3n_grasp_model;           // a3n: grasp weights ("" = assets/models/a3n_grasp.pt)
   double a3n_score_threshold = 0.5;      // a3n: lowest detection confidence kept
-  int a3n_refine_px = 8;                 // a3n: guided-filter radius fitting masks to colour edges (0 = off)
+  int a3n_refine_px = 12;                // a3n: guided-filter radius fitting masks to colour edges (0 = off)
 
   template <class V>
   void Visit(V& v) {

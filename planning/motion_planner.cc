@@ -20,10 +20,13 @@
 #include <ompl/util/Console.h>
 #include <ompl/util/RandomNumbers.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <functional>
 #include <stdexcept>
+
+#include "common/rng.h"
 
 namespace pomona {
 namespace ob = ompl::base;
@@ -141,13 +144,35 @@ Vector6d MotionPlanner::NearestEquivalent(const Vector6d& start, Vector6d goal) 
   return goal;
 }
 
+std::optional<Vector6d> MotionPlanner::ValidNear(const Vector6d& q) const {
+  Rng rng(0, "nudge");  // the same start, the same nudge
+  for (double scale : {0.2 * kNudge, 0.5 * kNudge, kNudge}) {
+    for (int i = 0; i < 30; ++i) {
+      Vector6d c = q;
+      for (int k = 0; k < 6; ++k) c[k] = std::clamp(q[k] + rng.Uniform(-scale, scale), world_.lower()[k], world_.upper()[k]);
+      if (world_.IsValid(c)) return c;
+    }
+  }
+  return std::nullopt;
+}
+
 PlanResult MotionPlanner::PlanToConfigurations(const Vector6d& start,
                                                const std::vector<Vector6d>& goals,
                                                const PlannerOptions& options) const {
   PlanResult r;
   if (!world_.IsValid(start)) {
-    r.status = PlanStatus::kStartInCollision;
-    r.detail = "the start configuration collides or is outside the joint limits";
+    // A start that is invalid by a hair (physics left the arm a little off where it was sent:
+    // within the padding of the bin, just past a limit) is planned from a valid configuration
+    // nudged at most kNudge rad per joint from it, the path beginning with the start. Without
+    // this one such stop failed every later query of its episode (38 in a classical harvest).
+    const std::optional<Vector6d> nudged = ValidNear(start);
+    if (!nudged) {
+      r.status = PlanStatus::kStartInCollision;
+      r.detail = "the start configuration collides or is outside the joint limits (" + world_.Explain(start) + ")";
+      return r;
+    }
+    r = PlanToConfigurations(*nudged, goals, options);
+    if (r.ok()) r.path.insert(r.path.begin(), start);
     return r;
   }
   std::vector<Vector6d> valid;
@@ -259,7 +284,7 @@ PlanResult MotionPlanner::CartesianSegment(const Vector6d& start, const Eigen::I
   const auto t0 = std::chrono::steady_clock::now();
   if (!world_.IsValid(start)) {
     r.status = PlanStatus::kStartInCollision;
-    r.detail = "the segment starts in collision";
+    r.detail = "the segment starts in collision (" + world_.Explain(start) + ")";
     return r;
   }
   const Eigen::Isometry3d from = ik_.Forward(start);

@@ -11,6 +11,7 @@
 
 #include <Eigen/Geometry>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -77,7 +78,13 @@ class MotionPlanner {
   // (checked every 0.02 rad).
   bool SegmentValid(const Vector6d& a, const Vector6d& b) const;
 
+  // rad per joint, the farthest PlanToConfigurations nudges an invalid start to a valid one.
+  static constexpr double kNudge = 0.05;
+
  private:
+  // A valid configuration within kNudge of q on every joint, the first of seeded tries at
+  // growing distances; none when q is deep in collision.
+  std::optional<Vector6d> ValidNear(const Vector6d& q) const;
   const CollisionWorld& world_;
   const Ur5Ik& ik_;
 };

@@ -40,10 +40,18 @@ std::vector<Detection> A3nDetector::Detect(const RgbdFrame& frame) const {
   // frames, stage-3 weights, mask IoU / F1: 0.3 0.700 / 0.874, 0.4 0.717 / 0.870, 0.45 0.719 /
   // 0.864, 0.5 0.715 / 0.857; a detection needs min_pixels of them).
   constexpr float kMaskThreshold = 0.4f;
-  // The guided filter's regularisation, on 0 - 1 intensities (validation as above, stage-4
-  // weights, mask IoU at radius 4 / 8 px: eps 0.01 0.794 / 0.802, 0.005 0.809 at 8 px, 0.002
-  // 0.803 at 8 px; radius 12 0.808, 16 0.794 at 0.005; no refinement 0.741).
-  constexpr double kRefineEps = 0.005;
+  // The guided filter that refines the masks (below): its guide is the frame's colour in CIELAB,
+  // lightness / 100 and the red-green and blue-yellow axes / kChroma, so that chroma, which
+  // tells fruit from leaf and bark, weighs most; kRefineEps is its regularisation in those units,
+  // and a refined pixel is the fruit's from kRefinedThreshold. Validation as above, stage-4
+  // weights, mask IoU (0.741 unrefined): the RGB guide (0 - 1) at radius 8 px, eps 0.005, 0.809
+  // (4 px 0.794, 12 px 0.808, 16 px 0.794; eps 0.002 0.803, 0.01 0.802; threshold 0.35 0.817, 0.45
+  // 0.792); lightness and chroma both / 100 0.826, chroma / 50 0.844, at threshold 0.35 and eps
+  // 0.01 0.847, and at 12 px 0.860 (6 px 0.832, 16 px 0.856); chroma / 25 0.870 at 12 px (eps
+  // 0.005 0.872, 0.02 0.866; 16 px 0.863; threshold 0.3 0.870), / 15 0.873 (10 px 0.867), / 10
+  // 0.874. Boxes, so F1, are the same throughout.
+  constexpr double kChroma = 10.0, kRefineEps = 0.01;
+  constexpr float kRefinedThreshold = 0.35f;
   const int refine = impl_->refine_px;
   constexpr double kLargestRadius = 0.045;  // m (FACTS: apples, up to 90 mm across)
   torch::NoGradGuard guard;
@@ -87,12 +95,12 @@ std::vector<Detection> A3nDetector::Detect(const RgbdFrame& frame) const {
         row[x - ex0] = static_cast<float>(1.0 / (1.0 + std::exp(-logit)));
       }
     }
-    auto mask_of = [&](const cv::Mat& p) {
+    auto mask_of = [&](const cv::Mat& p, float threshold) {
       std::vector<int> out;
       for (int y = y0; y < y1; ++y) {
         const float* row = p.ptr<float>(y - ey0);
         for (int x = x0; x < x1; ++x) {
-          if (row[x - ex0] >= kMaskThreshold) out.push_back(y * w + x);
+          if (row[x - ex0] >= threshold) out.push_back(y * w + x);
         }
       }
       return out;
@@ -114,7 +122,7 @@ std::vector<Detection> A3nDetector::Detect(const RgbdFrame& frame) const {
       return px;
     };
     // Whether there is a fruit is the net's mask's call (min_pixels of it, before any trim).
-    const std::vector<int> net_mask = mask_of(prob);
+    const std::vector<int> net_mask = mask_of(prob, kMaskThreshold);
     if (static_cast<int>(net_mask.size()) < impl_->min_pixels) continue;
     Detection det;
     det.score = d.score;
@@ -126,8 +134,10 @@ std::vector<Detection> A3nDetector::Detect(const RgbdFrame& frame) const {
       // not taken.
       cv::Mat guide, refined;
       rgb(cv::Rect(ex0, ey0, ex1 - ex0, ey1 - ey0)).convertTo(guide, CV_32FC3, 1.0 / 255.0);
+      cv::cvtColor(guide, guide, cv::COLOR_RGB2Lab);
+      cv::multiply(guide, cv::Scalar(1.0 / 100.0, 1.0 / kChroma, 1.0 / kChroma), guide);
       cv::ximgproc::guidedFilter(guide, prob, refined, refine, kRefineEps);
-      std::vector<int> px = depth_trimmed(mask_of(refined));
+      std::vector<int> px = depth_trimmed(mask_of(refined, kRefinedThreshold));
       if (static_cast<int>(px.size()) >= impl_->min_pixels) det.pixels = std::move(px);
     }
     det.box = {x0, y0, x1 - x0, y1 - y0};

@@ -106,6 +106,19 @@ TEST_F(MotionPlannerTest, EveryFailureHasItsStatus) {
   EXPECT_EQ(retreat.status, PlanStatus::kPlanned) << retreat.detail;
   EXPECT_LT((ik_.Forward(retreat.path.back()).translation() - back.translation()).norm(), 1e-6);
 
+  // A start just past a limit (physics left the wrist 0.01 rad beyond it) is nudged back in:
+  // the path begins at it, its next waypoint is valid and within MotionPlanner::kNudge.
+  Vector6d past = Home(), wrist_goal = Home();
+  past[5] = 2.0 * M_PI + 0.01;
+  wrist_goal[5] = 2.0 * M_PI - 0.3;
+  const PlanResult nudged = dut.PlanToConfigurations(past, {wrist_goal}, Options("RRTConnect"));
+  ASSERT_EQ(nudged.status, PlanStatus::kPlanned) << nudged.detail;
+  ASSERT_GE(nudged.path.size(), 3u);
+  EXPECT_EQ(nudged.path.front(), past);
+  EXPECT_TRUE(world_->IsValid(nudged.path[1]));
+  EXPECT_LE((nudged.path[1] - past).cwiseAbs().maxCoeff(), MotionPlanner::kNudge + 1e-12);
+  EXPECT_LT((nudged.path.back() - wrist_goal).norm(), 1e-9);
+
   PlannerOptions bad = Options("NoSuchPlanner");
   EXPECT_THROW(dut.PlanToPose(Home(), X_goal, bad), std::invalid_argument);
 }
