@@ -75,11 +75,11 @@ std::vector<Detection> A3nDetector::Detect(const RgbdFrame& frame) const {
     const double ku = static_cast<double>(mw) / w, kv = static_cast<double>(mh) / h;
     const int x0 = std::clamp(static_cast<int>(d.x1 * sx), 0, w - 1), x1 = std::clamp(static_cast<int>(d.x2 * sx + 1), 0, w);
     const int y0 = std::clamp(static_cast<int>(d.y1 * sy), 0, h - 1), y1 = std::clamp(static_cast<int>(d.y2 * sy + 1), 0, h);
+    if (x1 <= x0 || y1 <= y0) continue;
     // The probabilities over the box and a margin round it that the guided filter reads.
     const int pad = refine > 0 ? refine + 1 : 0;
     const int ex0 = std::max(0, x0 - pad), ex1 = std::min(w, x1 + pad);
     const int ey0 = std::max(0, y0 - pad), ey1 = std::min(h, y1 + pad);
-    if (x1 <= x0 || y1 <= y0) continue;
     cv::Mat prob(ey1 - ey0, ex1 - ex0, CV_32F);
     for (int y = ey0; y < ey1; ++y) {
       const double v = (y + 0.5) * kv - 0.5;
@@ -126,7 +126,6 @@ std::vector<Detection> A3nDetector::Detect(const RgbdFrame& frame) const {
     if (static_cast<int>(net_mask.size()) < impl_->min_pixels) continue;
     Detection det;
     det.score = d.score;
-    det.pixels = depth_trimmed(net_mask);
     if (refine > 0) {
       // The edges of the colour image sharpen the quarter-resolution mask: the probabilities
       // through a guided filter with the frame's colours as the guide. A refined mask of fewer
@@ -137,9 +136,9 @@ std::vector<Detection> A3nDetector::Detect(const RgbdFrame& frame) const {
       cv::cvtColor(guide, guide, cv::COLOR_RGB2Lab);
       cv::multiply(guide, cv::Scalar(1.0 / 100.0, 1.0 / kChroma, 1.0 / kChroma), guide);
       cv::ximgproc::guidedFilter(guide, prob, refined, refine, kRefineEps);
-      std::vector<int> px = depth_trimmed(mask_of(refined, kRefinedThreshold));
-      if (static_cast<int>(px.size()) >= impl_->min_pixels) det.pixels = std::move(px);
+      det.pixels = depth_trimmed(mask_of(refined, kRefinedThreshold));
     }
+    if (static_cast<int>(det.pixels.size()) < impl_->min_pixels) det.pixels = depth_trimmed(net_mask);
     det.box = {x0, y0, x1 - x0, y1 - y0};
     dets.push_back(std::move(det));
   }

@@ -19,6 +19,18 @@ double IoU(const std::vector<int>& a, const std::vector<int>& b) {
   return static_cast<double>(inter) / (a.size() + b.size() - inter);
 }
 
+// Of the wood pixels with depth, the share among `obstacles`.
+double WoodSeen(const RgbdFrame& frame, const std::vector<int>& obstacles) {
+  const std::set<int> set(obstacles.begin(), obstacles.end());
+  int wood = 0, seen = 0;
+  for (size_t i = 0; i < frame.instances.data.size(); ++i) {
+    if (frame.instances.data[i] != instance::kWood || !(frame.depth.data[i] > 0.0f)) continue;
+    ++wood;
+    seen += set.count(static_cast<int>(i));
+  }
+  return static_cast<double>(seen) / wood;
+}
+
 // The base camera's view of the quickstart tree (no robot in it).
 class DetectorTest : public ::testing::Test {
  protected:
@@ -87,22 +99,17 @@ TEST_F(DetectorTest, ClassicalFindsTheRedAndBicolourFruitFromColourAndDepth) {
 TEST_F(DetectorTest, ClassicalObstaclesAreMostlyWoodAndGround) {
   const ClassicalDetector dut(40);
   const std::vector<int> obstacles = dut.ObstaclePixels(*frame_, dut.Detect(*frame_), true);
-  int solid = 0, wood_seen = 0, wood = 0;
-  const std::set<int> set(obstacles.begin(), obstacles.end());
+  int solid = 0;
   for (int i : obstacles) {
     const std::uint16_t id = frame_->instances.data[i];
     solid += id == instance::kWood || id == instance::kTrellis || id == instance::kGround;
   }
-  for (size_t i = 0; i < frame_->instances.data.size(); ++i) {
-    if (frame_->instances.data[i] != instance::kWood || !(frame_->depth.data[i] > 0.0f)) continue;
-    ++wood;
-    wood_seen += set.count(static_cast<int>(i));
-  }
+  const double wood_seen = WoodSeen(*frame_, obstacles);
   std::printf("classical obstacles: %zu px, %.2f wood/trellis/ground; %.2f of the wood\n", obstacles.size(),
-              static_cast<double>(solid) / obstacles.size(), static_cast<double>(wood_seen) / wood);
+              static_cast<double>(solid) / obstacles.size(), wood_seen);
   // Measured 0.90 and 1.00: the rest are green apples, which look like foliage to colour.
   EXPECT_GE(static_cast<double>(solid) / obstacles.size(), 0.85);
-  EXPECT_GE(static_cast<double>(wood_seen) / wood, 0.95);
+  EXPECT_GE(wood_seen, 0.95);
 }
 
 // The D435's lateral jitter and flying pixels give some sky pixels the depth of the leaf or
@@ -118,19 +125,14 @@ TEST_F(DetectorTest, ClassicalObstaclesLeaveOutTheSkyPixelsThatDepthNoiseGaveADe
   }
   const ClassicalDetector dut(40);
   const std::vector<int> obstacles = dut.ObstaclePixels(noisy, dut.Detect(noisy), true);
-  int sky = 0, wood = 0, wood_seen = 0;
-  const std::set<int> set(obstacles.begin(), obstacles.end());
+  int sky = 0;
   for (int i : obstacles) sky += noisy.instances.data[static_cast<size_t>(i)] == instance::kSky;
-  for (size_t i = 0; i < noisy.instances.data.size(); ++i) {
-    if (noisy.instances.data[i] != instance::kWood || !(noisy.depth.data[i] > 0.0f)) continue;
-    ++wood;
-    wood_seen += set.count(static_cast<int>(i));
-  }
+  const double wood_seen = WoodSeen(noisy, obstacles);
   std::printf("noisy frame: %d sky pixels with depth, %d of them obstacles; %.2f of the wood\n", sky_with_depth, sky,
-              static_cast<double>(wood_seen) / wood);
+              wood_seen);
   EXPECT_GT(sky_with_depth, 100) << "the noise should spread edges onto the sky";
   EXPECT_EQ(sky, 0);
-  EXPECT_GE(static_cast<double>(wood_seen) / wood, 0.95);
+  EXPECT_GE(wood_seen, 0.95);
 }
 
 }  // namespace
