@@ -6,10 +6,21 @@
 
 namespace pomona {
 
-std::vector<Eigen::Vector3d> ApproachCandidates(const Eigen::Vector3d& axis, int samples, double phase) {
+namespace {
+
+// Two unit vectors that make a right-handed frame with the unit `axis`.
+void Across(const Eigen::Vector3d& axis, Eigen::Vector3d& e1, Eigen::Vector3d& e2) {
   const Eigen::Vector3d helper =
       std::abs(axis.z()) < 0.9 ? Eigen::Vector3d::UnitZ() : Eigen::Vector3d::UnitX();
-  const Eigen::Vector3d e1 = axis.cross(helper).normalized(), e2 = axis.cross(e1);
+  e1 = axis.cross(helper).normalized();
+  e2 = axis.cross(e1);
+}
+
+}  // namespace
+
+std::vector<Eigen::Vector3d> ApproachCandidates(const Eigen::Vector3d& axis, int samples, double phase) {
+  Eigen::Vector3d e1, e2;
+  Across(axis, e1, e2);
   std::vector<Eigen::Vector3d> out{axis};
   const double cos_min = std::cos(kApproachCone);
   for (int k = 0; k < samples; ++k) {
@@ -26,6 +37,42 @@ size_t ChooseApproach(const std::vector<double>& clearance) {
   size_t pick = 0;
   while (clearance[pick] < wanted - 1e-3) ++pick;
   return pick;
+}
+
+Eigen::Vector3d RefinedApproach(const Eigen::Vector3d& sight,
+                                const std::function<double(const Eigen::Vector3d&)>& clearance,
+                                double* chosen_clearance) {
+  const std::vector<Eigen::Vector3d> dirs = ApproachCandidates(sight);
+  std::vector<double> c(dirs.size());
+  for (size_t i = 0; i < dirs.size(); ++i) c[i] = clearance(dirs[i]);
+  const size_t pick = ChooseApproach(c);
+  Eigen::Vector3d best = dirs[pick];
+  double best_c = c[pick];
+  if (pick > 0) {
+    const double wanted = std::min(*std::max_element(c.begin(), c.end()), kSafeClearance) - 1e-3;
+    double best_t = std::acos(std::clamp(best.dot(sight), -1.0, 1.0));
+    Eigen::Vector3d e1, e2;
+    Across(sight, e1, e2);
+    for (int k = 0; k < kRefineAzimuths; ++k) {
+      const double phi = 2.0 * M_PI * k / kRefineAzimuths;
+      const Eigen::Vector3d across = std::cos(phi) * e1 + std::sin(phi) * e2;
+      auto ray = [&](double t) -> Eigen::Vector3d { return std::cos(t) * sight + std::sin(t) * across; };
+      for (double t = kRefineStep; t - kRefineStep < best_t; t += kRefineStep) {
+        double ct = clearance(ray(t));
+        if (ct < wanted) continue;
+        double lo = t - kRefineStep, hi = t;  // lo short of the wanted clearance, hi not
+        while (hi - lo > 1e-4) {
+          const double mid = 0.5 * (lo + hi), cm = clearance(ray(mid));
+          (cm >= wanted ? hi : lo) = mid;
+          if (cm >= wanted) ct = cm;
+        }
+        if (hi < best_t) best_t = hi, best = ray(hi), best_c = ct;
+        break;
+      }
+    }
+  }
+  if (chosen_clearance) *chosen_clearance = best_c;
+  return best;
 }
 
 std::array<double, 3> ApproachEuler(const Eigen::Vector3d& a) {

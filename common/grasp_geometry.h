@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <functional>
 #include <vector>
 
 namespace pomona {
@@ -27,6 +28,20 @@ std::vector<Eigen::Vector3d> ApproachCandidates(const Eigen::Vector3d& sight, in
 // Index of the chosen candidate given each one's clearance (m): the best clearance, capped at
 // kSafeClearance, and among those within 1 mm of it the first (closest to the line of sight).
 size_t ChooseApproach(const std::vector<double>& clearance);
+
+// The chosen approach found in the whole cone, not only among the candidates: with the wanted
+// clearance as ChooseApproach's (the candidates' best, capped at kSafeClearance, less 1 mm), the
+// direction nearest the unit `sight` that has it. Rays at kRefineAzimuths azimuths about `sight`
+// are walked out in steps of kRefineStep from it, each to no farther than the nearest found so
+// far, and the first step to reach the wanted clearance is bisected to 0.01 deg; the candidate
+// ChooseApproach picks stands when no ray does better. So the answer moves smoothly with the
+// obstacles instead of in the candidates' 5 - 6 deg steps. `clearance` (m) of a direction;
+// `chosen_clearance`, if given, gets the answer's.
+constexpr int kRefineAzimuths = 90;
+constexpr double kRefineStep = M_PI / 180.0;
+Eigen::Vector3d RefinedApproach(const Eigen::Vector3d& sight,
+                                const std::function<double(const Eigen::Vector3d&)>& clearance,
+                                double* chosen_clearance = nullptr);
 
 // The paper's Euler angles of an approach a_C in the camera frame: a_C = Rx(alpha) Ry(beta) z,
 // beta = asin(a_x), alpha = atan2(-a_y, a_z), gamma = 0, each clamped to [-pi/4, pi/4]. Rad.

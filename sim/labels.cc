@@ -8,34 +8,65 @@
 
 namespace pomona {
 
+namespace {
+
+// The clearance (m) of the gripper cylinder along approach d to a fruit at p_WF, radius r, from
+// the branches, posts and wires (negative: blocked).
+class Clearance {
+ public:
+  Clearance(const Orchard& o, const Eigen::Vector3d& p_WF, double radius) : p_(p_WF), radius_(radius) {
+    // Obstacles that a gripper cylinder from this fruit could reach at all.
+    const double reach = kGripperFar + kGripperRadius + 0.3;
+    for (const auto* list : {&o.branches, &o.posts, &o.wires}) {
+      for (const Segment& s : *list) {
+        if (DistanceToAxis(s, p_WF) < reach + s.max_radius()) near_.push_back(&s);
+      }
+    }
+  }
+  double operator()(const Eigen::Vector3d& d) const {
+    const Eigen::Vector3d q0 = p_ - d * (radius_ + kGripperNear), q1 = p_ - d * kGripperFar;
+    double c = 1e3;
+    for (const Segment* s : near_) {
+      c = std::min(c, SegmentDistance(q0, q1, s->p0, s->p1) - s->max_radius() - kGripperRadius);
+    }
+    return c;
+  }
+
+ private:
+  Eigen::Vector3d p_;
+  double radius_;
+  std::vector<const Segment*> near_;
+};
+
+// The grasp label of an approach (world frame) and its clearance.
+GraspLabel Label(const Eigen::Vector3d& approach_W, double clearance, const Eigen::Isometry3d& X_WC) {
+  GraspLabel l;
+  l.approach_world = approach_W;
+  l.clearance_m = clearance;
+  l.approach_camera = X_WC.linear().transpose() * approach_W;
+  l.euler = ApproachEuler(l.approach_camera);
+  return l;
+}
+
+}  // namespace
+
 GraspLabel GroundTruthGrasp(const Orchard& o, const Eigen::Vector3d& p_WF, double radius,
-                            const Eigen::Isometry3d& X_WC, int samples, double phase) {
-  // Obstacles that a gripper cylinder from this fruit could reach at all.
-  std::vector<const Segment*> near;
-  const double reach = kGripperFar + kGripperRadius + 0.3;
-  for (const auto* list : {&o.branches, &o.posts, &o.wires}) {
-    for (const Segment& s : *list) {
-      if (DistanceToAxis(s, p_WF) < reach + s.max_radius()) near.push_back(&s);
-    }
-  }
-  const Eigen::Vector3d sight = (p_WF - X_WC.translation()).normalized();
-  const std::vector<Eigen::Vector3d> dirs = ApproachCandidates(sight, samples, phase);
-  std::vector<double> clearance(dirs.size(), 1e3);
-  for (size_t i = 0; i < dirs.size(); ++i) {
-    const Eigen::Vector3d q0 = p_WF - dirs[i] * (radius + kGripperNear);
-    const Eigen::Vector3d q1 = p_WF - dirs[i] * kGripperFar;
-    for (const Segment* s : near) {
-      clearance[i] = std::min(clearance[i], SegmentDistance(q0, q1, s->p0, s->p1) -
-                                                s->max_radius() - kGripperRadius);
-    }
-  }
-  const size_t pick = ChooseApproach(clearance);
-  GraspLabel best;
-  best.approach_world = dirs[pick];
-  best.clearance_m = clearance[pick];
-  best.approach_camera = X_WC.linear().transpose() * best.approach_world;
-  best.euler = ApproachEuler(best.approach_camera);
-  return best;
+                            const Eigen::Isometry3d& X_WC) {
+  const Clearance clearance(o, p_WF, radius);
+  double c = 0.0;
+  const Eigen::Vector3d a = RefinedApproach((p_WF - X_WC.translation()).normalized(), clearance, &c);
+  return Label(a, c, X_WC);
+}
+
+GraspLabel CandidateGrasp(const Orchard& o, const Eigen::Vector3d& p_WF, double radius,
+                          const Eigen::Isometry3d& X_WC, int samples, double phase) {
+  const Clearance clearance(o, p_WF, radius);
+  const std::vector<Eigen::Vector3d> dirs =
+      ApproachCandidates((p_WF - X_WC.translation()).normalized(), samples, phase);
+  std::vector<double> c(dirs.size());
+  for (size_t i = 0; i < dirs.size(); ++i) c[i] = clearance(dirs[i]);
+  const size_t pick = ChooseApproach(c);
+  return Label(dirs[pick], c[pick], X_WC);
 }
 
 std::vector<FruitLabel> LabelFrame(const RgbdFrame& frame, const Orchard& orchard,

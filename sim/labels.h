@@ -9,9 +9,11 @@
 // they give way). 241 directions are tried (the line of sight and a Fibonacci spiral over the
 // 45 deg cone). Clearance beyond a safe 30 mm counts as equal, so: the target is the best
 // clearance found, capped at 30 mm, and among the directions within 1 mm of it the one closest to
-// the line of sight wins (a free straight approach stays straight). In the camera frame it is also given as the paper's Euler angles: a_C = Rx(alpha)
-// Ry(beta) z, i.e. beta = asin(a_x), alpha = atan2(-a_y, a_z), gamma = 0 (a soft gripper is
-// symmetric about its approach), each clamped to [-pi/4, pi/4].
+// the line of sight wins (a free straight approach stays straight); that target is then sought
+// in the whole cone, not only among the 241 (RefinedApproach), so the label does not jump in the
+// candidates' 5 - 6 deg steps. In the camera frame it is also given as the paper's Euler angles:
+// a_C = Rx(alpha) Ry(beta) z, i.e. beta = asin(a_x), alpha = atan2(-a_y, a_z), gamma = 0 (a soft
+// gripper is symmetric about its approach), each clamped to [-pi/4, pi/4].
 
 #include <Eigen/Geometry>
 #include <array>
@@ -43,10 +45,14 @@ struct FruitLabel {
   GraspLabel grasp;
 };
 
-// The grasp label of a fruit centred at p_WF with radius r, seen from a camera at p_WC, chosen
-// from ApproachCandidates(sight, samples, phase).
+// The grasp label of a fruit centred at p_WF with radius r, seen from a camera at p_WC: the
+// RefinedApproach of the rule above.
 GraspLabel GroundTruthGrasp(const Orchard& orchard, const Eigen::Vector3d& p_WF, double radius,
-                            const Eigen::Isometry3d& X_WC, int samples = kApproachSamples, double phase = 0.0);
+                            const Eigen::Isometry3d& X_WC);
+// The same rule's pick among ApproachCandidates(sight, samples, phase) alone, unrefined: it only
+// measures how much a label owes to the candidates (pomona_label_resolution).
+GraspLabel CandidateGrasp(const Orchard& orchard, const Eigen::Vector3d& p_WF, double radius,
+                          const Eigen::Isometry3d& X_WC, int samples, double phase);
 
 // Labels of every fruit with at least one visible pixel, ordered by id. `centres_W[i]` is fruit
 // i's current centre (Orchard::fruits order); empty means the rest poses.

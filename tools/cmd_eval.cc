@@ -19,7 +19,7 @@ void AddEvalCommand(CLI::App& app, int& code) {
     std::string data, rpn, grasp, out, split;
     std::vector<std::string> methods{"a3n", "classical", "oracle"};
     a3n::EvalOptions eval;
-    double score_threshold = 0.5;
+    double score_threshold = PerceptionConfig{}.a3n_score_threshold;
     int refine_px = PerceptionConfig{}.a3n_refine_px;
     int threads = 2;
   };
@@ -49,14 +49,14 @@ void AddEvalCommand(CLI::App& app, int& code) {
       ->capture_default_str();
   sub->add_option("--threads", o->threads, "libtorch threads")->check(CLI::Range(1, 256))->capture_default_str();
   sub->callback([o, &code] {
-    TuneTorchForCpu(o->threads);
+    a3n::TuneTorchForCpu(o->threads);
     // Every model is loaded before any work, so a bad file fails at once.
     std::map<std::string, std::pair<std::unique_ptr<Detector>, std::unique_ptr<GraspEstimator>>> methods;
     for (const std::string& m : o->methods) {
       try {
         if (m == "a3n") {
           methods[m] = {std::make_unique<a3n::A3nDetector>(o->rpn.empty() ? a3n::DefaultRpnModel() : o->rpn,
-                                                           o->score_threshold, 40, o->refine_px),
+                                                           o->score_threshold, PerceptionConfig{}.min_pixels, o->refine_px),
                         std::make_unique<a3n::A3nGraspEstimator>(o->grasp.empty() ? a3n::DefaultGraspModel() : o->grasp)};
         } else if (m == "classical") {
           methods[m] = {std::make_unique<ClassicalDetector>(40), std::make_unique<ClassicalGraspEstimator>()};

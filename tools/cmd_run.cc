@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "common/atomic_file.h"
+#include "perception/a3n/a3n_perception.h"
 #include "perception/perception.h"
 #include "planning/motion_planner.h"
 #include "sim/renderer.h"
@@ -50,7 +51,7 @@ void AddRunCommand(CLI::App& app, int& code) {
       ReportValue(empty, expectations.back().key);  // an unknown key is bad input, before any work
     }
     MakePerception(s.perception, 0);  // an unavailable kind is bad input, before any work
-    if (s.perception.kind == "a3n") TuneTorchForCpu(0);
+    if (s.perception.kind == "a3n") a3n::TuneTorchForCpu(0);
     const std::filesystem::path out(opts->out);
     PrepareOutputPath((out / "report.json").string());
     if (!opts->record.empty()) PrepareOutputPath((std::filesystem::path(opts->record) / "x").string());

@@ -1,15 +1,14 @@
 // pomona train rpn|grasp: trains an A3N network on a dataset written by `pomona dataset`.
 
-#include <malloc.h>
 #include <unistd.h>
 
-#include <climits>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <optional>
 #include <sstream>
 
+#include "perception/a3n/a3n_perception.h"
 #include "perception/a3n/grasp_train.h"
 #include "perception/a3n/rpn_train.h"
 #include "tools/commands.h"
@@ -18,16 +17,6 @@
 namespace pomona {
 
 namespace fs = std::filesystem;
-
-// Settings that matter for libtorch on a CPU (see the README's A3N section): keep freed
-// tensors' pages, and one OpenBLAS thread beside libtorch's own. `threads` 0 keeps libtorch's
-// thread count.
-void TuneTorchForCpu(int threads) {
-  mallopt(M_MMAP_MAX, 0);
-  mallopt(M_TRIM_THRESHOLD, INT_MAX);
-  setenv("OPENBLAS_NUM_THREADS", "1", 0);
-  if (threads > 0) torch::set_num_threads(threads);
-}
 
 namespace {
 
@@ -95,7 +84,7 @@ void AddTrainCommand(CLI::App& app, int& code) {
   sub->add_option("--points", o->grasp.fruit_points, "grasp: points per set (fruit and surroundings)")
       ->capture_default_str();
   sub->callback([o, &code] {
-    TuneTorchForCpu(o->threads);
+    a3n::TuneTorchForCpu(o->threads);
     const bool batch_given = o->batch_given->count() > 0;
     a3n::DatasetReader data(o->data);
     std::unique_ptr<a3n::DatasetReader> val_data;

@@ -15,8 +15,4 @@ void AddRunCommand(CLI::App& app, int& code);
 void AddTrainCommand(CLI::App& app, int& code);
 void AddEvalCommand(CLI::App& app, int& code);
 
-// libtorch settings for a CPU (cmd_train.cc): keep freed tensors' pages, one OpenBLAS thread,
-// `threads` libtorch threads (0: as they are).
-void TuneTorchForCpu(int threads);
-
 }  // namespace pomona

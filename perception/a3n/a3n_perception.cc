@@ -1,10 +1,13 @@
 #include "perception/a3n/a3n_perception.h"
 
+#include <malloc.h>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/ximgproc/edge_filter.hpp>
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
+#include <cstdlib>
 #include <thread>
 
 #include "common/robot_model.h"
@@ -12,6 +15,13 @@
 #include "perception/a3n/rpn_net.h"
 
 namespace pomona::a3n {
+
+void TuneTorchForCpu(int threads) {
+  mallopt(M_MMAP_MAX, 0);
+  mallopt(M_TRIM_THRESHOLD, INT_MAX);
+  setenv("OPENBLAS_NUM_THREADS", "1", 0);
+  if (threads > 0) torch::set_num_threads(threads);
+}
 
 std::string DefaultRpnModel() { return AssetPath("models/a3n_rpn.pt"); }
 std::string DefaultGraspModel() { return AssetPath("models/a3n_grasp.pt"); }

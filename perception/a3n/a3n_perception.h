@@ -11,6 +11,11 @@
 
 namespace pomona::a3n {
 
+// The settings that matter for libtorch on a CPU (the README's A3N section), before the first
+// network is made: freed tensors' pages kept (no mmap, no trimming), one OpenBLAS thread beside
+// libtorch's own, `threads` libtorch threads (0: as they are).
+void TuneTorchForCpu(int threads);
+
 // The committed default weights, assets/models/a3n_rpn.pt and a3n_grasp.pt.
 std::string DefaultRpnModel();
 std::string DefaultGraspModel();

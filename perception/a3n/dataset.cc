@@ -107,13 +107,14 @@ const FrameLabel& DatasetReader::Label(int index) const {
   return labels_[static_cast<size_t>(index)];
 }
 
-RgbdFrame DatasetReader::LoadFrame(int index) const {
+RgbdFrame DatasetReader::LoadFrame(int index, bool with_depth) const {
   const FrameLabel& l = Label(index);
   const std::string name = Name(index) + ".png";
   const fs::path root(dir_);
   cv::Mat bgr = ReadImage(root / "rgb" / name, CV_8UC3);
-  const cv::Mat depth = ReadImage(root / "depth" / name, CV_16UC1);
   const cv::Mat ids = ReadImage(root / "masks" / name, CV_16UC1);
+  cv::Mat depth;
+  if (with_depth) depth = ReadImage(root / "depth" / name, CV_16UC1);
   cv::Mat rgb;
   cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
   RgbdFrame f;
@@ -121,18 +122,18 @@ RgbdFrame DatasetReader::LoadFrame(int index) const {
   f.intrinsics = l.intrinsics;
   f.X_WC = l.X_WC;
   const int w = rgb.cols, h = rgb.rows;
-  if (w != l.intrinsics.width || h != l.intrinsics.height || depth.size() != rgb.size() ||
+  if (w != l.intrinsics.width || h != l.intrinsics.height || (with_depth && depth.size() != rgb.size()) ||
       ids.size() != rgb.size()) {
     throw std::runtime_error("dataset " + dir_ + " frame " + std::to_string(index) +
                              ": image sizes disagree with its camera");
   }
   f.rgb = Image<std::uint8_t>(w, h, 3);
   std::memcpy(f.rgb.data.data(), rgb.data, f.rgb.data.size());
-  f.depth = Image<float>(w, h);
   f.instances = Image<std::uint16_t>(w, h);
+  if (with_depth) f.depth = Image<float>(w, h);
   for (int y = 0; y < h; ++y) {
     for (int x = 0; x < w; ++x) {
-      f.depth.at(x, y) = depth.at<std::uint16_t>(y, x) * 0.001f;
+      if (with_depth) f.depth.at(x, y) = depth.at<std::uint16_t>(y, x) * 0.001f;
       f.instances.at(x, y) = ids.at<std::uint16_t>(y, x);
     }
   }

@@ -43,8 +43,8 @@ class DatasetReader {
   const FrameLabel& Label(int index) const;
   // The frame's images (rgb, depth in m with 0 = none, instance ids) and its pose; `truth` holds
   // the labelled fruit's centres and approaches in the world. Throws std::runtime_error naming a
-  // missing or corrupt image.
-  RgbdFrame LoadFrame(int index) const;
+  // missing or corrupt image. Without `with_depth` the depth image is not read (left empty).
+  RgbdFrame LoadFrame(int index, bool with_depth = true) const;
 
  private:
   std::string dir_;

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <stdexcept>
 
 namespace pomona::a3n {
@@ -401,12 +402,9 @@ RpnLosses ComputeLosses(const RpnOutput& out, const Tensor& anchors, const std::
   Tensor conf_weight = torch::zeros({b, n});
   std::vector<Tensor> box_terms, cls_terms, mask_terms;
   int64_t positives = 0;
-  Tensor conf_loss_all;
-  {
-    torch::NoGradGuard guard;
-    conf_loss_all = torch::binary_cross_entropy_with_logits(out.conf, torch::zeros_like(out.conf),
-                                                            {}, {}, at::Reduction::None);
-  }
+  // A negative's confidence loss, BCE against 0, is softplus of its logit: ranking the logits
+  // ranks the losses.
+  const Tensor conf_logits = out.conf.detach();
   for (int64_t i = 0; i < b; ++i) {
     const RpnTarget& t = targets[static_cast<size_t>(i)];
     const int64_t g = t.boxes.size(0);
@@ -426,7 +424,7 @@ RpnLosses ComputeLosses(const RpnOutput& out, const Tensor& anchors, const std::
     const int64_t np = pos_idx.size(0);
     positives += np;
     // Hard negatives: the 3 * max(np, 1) negatives with the highest confidence loss.
-    Tensor neg_loss = conf_loss_all[i].masked_fill(~neg, -1.0);
+    Tensor neg_loss = conf_logits[i].masked_fill(~neg, -std::numeric_limits<float>::infinity());
     const int64_t keep = std::min<int64_t>(3 * std::max<int64_t>(np, 1), neg.sum().item<int64_t>());
     const Tensor hard = std::get<1>(neg_loss.topk(keep));
     conf_target[i].index_put_({pos_idx}, 1.0);

@@ -8,7 +8,7 @@
 namespace pomona::a3n {
 
 RpnSample MakeRpnSample(const DatasetReader& data, int index, int size, Rng* rng, int min_pixels) {
-  const RgbdFrame f = data.LoadFrame(index);
+  const RgbdFrame f = data.LoadFrame(index, /*with_depth=*/false);
   const int w = f.rgb.width, h = f.rgb.height;
   cv::Mat rgb(h, w, CV_8UC3, const_cast<std::uint8_t*>(f.rgb.data.data()));
   cv::Mat ids(h, w, CV_16UC1, const_cast<std::uint16_t*>(f.instances.data.data()));

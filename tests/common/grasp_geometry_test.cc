@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 namespace pomona {
 namespace {
@@ -30,6 +33,56 @@ TEST(GraspGeometryTest, ApproachCandidatesFillTheConeInOrderAndTurnWithThePhase)
     EXPECT_NEAR(a[i].dot(sight), half[i].dot(sight), 1e-12);
     EXPECT_NEAR((a[i] + half[i] - 2 * a[i].dot(sight) * sight).norm(), 0.0, 1e-9);
   }
+}
+
+// Wood blocking the directions within `blocked` (rad) of the unit `axis`: the clearance grows
+// 3 mm per degree beyond that rim, up to 0.1 m.
+double DiscClearance(const Eigen::Vector3d& axis, double blocked, const Eigen::Vector3d& d) {
+  const double angle = std::acos(std::clamp(d.dot(axis), -1.0, 1.0));
+  return std::min(0.1, (angle - blocked) * 180.0 / M_PI * 3e-3);
+}
+
+double Deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::acos(std::clamp(a.dot(b), -1.0, 1.0)) * 180.0 / M_PI;
+}
+
+TEST(GraspGeometryTest, RefinedApproachFindsTheNearestFreeDirectionBetweenTheCandidates) {
+  const Eigen::Vector3d sight = Eigen::Vector3d(0.3, -0.2, 1.0).normalized();
+  const Eigen::Vector3d across = sight.cross(Eigen::Vector3d::UnitY()).normalized();
+  // Free straight ahead: the line of sight itself.
+  double c = 0.0;
+  const Eigen::Vector3d straight = RefinedApproach(sight, [](const Eigen::Vector3d&) { return 0.05; }, &c);
+  EXPECT_NEAR((straight - sight).norm(), 0.0, 1e-12);
+  EXPECT_DOUBLE_EQ(c, 0.05);
+  // Wood blocking a disc of radius b about a direction 8 deg off the line of sight: the safe
+  // 30 mm less 1 mm is wanted, reached (b + 29 / 3) deg from the disc's centre, so the nearest
+  // such direction is (b + 29 / 3 - 8) deg from the line of sight, straight away from the disc.
+  const Eigen::Vector3d centre = Eigen::AngleAxisd(8.0 * M_PI / 180.0, across) * sight;
+  double worst_refined = 0.0, sum_refined = 0.0, sum_picked = 0.0, last = 0.0;
+  int n = 0;
+  for (double b_deg = 10.0; b_deg <= 20.0; b_deg += 0.25, ++n) {
+    const double b = b_deg * M_PI / 180.0;
+    auto clearance = [&](const Eigen::Vector3d& d) { return DiscClearance(centre, b, d); };
+    const double away = (b_deg + 29.0 / 3.0 - 8.0) * M_PI / 180.0;
+    const Eigen::Vector3d expected = Eigen::AngleAxisd(-away, across) * sight;
+    const Eigen::Vector3d r = RefinedApproach(sight, clearance, &c);
+    EXPECT_NEAR(r.norm(), 1.0, 1e-12);
+    EXPECT_GE(c, kSafeClearance - 1e-3 - 1e-9);
+    EXPECT_NEAR(c, clearance(r), 1e-12);
+    worst_refined = std::max(worst_refined, Deg(r, expected));
+    sum_refined += Deg(r, expected);
+    const std::vector<Eigen::Vector3d> dirs = ApproachCandidates(sight);
+    std::vector<double> cs;
+    for (const auto& d : dirs) cs.push_back(clearance(d));
+    sum_picked += Deg(dirs[ChooseApproach(cs)], expected);
+    // The disc grew by 0.25 deg: the answer moves out by as much, not by a candidate's step.
+    if (n > 0) EXPECT_NEAR(Deg(r, sight) - last, 0.25, 0.05) << b_deg;
+    last = Deg(r, sight);
+  }
+  std::printf("refined: mean %.2f, worst %.2f deg; picked candidate: mean %.2f deg\n", sum_refined / n, worst_refined,
+              sum_picked / n);
+  EXPECT_LT(worst_refined, 0.5);
+  EXPECT_LT(sum_refined, 0.2 * sum_picked);
 }
 
 }  // namespace

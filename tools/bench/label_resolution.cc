@@ -1,8 +1,9 @@
 // How much the ground-truth grasp approach (sim/labels.h) owes to the candidate directions it
-// is chosen from: for every fruit of N orchard sections within 2 m of the base camera, the
-// angle between the label and the same label chosen from the spiral turned 1.3 rad about the
-// line of sight, and from 960 candidates instead of 240. Their RMSE is the label's own
-// resolution, a floor under any estimator's orientation RMSE against it.
+// starts from: for every fruit of N orchard sections within 2 m of the base camera, the angle
+// between the label and the rule's pick among 240 candidates, among the same spiral turned 1.3
+// rad about the line of sight, and among 3840 candidates; and the same for the unrefined pick
+// among 240 against the turned and the denser ones. Those RMSEs are a label's own resolution, a
+// floor under any estimator's orientation RMSE against it.
 //
 //   build/bin/pomona_label_resolution [SCENARIO] [SECTIONS]   (default paper_fankhauser, 20)
 
@@ -31,23 +32,34 @@ int main(int argc, char** argv) {
       const double t = std::acos(std::clamp(a.dot(b), -1.0, 1.0)) * 180.0 / M_PI;
       return t * t;
     };
-    double turned = 0, denser = 0, sight = 0;
+    // Sums of squared angles: the refined label against the picks among 240, 240 turned and
+    // 3840 candidates; the pick among 240 against 240 turned and 3840; the line of sight.
+    double refined[3] = {0, 0, 0}, picked[2] = {0, 0}, sight = 0;
     int n = 0;
     for (int k = 0; k < sections; ++k) {
       const Orchard o = GenerateOrchard(s.orchard, s.seed + 1000 + static_cast<std::uint64_t>(k));
       for (const Fruit& f : o.fruits) {
         if ((f.centre - X_WC.translation()).norm() > 2.0) continue;
         const Eigen::Vector3d a = GroundTruthGrasp(o, f.centre, f.radius, X_WC).approach_world;
-        turned += deg2(a, GroundTruthGrasp(o, f.centre, f.radius, X_WC, kApproachSamples, 1.3).approach_world);
-        denser += deg2(a, GroundTruthGrasp(o, f.centre, f.radius, X_WC, 4 * kApproachSamples, 0.7).approach_world);
+        const Eigen::Vector3d picks[3] = {
+            CandidateGrasp(o, f.centre, f.radius, X_WC, kApproachSamples, 0.0).approach_world,
+            CandidateGrasp(o, f.centre, f.radius, X_WC, kApproachSamples, 1.3).approach_world,
+            CandidateGrasp(o, f.centre, f.radius, X_WC, 16 * kApproachSamples, 0.7).approach_world};
+        for (int i = 0; i < 3; ++i) refined[i] += deg2(a, picks[i]);
+        for (int i = 0; i < 2; ++i) picked[i] += deg2(picks[0], picks[i + 1]);
         sight += deg2(a, (f.centre - X_WC.translation()).normalized());
         ++n;
       }
     }
     if (n == 0) throw std::invalid_argument("no fruit within 2 m of the base camera");
-    std::printf("%d fruit of %d sections: label moved by %.1f deg RMSE with the spiral turned, %.1f deg with 960 "
-                "candidates; the line of sight is %.1f deg RMSE from it\n",
-                n, sections, std::sqrt(turned / n), std::sqrt(denser / n), std::sqrt(sight / n));
+    auto rms = [&](double sum) { return std::sqrt(sum / n); };
+    std::printf("%d fruit of %d sections, RMSE in deg:\n"
+                "  label (refined) against the pick among 240 candidates %.1f, the spiral turned %.1f, "
+                "3840 candidates %.1f\n"
+                "  pick among 240 against the spiral turned %.1f, 3840 candidates %.1f\n"
+                "  the line of sight from the label %.1f\n",
+                n, sections, rms(refined[0]), rms(refined[1]), rms(refined[2]), rms(picked[0]), rms(picked[1]),
+                rms(sight));
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "pomona_label_resolution: %s\n", e.what());
