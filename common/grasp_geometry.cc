@@ -39,12 +39,11 @@ size_t ChooseApproach(const std::vector<double>& clearance) {
   return pick;
 }
 
-Eigen::Vector3d RefinedApproach(const Eigen::Vector3d& sight,
-                                const std::function<double(const Eigen::Vector3d&)>& clearance,
+Eigen::Vector3d RefinedApproach(const Eigen::Vector3d& sight, const ClearanceFn& clearance,
                                 double* chosen_clearance) {
   const std::vector<Eigen::Vector3d> dirs = ApproachCandidates(sight);
   std::vector<double> c(dirs.size());
-  for (size_t i = 0; i < dirs.size(); ++i) c[i] = clearance(dirs[i]);
+  for (size_t i = 0; i < dirs.size(); ++i) c[i] = clearance(dirs[i], -1e9);
   const size_t pick = ChooseApproach(c);
   Eigen::Vector3d best = dirs[pick];
   double best_c = c[pick];
@@ -58,11 +57,11 @@ Eigen::Vector3d RefinedApproach(const Eigen::Vector3d& sight,
       const Eigen::Vector3d across = std::cos(phi) * e1 + std::sin(phi) * e2;
       auto ray = [&](double t) -> Eigen::Vector3d { return std::cos(t) * sight + std::sin(t) * across; };
       for (double t = kRefineStep; t - kRefineStep < best_t; t += kRefineStep) {
-        double ct = clearance(ray(t));
+        double ct = clearance(ray(t), wanted);
         if (ct < wanted) continue;
         double lo = t - kRefineStep, hi = t;  // lo short of the wanted clearance, hi not
         while (hi - lo > 1e-4) {
-          const double mid = 0.5 * (lo + hi), cm = clearance(ray(mid));
+          const double mid = 0.5 * (lo + hi), cm = clearance(ray(mid), wanted);
           (cm >= wanted ? hi : lo) = mid;
           if (cm >= wanted) ct = cm;
         }

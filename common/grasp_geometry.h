@@ -35,12 +35,14 @@ size_t ChooseApproach(const std::vector<double>& clearance);
 // are walked out in steps of kRefineStep from it, each to no farther than the nearest found so
 // far, and the first step to reach the wanted clearance is bisected to 0.01 deg; the candidate
 // ChooseApproach picks stands when no ray does better. So the answer moves smoothly with the
-// obstacles instead of in the candidates' 5 - 6 deg steps. `clearance` (m) of a direction;
-// `chosen_clearance`, if given, gets the answer's.
+// obstacles instead of in the candidates' 5 - 6 deg steps. `clearance(d, below)` (m) of a
+// direction d; it may stop at any value under `below` once the clearance is known to be under
+// it (most rays are blocked near the line of sight). `chosen_clearance`, if given, gets the
+// answer's.
 constexpr int kRefineAzimuths = 90;
 constexpr double kRefineStep = M_PI / 180.0;
-Eigen::Vector3d RefinedApproach(const Eigen::Vector3d& sight,
-                                const std::function<double(const Eigen::Vector3d&)>& clearance,
+using ClearanceFn = std::function<double(const Eigen::Vector3d& d, double below)>;
+Eigen::Vector3d RefinedApproach(const Eigen::Vector3d& sight, const ClearanceFn& clearance,
                                 double* chosen_clearance = nullptr);
 
 // The paper's Euler angles of an approach a_C in the camera frame: a_C = Rx(alpha) Ry(beta) z,

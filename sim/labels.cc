@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <utility>
 
 #include "common/grasp_geometry.h"
 
@@ -10,24 +11,32 @@ namespace pomona {
 
 namespace {
 
+// m: clearances are exact up to this and reported as it beyond; the rule looks no farther than
+// kSafeClearance.
+constexpr double kClearanceCap = 0.1;
+
 // The clearance (m) of the gripper cylinder along approach d to a fruit at p_WF, radius r, from
-// the branches, posts and wires (negative: blocked).
+// the branches, posts and wires (negative: blocked), capped at kClearanceCap.
 class Clearance {
  public:
   Clearance(const Orchard& o, const Eigen::Vector3d& p_WF, double radius) : p_(p_WF), radius_(radius) {
-    // Obstacles that a gripper cylinder from this fruit could reach at all.
-    const double reach = kGripperFar + kGripperRadius + 0.3;
+    // Obstacles that a gripper cylinder from this fruit could come within kClearanceCap of.
+    const double reach = kGripperFar + kGripperRadius + kClearanceCap;
     for (const auto* list : {&o.branches, &o.posts, &o.wires}) {
       for (const Segment& s : *list) {
-        if (DistanceToAxis(s, p_WF) < reach + s.max_radius()) near_.push_back(&s);
+        const double gap = DistanceToAxis(s, p_WF) - s.max_radius();
+        if (gap < reach) near_.emplace_back(gap, &s);
       }
     }
+    std::sort(near_.begin(), near_.end());  // the nearest first: they block soonest
   }
-  double operator()(const Eigen::Vector3d& d) const {
+  // Stops under `below` as soon as one segment brings it there.
+  double operator()(const Eigen::Vector3d& d, double below = -1e9) const {
     const Eigen::Vector3d q0 = p_ - d * (radius_ + kGripperNear), q1 = p_ - d * kGripperFar;
-    double c = 1e3;
-    for (const Segment* s : near_) {
+    double c = kClearanceCap;
+    for (const auto& [gap, s] : near_) {
       c = std::min(c, SegmentDistance(q0, q1, s->p0, s->p1) - s->max_radius() - kGripperRadius);
+      if (c < below) break;
     }
     return c;
   }
@@ -35,7 +44,7 @@ class Clearance {
  private:
   Eigen::Vector3d p_;
   double radius_;
-  std::vector<const Segment*> near_;
+  std::vector<std::pair<double, const Segment*>> near_;  // gap to the fruit centre, segment
 };
 
 // The grasp label of an approach (world frame) and its clearance.

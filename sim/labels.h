@@ -29,7 +29,7 @@ struct GraspLabel {
   Eigen::Vector3d approach_world = Eigen::Vector3d::UnitY();
   Eigen::Vector3d approach_camera = Eigen::Vector3d::UnitZ();
   std::array<double, 3> euler{0.0, 0.0, 0.0};  // alpha, beta, gamma, rad
-  double clearance_m = 0.0;                    // of the chosen direction (negative: blocked)
+  double clearance_m = 0.0;                    // of the chosen direction, at most 0.1 (negative: blocked)
 };
 
 struct FruitLabel {
