@@ -16,6 +16,12 @@ void Across(const Eigen::Vector3d& axis, Eigen::Vector3d& e1, Eigen::Vector3d& e
   e2 = axis.cross(e1);
 }
 
+// The clearance the rule wants given the candidates': their best, capped at kSafeClearance,
+// less 1 mm.
+double WantedClearance(const std::vector<double>& clearance) {
+  return std::min(*std::max_element(clearance.begin(), clearance.end()), kSafeClearance) - 1e-3;
+}
+
 }  // namespace
 
 std::vector<Eigen::Vector3d> ApproachCandidates(const Eigen::Vector3d& axis, int samples, double phase) {
@@ -33,9 +39,9 @@ std::vector<Eigen::Vector3d> ApproachCandidates(const Eigen::Vector3d& axis, int
 }
 
 size_t ChooseApproach(const std::vector<double>& clearance) {
-  const double wanted = std::min(*std::max_element(clearance.begin(), clearance.end()), kSafeClearance);
+  const double wanted = WantedClearance(clearance);
   size_t pick = 0;
-  while (clearance[pick] < wanted - 1e-3) ++pick;
+  while (clearance[pick] < wanted) ++pick;
   return pick;
 }
 
@@ -48,7 +54,7 @@ Eigen::Vector3d RefinedApproach(const Eigen::Vector3d& sight, const ClearanceFn&
   Eigen::Vector3d best = dirs[pick];
   double best_c = c[pick];
   if (pick > 0) {
-    const double wanted = std::min(*std::max_element(c.begin(), c.end()), kSafeClearance) - 1e-3;
+    const double wanted = WantedClearance(c);
     double best_t = std::acos(std::clamp(best.dot(sight), -1.0, 1.0));
     Eigen::Vector3d e1, e2;
     Across(sight, e1, e2);
