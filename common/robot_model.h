@@ -18,6 +18,8 @@ struct CollisionShape {
   Eigen::Vector3d size = Eigen::Vector3d::Zero();  // box: full extents; cylinder: radius, length, 0
                                                    // (along z); sphere: radius, 0, 0
   std::string mesh;                                // kMesh: resolved file path
+  Eigen::AlignedBox3d mesh_bounds;                 // kMesh: its vertices' box in the shape frame,
+                                                   // scaled (empty when not read)
 };
 
 // A visual part of a link: the same geometry kinds, plus a colour.

@@ -105,9 +105,13 @@ struct CollisionWorld::Impl {
     Eigen::Isometry3d X_PL = Eigen::Isometry3d::Identity();
     std::vector<std::pair<Geometry, Eigen::Isometry3d>> shapes;  // geometry, pose in the link
     std::vector<std::pair<Geometry, Eigen::Isometry3d>> self_shapes;  // padded by self_padding
+    // As cameras see it: the visual shapes, a mesh by its bounding box, unpadded.
+    std::vector<std::pair<Geometry, Eigen::Isometry3d>> seen_shapes;
   };
+  using Shapes = std::vector<std::pair<Geometry, Eigen::Isometry3d>> Part::*;
   KinematicChain arm;
   std::vector<Part> parts;
+  std::vector<Part> seen_only;  // links with visual shapes and no collision shapes
   std::vector<std::pair<int, int>> self_pairs;  // checked
   std::vector<std::pair<int, int>> excluded;
   std::shared_ptr<octomap::OcTree> octree;
@@ -119,19 +123,55 @@ struct CollisionWorld::Impl {
 
   // World-frame collision objects of every part at q (`self`: the shapes for self-collision).
   std::vector<std::vector<fcl::CollisionObjectd>> Objects(const Vector6d& q, bool self = false) const {
+    return Objects(q, self ? &Part::self_shapes : &Part::shapes, false);
+  }
+  // The objects of each part's `which` shapes at q, those of the links without collision shapes
+  // too when `seen_only_parts`.
+  std::vector<std::vector<fcl::CollisionObjectd>> Objects(const Vector6d& q, Shapes which, bool seen_only_parts) const {
     const std::vector<Eigen::Isometry3d> poses = RobotModel::LinkPoses(arm, q);
     std::vector<std::vector<fcl::CollisionObjectd>> out;
     auto place = [&](const Part& p) {
       std::vector<fcl::CollisionObjectd> objs;
       const Eigen::Isometry3d X_BL =
           (p.pose < 0 ? Eigen::Isometry3d::Identity() : poses[p.pose]) * p.X_PL;
-      for (const auto& [geometry, X_LS] : self ? p.self_shapes : p.shapes) {
+      for (const auto& [geometry, X_LS] : p.*which) {
         objs.emplace_back(geometry, fcl::Transform3d((X_BL * X_LS).matrix()));
       }
       return objs;
     };
     for (const Part& p : parts) out.push_back(place(p));
+    if (seen_only_parts) {
+      for (const Part& p : seen_only) out.push_back(place(p));
+    }
     if (!attached.shapes.empty()) out.push_back(place(attached));
+    return out;
+  }
+
+  // For each point, whether it lies within `margin` of one of `objects`.
+  std::vector<bool> Near(std::vector<std::vector<fcl::CollisionObjectd>> objects,
+                         const std::vector<Eigen::Vector3d>& points, double margin) const {
+    std::vector<fcl::CollisionObjectd> shapes;
+    for (auto& part : objects) {
+      for (fcl::CollisionObjectd& o : part) {
+        o.computeAABB();
+        shapes.push_back(std::move(o));
+      }
+    }
+    const Geometry probe = std::make_shared<fcl::Sphered>(margin);
+    std::vector<bool> out(points.size(), false);
+    for (size_t k = 0; k < points.size(); ++k) {
+      const Eigen::Vector3d& p = points[k];
+      for (const fcl::CollisionObjectd& o : shapes) {
+        const fcl::AABBd& box = o.getAABB();
+        if ((p.array() < box.min_.array() - margin).any() || (p.array() > box.max_.array() + margin).any()) continue;
+        fcl::Transform3d X = fcl::Transform3d::Identity();
+        X.translation() = p;
+        if (Collide(fcl::CollisionObjectd(probe, X), o)) {
+          out[k] = true;
+          break;
+        }
+      }
+    }
     return out;
   }
 
@@ -189,7 +229,7 @@ CollisionWorld::CollisionWorld(const RobotModel& model, double padding,
   std::map<std::string, int> on_arm;  // link -> index into the arm chain's link poses
   for (size_t i = 0; i < m.arm.joints.size(); ++i) on_arm[m.arm.joints[i]->child] = static_cast<int>(i);
   for (const auto& [name, link] : model.links()) {
-    if (link.collisions.empty()) continue;
+    if (link.collisions.empty() && link.visuals.empty()) continue;
     Impl::Part part;
     part.link = name;
     if (name != root) {
@@ -219,7 +259,20 @@ CollisionWorld::CollisionWorld(const RobotModel& model, double padding,
       if (Geometry g = MakeGeometry(s, padding)) part.shapes.emplace_back(g, s.X_LS);
       if (Geometry g = MakeGeometry(s, m.self_padding)) part.self_shapes.emplace_back(g, s.X_LS);
     }
-    if (!part.shapes.empty()) m.parts.push_back(part);
+    for (const VisualShape& v : link.visuals) {
+      const CollisionShape& g = v.geometry;
+      if (g.type != CollisionShape::Type::kMesh) {
+        if (Geometry geometry = MakeGeometry(g, 0.0)) part.seen_shapes.emplace_back(geometry, g.X_LS);
+      } else if (!g.mesh_bounds.isEmpty()) {
+        part.seen_shapes.emplace_back(std::make_shared<fcl::Boxd>(g.mesh_bounds.sizes()),
+                                      g.X_LS * Eigen::Translation3d(g.mesh_bounds.center()));
+      }
+    }
+    if (!part.shapes.empty()) {
+      m.parts.push_back(part);
+    } else if (!part.seen_shapes.empty()) {
+      m.seen_only.push_back(part);
+    }
   }
 
   // Self-collision pairs: skip parts that move together or are joined by a joint, and parts in
@@ -363,31 +416,20 @@ double CollisionWorld::Clearance(const Vector6d& q) const {
 std::vector<Eigen::Vector3d> CollisionWorld::RemoveRobotPoints(const Vector6d& q,
                                                               const std::vector<Eigen::Vector3d>& points,
                                                               double margin) const {
-  const Impl& m = *impl_;
-  std::vector<fcl::CollisionObjectd> shapes;
-  for (auto& part : m.Objects(q)) {
-    for (fcl::CollisionObjectd& o : part) {
-      o.computeAABB();
-      shapes.push_back(std::move(o));
-    }
-  }
-  const Geometry probe = std::make_shared<fcl::Sphered>(margin);
+  const std::vector<bool> near = impl_->Near(impl_->Objects(q), points, margin);
   std::vector<Eigen::Vector3d> out;
-  for (const Eigen::Vector3d& p : points) {
-    bool inside = false;
-    for (const fcl::CollisionObjectd& o : shapes) {
-      const fcl::AABBd& box = o.getAABB();
-      if ((p.array() < box.min_.array() - margin).any() || (p.array() > box.max_.array() + margin).any()) continue;
-      fcl::Transform3d X = fcl::Transform3d::Identity();
-      X.translation() = p;
-      if (m.Collide(fcl::CollisionObjectd(probe, X), o)) {
-        inside = true;
-        break;
-      }
-    }
-    if (!inside) out.push_back(p);
+  for (size_t k = 0; k < points.size(); ++k) {
+    if (!near[k]) out.push_back(points[k]);
   }
   return out;
+}
+
+std::vector<bool> CollisionWorld::OnSeenRobot(const Vector6d& q, const std::vector<Eigen::Vector3d>& points,
+                                              double margin) const {
+  const Impl& m = *impl_;
+  std::vector<std::vector<fcl::CollisionObjectd>> objects = m.Objects(q, &Impl::Part::seen_shapes, true);
+  for (auto& part : m.Objects(q)) objects.push_back(std::move(part));
+  return m.Near(std::move(objects), points, margin);
 }
 
 std::vector<std::pair<std::string, std::string>> CollisionWorld::excluded_pairs() const {

@@ -64,6 +64,11 @@ class CollisionWorld {
   // own arm and gripper from depth points before they go into the obstacle map.
   std::vector<Eigen::Vector3d> RemoveRobotPoints(const Vector6d& q, const std::vector<Eigen::Vector3d>& points,
                                                  double margin) const;
+  // For each point (B), whether it lies within `margin` of the robot as a camera sees it at q:
+  // its visual shapes (a mesh by the box of its vertices, CollisionShape::mesh_bounds) and its
+  // collision shapes, which may be far smaller (the UR5's joint housings stand up to 14 cm out
+  // of its links' collision cylinders).
+  std::vector<bool> OnSeenRobot(const Vector6d& q, const std::vector<Eigen::Vector3d>& points, double margin) const;
   // Names of the link pairs whose self-collision is not checked.
   std::vector<std::pair<std::string, std::string>> excluded_pairs() const;
   size_t occupied_voxels() const;

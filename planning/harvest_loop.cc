@@ -15,6 +15,14 @@ constexpr double kNeighbourhood = 0.3;   // m, obstacle points handed to the gra
 constexpr double kMapMargin = 0.35;      // m beyond the reach that the map keeps
 constexpr double kApproachSpeed = 1.0;   // fraction of the joint limits on the final approach
 constexpr double kOnFruit = 0.01;        // m from a fitted fruit surface: obstacle points there are fruit
+// The robot's own pixels: those whose point lies within kSelfMargin (m) of the robot as a camera
+// sees it (CollisionWorld::OnSeenRobot), and those within kSelfRing px of one, where the depth
+// camera gives a silhouette's edge depths between the arm and what lies behind it. Without the
+// visual shapes and the ring, the base view's arm left about 200 points in the map (the joint
+// housings stand out of the collision cylinders) and then 34 along its edge's rays (10 episodes,
+// A3N: 116 harvested, against 127 with the renderer's labels telling the robot's pixels).
+constexpr double kSelfMargin = 0.03;
+constexpr int kSelfRing = 2;
 constexpr double kClusterRadius = 0.15;  // m, fruit this close to the target are its cluster
 // m from the target within which a pick ignores thin wood (WorkspaceMap::Thin): the twigs a fruit
 // hangs among, which the fingers brush aside; the pre-grasp pose's flange is 0.23 m from the
@@ -84,17 +92,39 @@ std::vector<Eigen::Vector3d> HarvestLoop::ObstaclesInBase(const Eigen::Vector3d&
   return world_.RemoveRobotPoints(robot_.JointPositions(), out, VoxelMargin(s_.map.resolution, s_.planner.padding_m));
 }
 
+std::vector<int> HarvestLoop::WithoutRobot(const RgbdFrame& frame, const Vector6d& q, const std::vector<int>& pixels) const {
+  const int w = frame.depth.width, h = frame.depth.height;
+  std::vector<int> with_depth;
+  Points p_B;
+  for (int i : pixels) {
+    const float z = frame.depth.data[i];
+    if (!(z > 0.0f)) continue;
+    with_depth.push_back(i);
+    p_B.push_back(X_BW_ * (frame.X_WC * frame.intrinsics.Backproject(i % w, i / w, z)));
+  }
+  const std::vector<bool> robot = world_.OnSeenRobot(q, p_B, kSelfMargin);
+  std::vector<bool> own(frame.depth.data.size(), false);
+  for (size_t k = 0; k < with_depth.size(); ++k) {
+    if (!robot[k]) continue;
+    const int x = with_depth[k] % w, y = with_depth[k] / w;
+    for (int v = std::max(0, y - kSelfRing); v <= std::min(h - 1, y + kSelfRing); ++v) {
+      for (int u = std::max(0, x - kSelfRing); u <= std::min(w - 1, x + kSelfRing); ++u) own[v * w + u] = true;
+    }
+  }
+  std::vector<int> out;
+  for (int i : with_depth) {
+    if (!own[i]) out.push_back(i);
+  }
+  return out;
+}
+
 void HarvestLoop::Observe(const RgbdFrame& frame, const Vector6d& q) {
   if (cb_.frame) cb_.frame(frame);
   const std::vector<Detection> fruit = detector_.Detect(frame);
-  // Obstacles: 1 cm points within the map's reach, without the robot's own shapes.
-  const std::vector<int> pixels = detector_.ObstaclePixels(frame, fruit, s_.map.ignore_foliage);
+  // Obstacles: 1 cm points within the map's reach, of the pixels that are not the robot's own.
+  const std::vector<int> pixels = WithoutRobot(frame, q, detector_.ObstaclePixels(frame, fruit, s_.map.ignore_foliage));
   auto points_of = [&](const std::vector<int>& px) {
-    Points out = Neighbourhood(VoxelDownsample(BackProject(frame, px), 0.01), shoulder_W_, s_.robot.reach_m + kMapMargin);
-    for (Eigen::Vector3d& p : out) p = X_BW_ * p;
-    out = world_.RemoveRobotPoints(q, out, 0.03);
-    for (Eigen::Vector3d& p : out) p = setup_.X_WB * p;
-    return out;
+    return Neighbourhood(VoxelDownsample(BackProject(frame, px), 0.01), shoulder_W_, s_.robot.reach_m + kMapMargin);
   };
   map_.Insert(points_of(pixels), frame.X_WC.translation());
 

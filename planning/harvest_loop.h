@@ -113,6 +113,9 @@ class HarvestLoop {
 
  private:
   void Observe(const RgbdFrame& frame, const Vector6d& q_capture);
+  // Of `pixels`, those with depth that are not the robot's own at the capture's q (kSelfMargin,
+  // kSelfRing).
+  std::vector<int> WithoutRobot(const RgbdFrame& frame, const Vector6d& q_capture, const std::vector<int>& pixels) const;
   // Plans and moves; returns "" or what stopped it.
   std::string MoveToPose(const Eigen::Isometry3d& X_BT, const std::vector<AllowedRegion>& allowed = {});
   // To the goal configuration nearest the arm's that is collision-free, else to any of them.

@@ -1,5 +1,7 @@
 #include "planning/urdf_loader.h"
 
+#include <assimp/Importer.hpp>
+#include <assimp/scene.h>
 #include <console_bridge/console.h>
 #include <urdf_parser/urdf_parser.h>
 
@@ -20,6 +22,23 @@ Eigen::Isometry3d ToIsometry(const urdf::Pose& p) {
   return X;
 }
 
+
+// The box holding a mesh file's vertices, each scaled by `scale` (as the renderer draws them).
+// Throws naming the file when assimp cannot read it or it has no vertices.
+Eigen::AlignedBox3d MeshBounds(const std::string& path, const Eigen::Vector3d& scale, const std::string& what) {
+  Assimp::Importer importer;
+  const aiScene* scene = importer.ReadFile(path, 0);
+  if (!scene) throw std::invalid_argument(what + ": cannot read mesh " + path + ": " + importer.GetErrorString());
+  Eigen::AlignedBox3d box;
+  for (unsigned i = 0; i < scene->mNumMeshes; ++i) {
+    const aiMesh* m = scene->mMeshes[i];
+    for (unsigned k = 0; k < m->mNumVertices; ++k) {
+      box.extend(Eigen::Vector3d(m->mVertices[k].x, m->mVertices[k].y, m->mVertices[k].z).cwiseProduct(scale));
+    }
+  }
+  if (box.isEmpty()) throw std::invalid_argument(what + ": cannot read mesh " + path + ": it has no vertices");
+  return box;
+}
 
 // One geometry of a link; meshes resolved beside the URDF. Throws for a missing mesh.
 CollisionShape Shape(const urdf::Geometry& g, const urdf::Pose& origin, const std::string& source,
@@ -59,6 +78,7 @@ CollisionShape Shape(const urdf::Geometry& g, const urdf::Pose& origin, const st
       }
       s.mesh = p.string();
       s.size = Eigen::Vector3d(y.scale.x, y.scale.y, y.scale.z);
+      s.mesh_bounds = MeshBounds(s.mesh, s.size, source + ": link " + link);
       break;
     }
   }

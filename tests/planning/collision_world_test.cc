@@ -54,6 +54,26 @@ TEST_F(CollisionWorldTest, SelfCollisionPairsAreComputed) {
   EXPECT_FALSE(dut.IsValid(out_of_limits));
 }
 
+TEST_F(CollisionWorldTest, TheArmAsCamerasSeeItHasItsJointHousingsBeyondItsCollisionShapes) {
+  // The forearm's visual mesh (link3, with its elbow housing) reaches 12 cm from the link's axis,
+  // its collision cylinder 3.8 cm: a point 9 cm off the axis is the arm to a camera, and outside
+  // every collision shape by more than 3 cm.
+  const CollisionWorld dut(model_);
+  const CollisionShape& mesh = model_.link("link3").visuals[0].geometry;
+  ASSERT_FALSE(mesh.mesh_bounds.isEmpty());
+  EXPECT_NEAR(mesh.mesh_bounds.max().z(), 0.12, 0.005);
+  EXPECT_NEAR(mesh.mesh_bounds.min().x(), -0.437, 0.005);
+  const Vector6d q = Home();
+  const Eigen::Isometry3d X_B3 = RobotModel::ForwardKinematics(model_.Chain("base_link", "link3"), q.head<3>());
+  const std::vector<Vector3d> points = {X_B3 * Vector3d(-0.2, 0.0, 0.11),   // in the housing's box
+                                        X_B3 * Vector3d(-0.2, 0.0, 0.14),   // 2 cm beyond it
+                                        X_B3 * Vector3d(-0.2, 0.0, 0.17)};  // 5 cm beyond it
+  EXPECT_EQ(dut.RemoveRobotPoints(q, points, 0.03).size(), 3u);  // none near a collision shape
+  EXPECT_EQ(dut.OnSeenRobot(q, points, 0.03), (std::vector<bool>{true, true, false}));
+  // On the collision shapes too: the point on link3's axis.
+  EXPECT_EQ(dut.OnSeenRobot(q, {X_B3 * Vector3d(-0.17, 0.0, 0.0165)}, 0.0), std::vector<bool>{true});
+}
+
 TEST_F(CollisionWorldTest, ALargePaddingKeepsObstaclesFartherButNotTheArmFromItself) {
   // At 1.5 cm of padding the shoulder met the base in every configuration: the padding is for
   // obstacles; the robot's own parts keep at most 1 cm.

@@ -506,5 +506,76 @@ TEST_F(HarvestLoopTest, TheEstimatorGetsNoObstaclePointsOnTheFramesFruitNorFlyin
   EXPECT_GT(estimator.wall_points, 20);   // the wall stays, in every input
 }
 
+// The base camera looks at the arm itself, 0.4 m from its forearm's elbow housing (outside the
+// collision cylinder, inside the visual mesh): the housing's pixel, and a wall 0.3 m behind it
+// everywhere else.
+class SelfViewRobot : public FakeRobot {
+ public:
+  SelfViewRobot(const Ur5Ik& ik, const RobotModel& model) : FakeRobot(ik, HomeConfiguration(ik), 0, false), model_(model) {}
+  // The housing's point (world) at q; the camera looks at it from 0.4 m out of the link.
+  Eigen::Isometry3d Link3(const Eigen::VectorXd& q) const {
+    return Eigen::Translation3d(kArmBase) * RobotModel::ForwardKinematics(model_.Chain("base_link", "link3"), q.head(3));
+  }
+  Vector3d Housing(const Eigen::VectorXd& q) const { return Link3(q) * Vector3d(-0.2, 0.0, 0.11); }
+  Eigen::Isometry3d Camera(const Eigen::VectorXd& q) const {
+    return LookAt(Housing(q) + 0.4 * Link3(q).linear().col(2), Housing(q));
+  }
+  static constexpr int kX = 20, kY = 15;  // the housing's pixel
+  RgbdFrame Capture(const std::string& camera) override {
+    RgbdFrame f;
+    f.camera = camera;
+    f.intrinsics = CameraIntrinsics::FromHorizontalFov(40, 30, 1.0);
+    f.X_WC = Camera(JointPositions());
+    f.depth = Image<float>(40, 30, 1, 0.7f);
+    f.depth.at(kX, kY) = 0.4f;
+    captured.push_back(f);
+    return f;
+  }
+  std::vector<RgbdFrame> captured;
+
+ private:
+  const RobotModel& model_;
+};
+
+// No fruit; every pixel with depth is an obstacle pixel.
+class ObstacleOnlyDetector : public FakeDetector {
+ public:
+  std::vector<Detection> Detect(const RgbdFrame&) const override { return {}; }
+  std::vector<int> ObstaclePixels(const RgbdFrame& frame, const std::vector<Detection>&, bool) const override {
+    std::vector<int> out;
+    for (size_t i = 0; i < frame.depth.data.size(); ++i) {
+      if (frame.depth.data[i] > 0.0f) out.push_back(static_cast<int>(i));
+    }
+    return out;
+  }
+};
+
+TEST_F(HarvestLoopTest, TheRobotsOwnPixelsStayOutOfTheMap) {
+  s_.map.min_points = 1;  // one point occupies a leaf: only the loop's filter keeps any out
+  SelfViewRobot robot(ik_, model_);
+  ObstacleOnlyDetector detector;
+  HarvestLoop loop(robot, detector, estimator_, model_, ik_, s_, setup_);
+  loop.Run({});
+  ASSERT_EQ(robot.captured.size(), 1u);
+  const RgbdFrame& f = robot.captured[0];
+  auto point = [&](int x, int y) { return f.X_WC * f.intrinsics.Backproject(x, y, f.depth.at(x, y)); };
+  const Points occupied = loop.map().OccupiedCentres();
+  auto nearest = [&](const Vector3d& p) {
+    double d = 1e9;
+    for (const Vector3d& o : occupied) d = std::min(d, (o - p).norm());
+    return d;
+  };
+  // The housing's pixel is the arm (outside its collision shapes, which alone would keep it); the
+  // wall stays, but not within 2 px of the arm's pixel (where a silhouette's edge has flying
+  // depths).
+  const Vector3d housing = point(SelfViewRobot::kX, SelfViewRobot::kY);
+  EXPECT_LT((housing - robot.Housing(robot.JointPositions())).norm(), 0.012);  // half a pixel off-centre
+  EXPECT_GT(nearest(housing), 0.05);
+  EXPECT_GT(nearest(point(SelfViewRobot::kX + 2, SelfViewRobot::kY)), 0.015);
+  EXPECT_LT(nearest(point(SelfViewRobot::kX + 3, SelfViewRobot::kY)), 0.02);
+  EXPECT_LT(nearest(point(5, 5)), 0.02);
+  EXPECT_GT(occupied.size(), 400u);
+}
+
 }  // namespace
 }  // namespace pomona

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
+
 #include "common/rng.h"
 
 namespace pomona {
@@ -70,6 +72,13 @@ TEST(RobotModelTest, BadFilesAreNamed) {
       "<robot name='r'><link name='a'><collision><geometry><mesh filename='gone.stl'/>"
       "</geometry></collision></link></robot>";
   EXPECT_NE(ErrorOf(missing_mesh).find("link a: mesh 'gone.stl' not found"), std::string::npos);
+  // A mesh file that is there but no mesh: named, as the renderer would need it.
+  const std::string path = testing::TempDir() + "/pomona_not_a_mesh.stl";
+  std::ofstream(path) << "solid nothing here\n garbage\n";
+  const std::string corrupt_mesh = "<robot name='r'><link name='a'><visual><geometry><mesh filename='" + path +
+                                   "'/></geometry></visual></link></robot>";
+  const std::string e2 = ErrorOf(corrupt_mesh);
+  EXPECT_NE(e2.find("test.urdf: link a: cannot read mesh " + path), std::string::npos) << e2;
   EXPECT_THROW(LoadUrdfFile("/nonexistent/robot.urdf"), std::invalid_argument);
 }
 
