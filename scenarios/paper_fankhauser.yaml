@@ -29,6 +29,10 @@ strategy:
   kind: global_to_local
 planner:
   name: RRTConnect
+  # Bounded by iterations, with the clock as a backstop only: the same seed gives the same harvest
+  # whatever the machine's load (a 1 s wall-clock limit alone moved a 10-episode count by up to 14).
+  max_iterations: 20000
+  time_limit_s: 30
 map:
   # 2 cm rather than the paper's 5 cm: coarse leaves swallow the gaps a gripper needs between
   # fruit and spurs (oracle, global-to-local, 3 episodes: 47 % of reachable fruit harvested at

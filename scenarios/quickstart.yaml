@@ -22,6 +22,10 @@ strategy:
   kind: global_to_local
 planner:
   name: RRTConnect
+  # Bounded by iterations, with the clock as a backstop only: the same seed gives the same harvest
+  # whatever the machine's load (a 1 s wall-clock limit alone moved a 10-episode count by up to 14).
+  max_iterations: 20000
+  time_limit_s: 30
 map:
   # As in paper_fankhauser: 2 cm leaves leave the gripper its gaps between fruit and spurs.
   resolution: 0.02

@@ -16,6 +16,11 @@ orchard:
 robot:
   row_distance_m: 0.6
   arm_height_m: 1.2
+planner:
+  # Bounded by iterations, with the clock as a backstop only: the same seed gives the same harvest
+  # whatever the machine's load (a 1 s wall-clock limit alone moved a 10-episode count by up to 14).
+  max_iterations: 20000
+  time_limit_s: 30
 map:
   # As in paper_fankhauser: 2 cm leaves leave the gripper its gaps between fruit, spurs and wires.
   resolution: 0.02
