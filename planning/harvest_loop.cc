@@ -285,6 +285,17 @@ PickAttempt HarvestLoop::Pick(const TrackedFruit& target, int attempt) {
   const std::vector<Eigen::Vector3d> obstacles = ObstaclesInBase(e.centre_W, kSpareThin),
                                      fruit = FruitInBase(target.id);
   const std::vector<Eigen::Vector3d> directions = ApproachCandidates(a);
+  // The map's leaves (and neighbours) round the fruit, where the open fingers go: each
+  // direction's grasp turns its fingers past the most of them (FingerRoll).
+  std::vector<Eigen::Vector3d> round_fruit;
+  for (const std::vector<Eigen::Vector3d>* set : {&obstacles, &fruit}) {
+    for (const Eigen::Vector3d& p : *set) {
+      if ((p - c).norm() < e.radius + kFingerReach + s_.map.resolution) round_fruit.push_back(p);
+    }
+  }
+  auto poses_along = [&](const Eigen::Vector3d& d, double shell) {
+    return PickPosesFor(c, d, e.radius, margin, shell, FingerRoll(c, d, e.radius, round_fruit, 0.5 * s_.map.resolution));
+  };
   std::vector<Eigen::Vector3d> touched;  // approaches the guard stopped
   auto untouched = [&](const Eigen::Vector3d& d) {
     return std::none_of(touched.begin(), touched.end(),
@@ -296,11 +307,11 @@ PickAttempt HarvestLoop::Pick(const TrackedFruit& target, int attempt) {
     const Vector6d q0 = robot_.JointPositions();
     std::vector<Vector6d> pre_goal;
     for (double shell : {0.0, kPadShell}) {
-      poses = PickPosesFor(c, a, e.radius, margin, shell);
+      poses = poses_along(a, shell);
       world_.SetObstaclePoints(obstacles, s_.map.resolution, poses.allowed, fruit);
       for (size_t k = 0; k < directions.size() && pre_goal.empty(); k += k == 0 ? 1 : kCandidateStride) {
         if (!untouched(directions[k])) continue;
-        const PickPoses p = PickPosesFor(c, directions[k], e.radius, margin, shell);
+        const PickPoses p = poses_along(directions[k], shell);
         for (const Vector6d& q : ik_.Solve(p.pre_grasp, q0)) {
           if (!world_.IsValid(q) || !planner_.CartesianSegment(q, p.grasp).ok()) continue;
           poses = p;

@@ -4,6 +4,7 @@
 // approach, the distances of the grasp and pre-grasp poses, and the arm's home configuration.
 
 #include <Eigen/Geometry>
+#include <vector>
 
 #include "planning/collision_world.h"
 #include "planning/ur5_ik.h"
@@ -29,7 +30,19 @@ struct PickPoses {
   std::vector<AllowedRegion> allowed;
 };
 PickPoses PickPosesFor(const Eigen::Vector3d& c, const Eigen::Vector3d& a, double r, double margin,
-                       double shell = kPadShell);
+                       double shell = kPadShell, double roll = 0.0);
+
+// The gripper's turn about the approach (rad, added to GraspToolPose's; within kMaxFingerRoll,
+// so the stem stays in the gap between the upper two fingers) that leaves the fewest of
+// `obstacles` in the open fingers' way when grasping a fruit of radius r at c along a: points
+// from the fruit's radius to kFingerReach off the axis, from the palm to past the fruit's
+// centre along it, within a finger's half-width plus `margin` of one of the three fingers'
+// planes. Ties go to the smaller turn; no obstacle there, no turn. The map's leaves there are in
+// the pick's allowed regions, so the planner does not see them.
+constexpr double kMaxFingerRoll = 30.0 * M_PI / 180.0;
+constexpr double kFingerReach = 0.07;  // m off the approach axis, an open fingertip and then some
+double FingerRoll(const Eigen::Vector3d& c, const Eigen::Vector3d& a, double r,
+                  const std::vector<Eigen::Vector3d>& obstacles, double margin);
 // How far a voxel of a map of `resolution` m leaves reaches beyond its centre point, plus the
 // robot's `padding` m: the margin for the allowed regions, and for clearing the space the robot is in.
 inline double VoxelMargin(double resolution, double padding) { return padding + 0.87 * resolution; }

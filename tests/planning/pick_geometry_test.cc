@@ -62,5 +62,35 @@ TEST_F(PickGeometryTest, TheStemAndSpurAreAllowedABranchBesideThePalmIsNot) {
   EXPECT_FALSE(GraspFree(Line(over_palm - Vector3d(0.1, 0, 0), over_palm + Vector3d(0.1, 0, 0))));
 }
 
+TEST_F(PickGeometryTest, TheFingersTurnPastATwigInTheirWay) {
+  EXPECT_EQ(FingerRoll(c_, a_, r_, {}, 0.01), 0.0);
+  // A twig along the approach 5 cm under the fruit's centre: in the plane of the lowest finger
+  // (tool x points down), inside the allowed sphere where the planner does not look.
+  const std::vector<Vector3d> twig = Line(c_ + Vector3d(0, -0.06, -0.05), c_ + Vector3d(0, 0.03, -0.05));
+  const double roll = FingerRoll(c_, a_, r_, twig, 0.005);
+  EXPECT_NEAR(std::abs(roll), 20.0 * M_PI / 180.0, 1e-9);  // the least turn that clears it
+  // Against the twig alone (only the fruit itself allowed), the open gripper at the grasp pose
+  // strikes it unturned and clears it turned.
+  auto free_at = [&](double turn) {
+    const PickPoses p = PickPosesFor(c_, a_, r_, margin_, kPadShell, turn);
+    EXPECT_NEAR(p.grasp.linear().col(2).dot(a_), 1.0, 1e-12);
+    CollisionWorld world(model_, 0.0, "tool0", -0.2);
+    world.SetObstaclePoints(twig, 0.005, {{c_, c_, r_ + 0.005}});
+    for (const Vector6d& q : ik_.Solve(p.grasp, HomeConfiguration(ik_))) {
+      if (world.IsValid(q)) return true;
+    }
+    return false;
+  };
+  EXPECT_FALSE(free_at(0.0));
+  EXPECT_TRUE(free_at(roll));
+  // Wood all round the fruit's equator: no turn helps, none is made.
+  std::vector<Vector3d> ring;
+  for (int k = 0; k < 72; ++k) {
+    const double t = k * 2.0 * M_PI / 72.0;
+    ring.push_back(c_ + 0.05 * Vector3d(std::cos(t), 0.0, std::sin(t)));
+  }
+  EXPECT_EQ(FingerRoll(c_, a_, r_, ring, 0.005), 0.0);
+}
+
 }  // namespace
 }  // namespace pomona
