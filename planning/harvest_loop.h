@@ -34,7 +34,9 @@
 // ascending: the fruit in front are out of the way before the arm reaches deeper (3 episodes,
 // oracle: 35 harvested against 32 lowest first). A pick: the estimated approach, or the nearest
 // one within 45 deg of it whose pre-grasp configuration and straight approach are free (first
-// with wood in the pads' shell counted, then not); plan to that configuration, straight
+// with wood in the pads' shell counted, then not), the gripper turned about each by up to 30
+// deg to leave the fewest map leaves and neighbours in its open fingers' way (FingerRoll: the
+// planner ignores them there); plan to that configuration, straight
 // approach (guarded when strategy.guard_force_n > 0: after a protective stop the arm backs out
 // along its motion and tries another approach, over 20 deg from those that touched, three in
 // all), close (strategy.grasp_close_s), pull back along the approach turning the wrist by
