@@ -1,7 +1,6 @@
 #include "planning/pick_geometry.h"
 
 #include <cmath>
-
 #include <stdexcept>
 
 namespace pomona {
@@ -38,13 +37,13 @@ PickPoses PickPosesFor(const Eigen::Vector3d& c, const Eigen::Vector3d& a, doubl
 double FingerRoll(const Eigen::Vector3d& c, const Eigen::Vector3d& a, double r,
                   const std::vector<Eigen::Vector3d>& obstacles, double margin) {
   constexpr double kFingerHalfWidth = 0.01;  // m, the proximal links are 2 cm wide
-  const Eigen::Isometry3d X = GraspToolPose(c - a * (r + kPalmToFruit), a);
+  const Eigen::Isometry3d X_TB = GraspToolPose(c - a * (r + kPalmToFruit), a).inverse();
   const double centre_z = r + kPalmToFruit;
   // Each point in the way of some finger: its azimuth about the axis (from the tool's x, where
   // finger 0 is; the others at 120 and 240 deg) and the angle a finger may be from it.
   std::vector<std::pair<double, double>> in_way;
   for (const Eigen::Vector3d& p : obstacles) {
-    const Eigen::Vector3d v = X.inverse() * p;
+    const Eigen::Vector3d v = X_TB * p;
     const double rho = std::hypot(v.x(), v.y());
     if (v.z() < 0.0 || v.z() > centre_z + 0.8 * r || rho < r - margin || rho > kFingerReach + margin) continue;
     in_way.emplace_back(std::atan2(v.y(), v.x()), std::asin(std::min(1.0, (kFingerHalfWidth + margin) / rho)));
