@@ -95,13 +95,11 @@ std::vector<Eigen::Vector3d> HarvestLoop::ObstaclesInBase(const Eigen::Vector3d&
 std::vector<int> HarvestLoop::WithoutRobot(const RgbdFrame& frame, const Vector6d& q, const std::vector<int>& pixels) const {
   const int w = frame.depth.width, h = frame.depth.height;
   std::vector<int> with_depth;
-  Points p_B;
   for (int i : pixels) {
-    const float z = frame.depth.data[i];
-    if (!(z > 0.0f)) continue;
-    with_depth.push_back(i);
-    p_B.push_back(X_BW_ * (frame.X_WC * frame.intrinsics.Backproject(i % w, i / w, z)));
+    if (frame.depth.data[i] > 0.0f) with_depth.push_back(i);
   }
+  Points p_B = BackProject(frame, with_depth);  // one point per pixel, in its order
+  for (Eigen::Vector3d& p : p_B) p = X_BW_ * p;
   const std::vector<bool> robot = world_.OnSeenRobot(q, p_B, kSelfMargin);
   std::vector<bool> own(frame.depth.data.size(), false);
   for (size_t k = 0; k < with_depth.size(); ++k) {

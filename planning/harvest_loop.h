@@ -21,8 +21,9 @@
 // the shell where the pads close and its stem column are allowed (PickPosesFor), and so is thin
 // wood (with map.line_points on; WorkspaceMap::Thin) within 0.25 m of the target: the twigs a
 // fruit hangs among, which the fingers brush aside. Each frame: the
-// detector's fruit; the obstacle points, cut to the arm's reach + 0.35 m and cleared of the
-// robot's own shapes at the capture's joint state, go into the OctoMap from the camera's origin;
+// detector's fruit; the obstacle pixels less the robot's own at the capture's joint state (by
+// its visual shapes, and 2 px round them: WithoutRobot), as points cut to the arm's reach +
+// 0.35 m, go into the OctoMap from the camera's origin;
 // the grasp estimator gets each fruit's points and the frame's obstacle points within 0.3 m of
 // it that lie in occupied leaves of the map (stray pixels, and whatever another view saw
 // through, left out: 10 episodes, classical, global: orientation RMSE 17.8 deg against 27.5
