@@ -125,27 +125,34 @@ GraspEstimate ClassicalGraspEstimator::Estimate(const GraspInput& in) {
   e.centre_W = best_c;
   e.radius = best_r;
 
-  // Points that cannot touch any candidate cylinder are left out: those behind the plane
-  // through the centre across the line of sight (every cylinder, tilted up to 45 deg, stays in
-  // front of it), which holds the flying pixels of the fruit's silhouette, and those within 1 cm
-  // of the fruit's surface (its glossy highlight and shaded rim are not fruit-coloured).
   const Eigen::Vector3d sight = (best_c - eye).normalized();
-  Points obstacles;
-  for (const Eigen::Vector3d& p : VoxelDownsample(in.obstacles_W, 0.01)) {
-    if ((p - best_c).dot(sight) < 0.0 && (p - best_c).norm() > best_r + 0.01) obstacles.push_back(p);
-  }
+  const Points obstacles = CylinderObstacles(VoxelDownsample(in.obstacles_W, 0.01), best_c, best_r, sight);
   const std::vector<Eigen::Vector3d> dirs = ApproachCandidates(sight);
-  std::vector<double> clearance(dirs.size(), 1e3);
-  for (size_t i = 0; i < dirs.size(); ++i) {
-    const Eigen::Vector3d q0 = best_c - dirs[i] * (best_r + kGripperNear);
-    const Eigen::Vector3d q1 = best_c - dirs[i] * kGripperFar;
-    for (const Eigen::Vector3d& p : obstacles) {
-      clearance[i] = std::min(clearance[i], SegmentPointDistance(q0, q1, p) - kGripperRadius);
-    }
-  }
+  std::vector<double> clearance(dirs.size());
+  for (size_t i = 0; i < dirs.size(); ++i) clearance[i] = CylinderClearance(obstacles, best_c, best_r, dirs[i]);
   e.approach_W = dirs[ChooseApproach(clearance)];
   DescribeView(*in.frame, e);
   return e;
+}
+
+Points CylinderObstacles(const Points& obstacles, const Eigen::Vector3d& centre, double radius,
+                         const Eigen::Vector3d& sight) {
+  Points out;
+  for (const Eigen::Vector3d& p : obstacles) {
+    if ((p - centre).dot(sight) < 0.0 && (p - centre).norm() > radius + 0.01) out.push_back(p);
+  }
+  return out;
+}
+
+double CylinderClearance(const Points& points, const Eigen::Vector3d& centre, double radius, const Eigen::Vector3d& d,
+                         double below) {
+  const Eigen::Vector3d q0 = centre - d * (radius + kGripperNear), q1 = centre - d * kGripperFar;
+  double c = 1e3;
+  for (const Eigen::Vector3d& p : points) {
+    c = std::min(c, SegmentPointDistance(q0, q1, p) - kGripperRadius);
+    if (c < below) break;
+  }
+  return c;
 }
 
 }  // namespace pomona

@@ -47,6 +47,18 @@ class ClassicalGraspEstimator : public GraspEstimator {
   GraspEstimate Estimate(const GraspInput& input) override;
 };
 
+// The obstacle points that can touch a gripper cylinder (common/grasp_geometry.h) to a fruit at
+// `centre` with `radius` seen along the unit `sight`: those in front of the plane through the
+// centre across the sight line (every cylinder, tilted up to 45 deg, stays in front of it; behind
+// it lie the flying pixels of the fruit's silhouette), and more than 1 cm from the fruit's surface
+// (its glossy highlight and shaded rim are not fruit-coloured).
+Points CylinderObstacles(const Points& obstacles, const Eigen::Vector3d& centre, double radius,
+                         const Eigen::Vector3d& sight);
+// The clearance (m) of the gripper cylinder along the unit approach d to that fruit from the
+// nearest of `points`; it may stop at any value under `below` once it is known to be under it.
+double CylinderClearance(const Points& points, const Eigen::Vector3d& centre, double radius, const Eigen::Vector3d& d,
+                         double below = -1e9);
+
 // Fills `euler`, `view_distance_m`, `camera` and `camera_W` of an estimate from its frame.
 void DescribeView(const RgbdFrame& frame, GraspEstimate& estimate);
 

@@ -50,3 +50,6 @@ target_link_libraries(pomona_bench_a3n PRIVATE pomona::perception benchmark::ben
 add_executable(pomona_label_resolution bench/label_resolution.cc)
 target_compile_definitions(pomona_label_resolution PRIVATE POMONA_SOURCE_DIR="${POMONA_SOURCE_DIR}")
 target_link_libraries(pomona_label_resolution PRIVATE pomona::sim)
+
+add_executable(pomona_grasp_observability bench/grasp_observability.cc)
+target_link_libraries(pomona_grasp_observability PRIVATE pomona::perception CLI11::CLI11)

@@ -73,6 +73,31 @@ TEST(ClassicalGraspEstimatorTest, ApproachesAwayFromABranchBesideTheLineOfSight)
   EXPECT_GT(dut.Estimate(s.input).approach_W.dot(sight), 0.9999);
 }
 
+TEST(CylinderClearanceTest, MeasuresFromTheSweptCylinderAndKeepsOnlyThePointsThatCanReachIt) {
+  const Vector3d c(0, 0.5, 0), sight(0, 1, 0);
+  const double r = 0.04;
+  const Points points = {
+      Vector3d(0.1, 0.3, 0),       // 10 cm off the axis, in front: kept
+      Vector3d(0, 0.6, 0),         // behind the plane through the centre: dropped
+      Vector3d(0.035, 0.47, 0.0),  // 6 mm from the fruit's surface (its rim): dropped
+      Vector3d(0, 0.43, 0.052),    // 5.2 cm off the axis, in front: kept
+  };
+  const Points kept = CylinderObstacles(points, c, r, sight);
+  ASSERT_EQ(kept.size(), 2u);
+  EXPECT_EQ(kept[0], points[0]);
+  EXPECT_EQ(kept[1], points[3]);
+  // Along the sight line: the first point is 10 cm from the axis, less the cylinder's radius.
+  EXPECT_NEAR(CylinderClearance({points[0]}, c, r, sight), 0.1 - kGripperRadius, 1e-12);
+  // A point on the axis beyond the cylinder's far end (0.3 m from the centre): 5 cm from its end.
+  EXPECT_NEAR(CylinderClearance({Vector3d(0, 0.15, 0)}, c, r, sight), 0.05 - kGripperRadius, 1e-12);
+  // A point between the fruit and the cylinder's near end (2 cm beyond the surface) is measured
+  // from that end, in the cylinder: negative.
+  EXPECT_NEAR(CylinderClearance({Vector3d(0, 0.45, 0)}, c, r, sight), 0.01 - kGripperRadius, 1e-12);
+  // The nearest point counts; none at all leaves it clear.
+  EXPECT_NEAR(CylinderClearance(kept, c, r, sight), 0.052 - kGripperRadius, 1e-12);
+  EXPECT_GT(CylinderClearance({}, c, r, sight), 1.0);
+}
+
 TEST(OracleGraspEstimatorTest, ReturnsTheTruthWithTheNoiseAsked) {
   RgbdFrame frame;
   frame.X_WC = LookAt(Vector3d::Zero(), Vector3d(0, 1, 0));
