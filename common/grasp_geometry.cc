@@ -85,4 +85,8 @@ std::array<double, 3> ApproachEuler(const Eigen::Vector3d& a) {
   return {clamp45(std::atan2(-a.y(), a.z())), clamp45(std::asin(std::clamp(a.x(), -1.0, 1.0))), 0.0};
 }
 
+double ApproachAngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)) * 180.0 / M_PI;
+}
+
 }  // namespace pomona

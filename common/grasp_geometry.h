@@ -49,4 +49,7 @@ Eigen::Vector3d RefinedApproach(const Eigen::Vector3d& sight, const ClearanceFn&
 // beta = asin(a_x), alpha = atan2(-a_y, a_z), gamma = 0, each clamped to [-pi/4, pi/4]. Rad.
 std::array<double, 3> ApproachEuler(const Eigen::Vector3d& a_C);
 
+// The angle (deg) between two approaches (any length): an estimate's orientation error.
+double ApproachAngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b);
+
 }  // namespace pomona

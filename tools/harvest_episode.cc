@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "common/grasp_geometry.h"
 #include "common/rng.h"
 #include "perception/perception.h"
 #include "planning/harvest_loop.h"
@@ -133,10 +134,6 @@ class Recorder {
   cv::VideoWriter video_;
   std::vector<Vector6d> path_;
 };
-
-double AngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)) * 180.0 / M_PI;
-}
 
 }  // namespace
 
@@ -357,7 +354,7 @@ EpisodeResult RunEpisode(const Scenario& s, int index, std::unique_ptr<Renderer>
       r.centre_error_cm = 100.0 * (e.centre_W - start[i]).norm();
       Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
       X_WC.translation() = e.camera_W;
-      r.orientation_error_deg = AngleDeg(e.approach_W, GroundTruthGrasp(orchard, start[i], f.radius, X_WC).approach_world);
+      r.orientation_error_deg = ApproachAngleDeg(e.approach_W, GroundTruthGrasp(orchard, start[i], f.radius, X_WC).approach_world);
     }
     const bool in_bin = robot.bin().contains(world.FruitPosition(i));
     r.in_bin = in_bin;

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <utility>
 
+#include "common/grasp_geometry.h"
 #include "perception/point_cloud.h"
 
 namespace pomona::a3n {
@@ -199,7 +200,7 @@ MethodMetrics Evaluate(const DatasetReader& data, const std::vector<int>& all_fr
         ++grasp_calls;
         if (!e.ok) return false;
         c_cm = (e.centre_W - centre_W).norm() * 100.0;
-        o_deg = std::acos(std::clamp(e.approach_W.normalized().dot(approach_W.normalized()), -1.0, 1.0)) * 180.0 / M_PI;
+        o_deg = ApproachAngleDeg(e.approach_W, approach_W);
         return true;
       };
       double c_cm = 0, o_deg = 0;

@@ -1,8 +1,9 @@
 // How much of the ground-truth approach (sim/labels.h) a camera can see: on a labelled dataset,
 // the label's rule (RefinedApproach, the same gripper cylinder and clearances) run on the depth
 // points of the wood and trellis the frame shows (the renderer's labels; the fruit's stems are
-// drawn as wood) instead of the orchard's true wood, at the true centre, set against the label. The part of the label this misses is wood the view does not show (behind
-// leaves, fruit or the fruit itself); an estimator that sees only the frame has no direct
+// drawn as wood) instead of the orchard's true wood, at the true centre, set against the label.
+// The part of the label this misses is wood the view does not show (behind leaves, fruit or the
+// fruit itself); an estimator that sees only the frame has no direct
 // evidence of it. Beside it, on the same fruit: the A3N grasp net's error, the rule run at the
 // net's centre, and the line of sight itself; each for all fruit and split by whether the label
 // is the line of sight.
@@ -11,7 +12,6 @@
 
 #include <CLI/CLI.hpp>
 
-#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -25,10 +25,6 @@
 using namespace pomona;
 
 namespace {
-
-double AngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)) * 180.0 / M_PI;
-}
 
 // The label's rule on points, by the classical estimator's clearance from them.
 Eigen::Vector3d RuleOnPoints(const Points& obstacles, const Eigen::Vector3d& centre, double radius,
@@ -61,7 +57,7 @@ struct Bin {
 
 int main(int argc, char** argv) {
   CLI::App app{"How much of the ground-truth approach the frame's visible obstacles determine"};
-  std::string data, grasp = "assets/models/a3n_grasp.pt";
+  std::string data, grasp = a3n::DefaultGraspModel();
   int max_frames = 300;
   app.add_option("--data", data, "labelled dataset (pomona dataset)")->required();
   app.add_option("--grasp", grasp, "A3N grasp weights, compared on the same fruit")->capture_default_str();
@@ -110,9 +106,9 @@ int main(int argc, char** argv) {
       mean /= static_cast<double>(fruit_W.size());
       const GraspEstimate g = net.Estimate(GraspInput{&f, &det, fruit_W, Neighbourhood(env_W, mean, 0.3)});
       if (!g.ok) continue;
-      const double e[4] = {AngleDeg(RuleOnPoints(near_wood, centre, radius, sight), truth), AngleDeg(g.approach_W, truth),
-                           AngleDeg(RuleOnPoints(near_wood, g.centre_W, g.radius, (g.centre_W - eye).normalized()), truth),
-                           AngleDeg(sight, truth)};
+      const double e[4] = {ApproachAngleDeg(RuleOnPoints(near_wood, centre, radius, sight), truth), ApproachAngleDeg(g.approach_W, truth),
+                           ApproachAngleDeg(RuleOnPoints(near_wood, g.centre_W, g.radius, (g.centre_W - eye).normalized()), truth),
+                           ApproachAngleDeg(sight, truth)};
       bin->all.Add(e);
       (e[3] > 2.0 ? bin->turned : bin->straight).Add(e);
     }
