@@ -19,17 +19,22 @@
 
 namespace pomona {
 
+constexpr double kFoliageVoxel = 0.01;  // m: the voxels of foliage points (where leaves are, not their shape)
+
 struct GraspInput {
   const RgbdFrame* frame = nullptr;
   const Detection* detection = nullptr;
   Points fruit_W;      // the detection's points, m, world
   Points obstacles_W;  // obstacle points within 0.3 m of the fruit, m, world
+  Points foliage_W;    // foliage points within 0.3 m of it (for estimators that use them)
 };
 
 class GraspEstimator {
  public:
   virtual ~GraspEstimator() = default;
   virtual GraspEstimate Estimate(const GraspInput& input) = 0;
+  // Whether it reads GraspInput::foliage_W (callers may leave it empty otherwise).
+  virtual bool UsesFoliage() const { return false; }
 };
 
 class OracleGraspEstimator : public GraspEstimator {

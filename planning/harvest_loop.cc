@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 
 #include "common/grasp_geometry.h"
 #include "perception/point_cloud.h"
@@ -120,11 +121,20 @@ void HarvestLoop::Observe(const RgbdFrame& frame, const Vector6d& q) {
   if (cb_.frame) cb_.frame(frame);
   const std::vector<Detection> fruit = detector_.Detect(frame);
   // Obstacles: 1 cm points within the map's reach, of the pixels that are not the robot's own.
-  const std::vector<int> pixels = WithoutRobot(frame, q, detector_.ObstaclePixels(frame, fruit, s_.map.ignore_foliage));
+  const std::vector<int> obstacles = detector_.ObstaclePixels(frame, fruit, s_.map.ignore_foliage);
+  const std::vector<int> pixels = WithoutRobot(frame, q, obstacles);
   auto points_of = [&](const std::vector<int>& px) {
     return Neighbourhood(VoxelDownsample(BackProject(frame, px), 0.01), shoulder_W_, s_.robot.reach_m + kMapMargin);
   };
   map_.Insert(points_of(pixels), frame.X_WC.translation());
+  // For an estimator that reads them: the foliage the map leaves out (not the robot's).
+  Points foliage;
+  if (estimator_.UsesFoliage() && s_.map.ignore_foliage) {
+    const std::vector<int> all = WithoutRobot(frame, q, detector_.ObstaclePixels(frame, fruit, false));
+    std::vector<int> leaves;  // both lists are in pixel order
+    std::set_difference(all.begin(), all.end(), obstacles.begin(), obstacles.end(), std::back_inserter(leaves));
+    foliage = VoxelDownsample(BackProject(frame, leaves), kFoliageVoxel);
+  }
 
   // The estimator's obstacle points: of the pixels whose depth their obstacle neighbours share
   // (not the flying pixels between an edge and what lies behind it), those in occupied leaves (stray
@@ -147,6 +157,7 @@ void HarvestLoop::Observe(const RgbdFrame& frame, const Vector6d& q) {
   }
   auto estimate = [&](size_t k) {
     inputs[k].obstacles_W = Neighbourhood(mapped, means[k], kNeighbourhood);
+    inputs[k].foliage_W = Neighbourhood(foliage, means[k], kNeighbourhood);
     return estimator_.Estimate(inputs[k]);
   };
   std::vector<Eigen::Vector3d> centres;

@@ -38,6 +38,7 @@ void AddTrainCommand(CLI::App& app, int& code) {
     a3n::GraspConfig grasp;
     int threads = 2;
     int max_frames = 0;
+    int foliage_points = 0;
     CLI::Option* batch_given = nullptr;
   };
   auto o = std::make_shared<Options>();
@@ -83,6 +84,11 @@ void AddTrainCommand(CLI::App& app, int& code) {
   sub->add_option("--neck-channels", o->rpn.neck_channels, "rpn: PANet / head width")->capture_default_str();
   sub->add_option("--points", o->grasp.fruit_points, "grasp: points per set (fruit and surroundings)")
       ->capture_default_str();
+  sub->add_option("--foliage-points", o->foliage_points,
+                                  "grasp: points of a third subnet on the leaves within 0.3 m (0 = the paper's two "
+                                  "subnets; with --init of a net without one, it is added, answering as that net "
+                                  "until trained)")
+      ->check(CLI::Range(0, 8192));
   sub->callback([o, &code] {
     a3n::TuneTorchForCpu(o->threads);
     const bool batch_given = o->batch_given->count() > 0;
@@ -111,7 +117,9 @@ void AddTrainCommand(CLI::App& app, int& code) {
                                   ": pass --resume to continue it, or remove it to start over");
     }
     o->grasp.env_points = o->grasp.fruit_points;
+    o->grasp.foliage_points = o->foliage_points;
     const bool resuming = o->train.resume && fs::exists(config_path);
+    torch::manual_seed(o->rpn_train.seed);  // before any net is made (a foliage subnet added to --init's too)
     std::optional<a3n::RpnNet> init_rpn;
     std::optional<a3n::GraspNet> init_grasp;
     if (!o->init.empty() && !resuming) {  // its architecture replaces the flags'
@@ -121,6 +129,9 @@ void AddTrainCommand(CLI::App& app, int& code) {
           o->rpn = (*init_rpn)->config();
         } else {
           init_grasp = a3n::LoadGrasp(o->init);
+          if (o->foliage_points > 0 && (*init_grasp)->config().foliage_points == 0) {
+            init_grasp = a3n::WithFoliage(*init_grasp, o->foliage_points);
+          }
           o->grasp = (*init_grasp)->config();
         }
       } catch (const std::runtime_error& e) {
@@ -136,7 +147,6 @@ void AddTrainCommand(CLI::App& app, int& code) {
       fs::create_directories(ckpt);
       std::ofstream(config_path) << (rpn ? o->rpn.ToJson() : o->grasp.ToJson()) << "\n";
     }
-    torch::manual_seed(o->rpn_train.seed);
     std::unique_ptr<a3n::TrainingTask> task;
     int64_t params = 0;
     if (rpn) {
@@ -151,11 +161,13 @@ void AddTrainCommand(CLI::App& app, int& code) {
     } else {
       a3n::GraspNet net = init_grasp ? *init_grasp : a3n::GraspNet(o->grasp);
       for (const auto& p : net->parameters()) params += p.numel();
-      std::printf("train grasp  two PointNets of %d points each, %.2f M parameters\n", o->grasp.fruit_points,
+      std::printf("train grasp  %s PointNets of %d points each, %.2f M parameters\n",
+                  o->grasp.foliage_points > 0 ? "three (fruit, surroundings, foliage)" : "two", o->grasp.fruit_points,
                   params / 1e6);
       auto extract = [&](const a3n::DatasetReader& d, const std::vector<int>& frames, const char* what) {
         ProgressBar bar(what, "frames");
-        auto samples = a3n::ExtractGraspSamples(d, frames, 30, [&](int i, int n) { bar.Update(i, n); });
+        auto samples = a3n::ExtractGraspSamples(d, frames, 30, [&](int i, int n) { bar.Update(i, n); },
+                                                o->grasp.foliage_points > 0);
         bar.Finish();
         return samples;
       };

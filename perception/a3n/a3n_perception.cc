@@ -169,13 +169,16 @@ A3nGraspEstimator::A3nGraspEstimator(const std::string& path) : impl_(std::make_
 }
 A3nGraspEstimator::~A3nGraspEstimator() = default;
 
+bool A3nGraspEstimator::UsesFoliage() const { return impl_->net->config().foliage_points > 0; }
+
 GraspEstimate A3nGraspEstimator::Estimate(const GraspInput& in) {
   GraspEstimate e;
   const Eigen::Isometry3d X_CW = in.frame->X_WC.inverse();
-  std::vector<Eigen::Vector3d> fruit_C, env_C;
+  std::vector<Eigen::Vector3d> fruit_C, env_C, foliage_C;
   for (const auto& p : in.fruit_W) fruit_C.push_back(X_CW * p);
   for (const auto& p : in.obstacles_W) env_C.push_back(X_CW * p);
-  const GraspPoints g = PrepareGraspPoints(fruit_C, env_C, impl_->net->config());
+  for (const auto& p : in.foliage_W) foliage_C.push_back(X_CW * p);
+  const GraspPoints g = PrepareGraspPoints(fruit_C, env_C, impl_->net->config(), nullptr, foliage_C);
   if (!g.fruit.defined()) return e;
   // One fruit is many tiny operations: on one libtorch thread it runs 4 - 6x faster than on two
   // (3.4 against 16 - 21 ms). The thread count is per OS thread, so the net runs on a thread of
@@ -184,7 +187,8 @@ GraspEstimate A3nGraspEstimator::Estimate(const GraspInput& in) {
   std::thread worker([&] {
     torch::set_num_threads(1);
     torch::NoGradGuard guard;
-    out = impl_->net->forward(g.fruit.unsqueeze(0), g.env.unsqueeze(0));
+    out = impl_->net->forward(g.fruit.unsqueeze(0), g.env.unsqueeze(0),
+                              g.foliage.defined() ? g.foliage.unsqueeze(0) : torch::Tensor());
   });
   worker.join();
   const torch::Tensor centre = out.centre_cm[0].contiguous(), euler = out.euler[0].contiguous();

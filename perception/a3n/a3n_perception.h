@@ -47,6 +47,7 @@ class A3nGraspEstimator : public GraspEstimator {
   explicit A3nGraspEstimator(const std::string& model_path);
   ~A3nGraspEstimator() override;
   GraspEstimate Estimate(const GraspInput& input) override;
+  bool UsesFoliage() const override;  // a net with a foliage subnet
 
  private:
   struct Impl;

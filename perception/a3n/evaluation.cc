@@ -62,6 +62,7 @@ LabelledPixels SplitPixels(const RgbdFrame& f) {
     const std::uint16_t id = f.instances.data[static_cast<size_t>(p)];
     if (id >= 1 && id <= instance::kMaxFruit) out.fruit[id].push_back(p);
     else if (IsGraspObstacle(f, p)) out.obstacles.push_back(p);
+    else if (id == instance::kLeaf && f.depth.data[static_cast<size_t>(p)] > 0) out.foliage.push_back(p);
   }
   return out;
 }
@@ -173,7 +174,7 @@ MethodMetrics Evaluate(const DatasetReader& data, const std::vector<int>& all_fr
     }
 
     // Grasp estimation on the true masks.
-    Points env_W;
+    Points env_W, foliage_W;
     bool env_ready = false;
     for (const FruitLabel& fl : label.fruits) {
       const size_t k = fruit_index++;
@@ -182,7 +183,11 @@ MethodMetrics Evaluate(const DatasetReader& data, const std::vector<int>& all_fr
       const std::vector<int>& px = pixels.fruit[fl.id];
       const Points fruit_W = BackProject(f, px);
       if (fruit_W.size() < 30) continue;
-      if (!env_ready) env_W = BackProject(f, pixels.obstacles), env_ready = true;
+      if (!env_ready) {
+        env_W = BackProject(f, pixels.obstacles);
+        foliage_W = VoxelDownsample(BackProject(f, pixels.foliage), kFoliageVoxel);
+        env_ready = true;
+      }
       Eigen::Vector3d c = Eigen::Vector3d::Zero();
       for (const auto& p : fruit_W) c += p;
       c /= static_cast<double>(fruit_W.size());
@@ -193,7 +198,7 @@ MethodMetrics Evaluate(const DatasetReader& data, const std::vector<int>& all_fr
       const Eigen::Vector3d centre_W = f.X_WC * fl.centre_C;
       const Eigen::Vector3d approach_W = f.X_WC.linear() * fl.approach_C;
       auto error = [&](const Points& pts, double& c_cm, double& o_deg) {
-        GraspInput in{&f, &det, pts, Neighbourhood(env_W, c, 0.3)};
+        GraspInput in{&f, &det, pts, Neighbourhood(env_W, c, 0.3), Neighbourhood(foliage_W, c, 0.3)};
         const auto t1 = Clock::now();
         const GraspEstimate e = estimator.Estimate(in);
         grasp_ms += std::chrono::duration<double, std::milli>(Clock::now() - t1).count();

@@ -7,7 +7,8 @@
 //     mask box with IoU above 0.5 (each fruit matched once, best score first); precision, recall,
 //     F1; mask IoU is the mean over true positives of the pixel-set IoU with the true mask.
 //   grasp: per labelled fruit, the estimator gets the fruit's true-mask depth points and the
-//     obstacle depth points within 0.3 m (IsGraspObstacle; so detection errors do not enter); centre error is
+//     obstacle depth points within 0.3 m (IsGraspObstacle; so detection errors do not enter), and the
+//     leaves' within 0.3 m (for an estimator that uses them); centre error is
 //     the distance to the true centre, orientation error the angle between the estimated and the
 //     true approach; RMSEs in distance bins 0.25 - 0.55 m ("0.4 m") and 0.65 - 0.95 m ("0.8 m").
 //   robustness: the same as is ("none"), with 10 / 20 / 40 % of the fruit points removed, and
@@ -34,10 +35,10 @@ namespace pomona::a3n {
 bool IsGraspObstacle(const RgbdFrame& frame, int pixel);
 
 // A labelled frame's depth pixels by role: each fruit instance's pixels (by id) and the grasp
-// obstacles' (IsGraspObstacle), as pixel indices y * width + x.
+// obstacles' (IsGraspObstacle) and the leaves' with depth, as pixel indices y * width + x.
 struct LabelledPixels {
   std::map<int, std::vector<int>> fruit;
-  std::vector<int> obstacles;
+  std::vector<int> obstacles, foliage;
 };
 LabelledPixels SplitPixels(const RgbdFrame& frame);
 

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "perception/a3n/model_file.h"
+#include "perception/grasp_estimator.h"
 #include "perception/point_cloud.h"
 
 namespace pomona::a3n {
@@ -18,7 +19,8 @@ std::string GraspConfig::ToJson() const {
   return nlohmann::json{{"kind", "a3n_grasp"},
                         {"fruit_points", fruit_points},
                         {"env_points", env_points},
-                        {"features", features}}
+                        {"features", features},
+                        {"foliage_points", foliage_points}}
       .dump();
 }
 
@@ -30,6 +32,7 @@ GraspConfig GraspConfig::FromJson(const std::string& text) {
     c.fruit_points = j.at("fruit_points").get<int>();
     c.env_points = j.at("env_points").get<int>();
     c.features = j.at("features").get<int>();
+    c.foliage_points = j.value("foliage_points", 0);  // absent in files written before it
   } catch (const nlohmann::json::exception& e) {
     throw std::invalid_argument(std::string("grasp config: ") + e.what());
   }
@@ -41,6 +44,9 @@ void GraspConfig::Validate() const {
   if (fruit_points < 16 || fruit_points > 8192 || env_points < 16 || env_points > 8192 || features < 16 ||
       features > 4096) {
     throw std::invalid_argument("grasp config: point counts must lie in [16, 8192] and features in [16, 4096]");
+  }
+  if (foliage_points != 0 && (foliage_points < 16 || foliage_points > 8192)) {
+    throw std::invalid_argument("grasp config: foliage_points must be 0 (no foliage subnet) or in [16, 8192]");
   }
 }
 
@@ -103,21 +109,50 @@ GraspNetImpl::GraspNetImpl(const GraspConfig& config) : config_(config) {
   config_.Validate();
   fruit_net_ = register_module("fruit_net", PointNet(config_.features));
   env_net_ = register_module("env_net", PointNet(config_.features));
-  head_ = nn::Sequential(nn::Linear(2 * config_.features, 256), nn::BatchNorm1d(256), nn::Functional(torch::relu),
+  const int subnets = config_.foliage_points > 0 ? 3 : 2;
+  if (subnets == 3) foliage_net_ = register_module("foliage_net", PointNet(config_.features));
+  head_ = nn::Sequential(nn::Linear(subnets * config_.features, 256), nn::BatchNorm1d(256), nn::Functional(torch::relu),
                          nn::Linear(256, 128), nn::BatchNorm1d(128), nn::Functional(torch::relu),
                          nn::Linear(128, 6));
   register_module("head", head_);
 }
 
-GraspOutput GraspNetImpl::forward(Tensor fruit, Tensor env) {
+GraspOutput GraspNetImpl::forward(Tensor fruit, Tensor env, Tensor foliage) {
   GraspOutput out;
-  Tensor tf, te;
-  const Tensor f = torch::cat({fruit_net_->forward(fruit, &tf), env_net_->forward(env, &te)}, 1);
-  const Tensor y = head_->forward(f);
+  Tensor tf, te, tl;
+  std::vector<Tensor> features = {fruit_net_->forward(fruit, &tf), env_net_->forward(env, &te)};
+  std::vector<Tensor> transforms = {tf, te};
+  if (foliage_net_) {
+    if (!foliage.defined()) throw std::invalid_argument("grasp net: this net needs the foliage points");
+    features.push_back(foliage_net_->forward(foliage, &tl));
+    transforms.push_back(tl);
+  }
+  const Tensor y = head_->forward(torch::cat(features, 1));
   out.centre_cm = y.narrow(1, 0, 3);
   out.euler = torch::tanh(y.narrow(1, 3, 3)) * (M_PI / 4.0);
-  out.feature_transforms = torch::stack({tf, te});
+  out.feature_transforms = torch::stack(transforms);
   return out;
+}
+
+GraspNet WithFoliage(GraspNet base, int foliage_points) {
+  GraspConfig c = base->config();
+  if (c.foliage_points > 0) throw std::invalid_argument("grasp net: it has a foliage subnet already");
+  c.foliage_points = foliage_points;
+  GraspNet net(c);
+  torch::NoGradGuard guard;
+  const auto from = base->named_parameters(), from_buffers = base->named_buffers();
+  for (auto& p : net->named_parameters()) {
+    if (p.key() == "head.0.weight") {  // [256, 3m]: base's [256, 2m] first, the foliage's zero
+      p.value().zero_();
+      p.value().narrow(1, 0, 2 * c.features).copy_(from[p.key()]);
+    } else if (from.contains(p.key())) {
+      p.value().copy_(from[p.key()]);
+    }
+  }
+  for (auto& b : net->named_buffers()) {
+    if (from_buffers.contains(b.key())) b.value().copy_(from_buffers[b.key()]);
+  }
+  return net;
 }
 
 namespace {
@@ -148,7 +183,7 @@ Points FruitVoxels(const Points& fruit_C) {
 }
 
 GraspPoints PrepareGraspPoints(const std::vector<Eigen::Vector3d>& fruit_C, const std::vector<Eigen::Vector3d>& env_C,
-                               const GraspConfig& config, Rng* rng) {
+                               const GraspConfig& config, Rng* rng, const std::vector<Eigen::Vector3d>& foliage_C) {
   GraspPoints g;
   const Points fruit = FruitVoxels(fruit_C);
   if (fruit.size() < kMinFruitVoxels) return g;
@@ -158,6 +193,9 @@ GraspPoints PrepareGraspPoints(const std::vector<Eigen::Vector3d>& fruit_C, cons
   g.R_VC = ViewRotation(g.centroid_C);
   g.fruit = Sample(fruit, g.centroid_C, g.R_VC, config.fruit_points, rng);
   g.env = Sample(VoxelDownsample(env_C, 0.005), g.centroid_C, g.R_VC, config.env_points, rng);
+  if (config.foliage_points > 0) {
+    g.foliage = Sample(VoxelDownsample(foliage_C, kFoliageVoxel), g.centroid_C, g.R_VC, config.foliage_points, rng);
+  }
   return g;
 }
 

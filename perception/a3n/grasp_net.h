@@ -6,6 +6,9 @@
 // 256-vectors are concatenated (512) -> three fully connected layers -> the fruit centre's offset
 // from the fruit points' centroid (x, y, z, in cm, camera axes) and the grasp orientation as the
 // Euler angles (alpha, beta, gamma) limited to [-pi/4, pi/4] by a scaled tanh.
+// With foliage_points > 0 a third PointNet of the same shape takes the foliage points within
+// 0.3 m (the leaves, which the paper's second subnet does not get here: where they are is where
+// wood the camera cannot see may hide), and the head takes the three vectors (768).
 //
 // Inputs are in the view frame V of the fruit: origin at the fruit points' centroid, z along the
 // line of sight to it, x perpendicular to z and the camera's y (so V is the camera frame for a
@@ -29,6 +32,7 @@ struct GraspConfig {
   int fruit_points = 256;
   int env_points = 256;
   int features = 256;  // m
+  int foliage_points = 0;  // 0: the paper's two subnets; else the foliage subnet's point count
 
   std::string ToJson() const;
   static GraspConfig FromJson(const std::string& text);  // throws std::invalid_argument
@@ -38,7 +42,7 @@ struct GraspConfig {
 struct GraspOutput {
   torch::Tensor centre_cm;  // [B, 3] offset of the centre from the fruit centroid, cm, view frame
   torch::Tensor euler;      // [B, 3] rad, in [-pi/4, pi/4], of the approach in the view frame
-  torch::Tensor feature_transforms;  // [2, B, 64, 64], for the orthogonality regulariser
+  torch::Tensor feature_transforms;  // [S, B, 64, 64] (S subnets), for the orthogonality regulariser
 };
 
 class PointNetImpl : public torch::nn::Module {
@@ -56,19 +60,25 @@ TORCH_MODULE(PointNet);
 class GraspNetImpl : public torch::nn::Module {
  public:
   explicit GraspNetImpl(const GraspConfig& config);
-  GraspOutput forward(torch::Tensor fruit, torch::Tensor env);  // [B, 3, Nf], [B, 3, Ne]
+  // [B, 3, Nf], [B, 3, Ne], and [B, 3, Nl] when config().foliage_points > 0 (else unused).
+  GraspOutput forward(torch::Tensor fruit, torch::Tensor env, torch::Tensor foliage = {});
   const GraspConfig& config() const { return config_; }
 
  private:
   GraspConfig config_;
-  PointNet fruit_net_{nullptr}, env_net_{nullptr};
+  PointNet fruit_net_{nullptr}, env_net_{nullptr}, foliage_net_{nullptr};
   torch::nn::Sequential head_{nullptr};
 };
 TORCH_MODULE(GraspNet);
 
+// A net with a foliage subnet of `foliage_points` grown from `base` (which has none): every
+// weight of base copied, the new subnet's random, and the head's inputs from it zero, so that
+// it answers as base does until trained.
+GraspNet WithFoliage(GraspNet base, int foliage_points);
+
 // One fruit, ready for the network: both point sets in its view frame, decimetres, [3, N].
 struct GraspPoints {
-  torch::Tensor fruit, env;
+  torch::Tensor fruit, env, foliage;  // foliage: only for a net with a foliage subnet
   Eigen::Vector3d centroid_C = Eigen::Vector3d::Zero();  // m
   Eigen::Matrix3d R_VC = Eigen::Matrix3d::Identity();    // camera axes -> view axes
 };
@@ -87,11 +97,12 @@ std::vector<Eigen::Vector3d> FruitVoxels(const std::vector<Eigen::Vector3d>& fru
 
 // Camera-frame points (m) -> network input. With `rng`, the resampling is random (training);
 // without, evenly strided (deterministic). Returns an undefined `fruit` when fewer than
-// kMinFruitVoxels are left of the fruit points (FruitVoxels). With no environment points at
-// all, the env set is the centroid repeated.
+// kMinFruitVoxels are left of the fruit points (FruitVoxels). With no environment (or foliage)
+// points at all, that set is the centroid repeated. Foliage: kFoliageVoxel voxels, for a config
+// with foliage_points > 0.
 GraspPoints PrepareGraspPoints(const std::vector<Eigen::Vector3d>& fruit_C,
                                const std::vector<Eigen::Vector3d>& env_C, const GraspConfig& config,
-                               Rng* rng = nullptr);
+                               Rng* rng = nullptr, const std::vector<Eigen::Vector3d>& foliage_C = {});
 
 // Smooth-L1 losses: centre (cm) weight 1.0, orientation (rad) weight 2.0, plus 1e-3 of the
 // feature transforms' distance from orthogonal.

@@ -10,7 +10,7 @@
 namespace pomona::a3n {
 
 std::vector<GraspSample> ExtractGraspSamples(const DatasetReader& data, const std::vector<int>& frames, int min_points,
-                                             const std::function<void(int, int)>& progress) {
+                                             const std::function<void(int, int)>& progress, bool with_foliage) {
   std::vector<GraspSample> out;
   int done = 0;
   for (int index : frames) {
@@ -20,6 +20,11 @@ std::vector<GraspSample> ExtractGraspSamples(const DatasetReader& data, const st
     LabelledPixels pixels = SplitPixels(f);
     Points env_C = BackProject(f, pixels.obstacles);
     for (auto& p : env_C) p = X_CW * p;
+    Points foliage_C;
+    if (with_foliage) {
+      foliage_C = VoxelDownsample(BackProject(f, pixels.foliage), kFoliageVoxel);
+      for (auto& p : foliage_C) p = X_CW * p;
+    }
     for (const FruitLabel& fl : label.fruits) {
       Points fruit = BackProject(f, pixels.fruit[fl.id]);
       if (static_cast<int>(fruit.size()) < min_points) continue;
@@ -33,6 +38,7 @@ std::vector<GraspSample> ExtractGraspSamples(const DatasetReader& data, const st
       for (const auto& p : s.fruit_C) c += p;
       c /= static_cast<double>(s.fruit_C.size());
       s.env_C = VoxelDownsample(Neighbourhood(env_C, c, 0.3), 0.005);
+      s.foliage_C = Neighbourhood(foliage_C, c, 0.3);
       s.centre_C = fl.centre_C;
       s.approach_C = fl.approach_C;
       out.push_back(std::move(s));
@@ -92,7 +98,7 @@ class GraspTask : public TrainingTask {
   }
 
   GraspLosses Losses(const std::vector<const GraspSample*>& batch, Rng* rng) {
-    std::vector<torch::Tensor> fruit, env, centre, euler;
+    std::vector<torch::Tensor> fruit, env, foliage, centre, euler;
     for (const GraspSample* s : batch) {
       std::vector<Eigen::Vector3d> f = s->fruit_C;
       if (rng) {
@@ -106,17 +112,19 @@ class GraspTask : public TrainingTask {
         f = WithScatteredPoints(Degrade(f, missing, 0.0, *rng),
                                 static_cast<int>(std::lround(outliers * s->raw_points)), *rng);
       }
-      GraspPoints g = PrepareGraspPoints(f, s->env_C, net_->config(), rng);
-      if (!g.fruit.defined()) g = PrepareGraspPoints(s->fruit_C, s->env_C, net_->config(), rng);  // too few left
+      GraspPoints g = PrepareGraspPoints(f, s->env_C, net_->config(), rng, s->foliage_C);
+      if (!g.fruit.defined()) g = PrepareGraspPoints(s->fruit_C, s->env_C, net_->config(), rng, s->foliage_C);  // too few left
       fruit.push_back(g.fruit);
       env.push_back(g.env);
+      if (g.foliage.defined()) foliage.push_back(g.foliage);
       // Targets in the view frame: the centre's offset (cm) and the approach's angles.
       const Eigen::Vector3d d = g.R_VC * (s->centre_C - g.centroid_C) * 100.0;
       const std::array<double, 3> e = ApproachEuler(g.R_VC * s->approach_C);
       centre.push_back(torch::tensor({static_cast<float>(d.x()), static_cast<float>(d.y()), static_cast<float>(d.z())}));
       euler.push_back(torch::tensor({static_cast<float>(e[0]), static_cast<float>(e[1]), static_cast<float>(e[2])}));
     }
-    const GraspOutput out = net_->forward(torch::stack(fruit), torch::stack(env));
+    const GraspOutput out =
+        net_->forward(torch::stack(fruit), torch::stack(env), foliage.empty() ? torch::Tensor() : torch::stack(foliage));
     return ComputeGraspLosses(out, torch::stack(centre), torch::stack(euler));
   }
 

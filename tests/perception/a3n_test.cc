@@ -335,6 +335,85 @@ TEST(A3nGraspTest, AFewStepsOfTheGraspNetLowerItsLoss) {
   EXPECT_LT(last, 0.5 * first) << "first " << first << " last " << last;
 }
 
+// A foliage subnet grown onto a net answers as that net did (its head inputs start at zero);
+// trained where only the leaves tell the answer (the fruit and wood the same in every sample,
+// the approach turned 0.3 rad away from the side the leaves are on), it learns what the paper's
+// two subnets cannot.
+TEST(A3nGraspTest, AFoliageSubnetStartsAsTheNetItGrewFromAndLearnsFromTheLeaves) {
+  GraspConfig gc;
+  gc.fruit_points = gc.env_points = 64;
+  EXPECT_EQ(GraspConfig::FromJson(gc.ToJson()).foliage_points, 0);
+  GraspConfig with = gc;
+  with.foliage_points = 48;
+  EXPECT_EQ(GraspConfig::FromJson(with.ToJson()).foliage_points, 48);
+  EXPECT_EQ(GraspConfig::FromJson(R"({"kind": "a3n_grasp", "fruit_points": 64, "env_points": 64, "features": 256})")
+                .foliage_points,
+            0);  // files written before the key
+  with.foliage_points = 8;
+  EXPECT_THROW(with.Validate(), std::invalid_argument);
+
+  torch::manual_seed(5);
+  GraspNet base(gc);
+  Rng rng(12);
+  // One fruit for all: its visible cap 0.6 m ahead; leaves 10 cm to one side of it.
+  std::vector<Eigen::Vector3d> pts;
+  for (int k = 0; k < 300; ++k) {
+    Eigen::Vector3d d(rng.Normal(), rng.Normal(), rng.Normal());
+    d.normalize();
+    pts.push_back(Eigen::Vector3d(0, 0, 0.6) + 0.04 * (d.z() > 0 ? Eigen::Vector3d(d.x(), d.y(), -d.z()) : d));
+  }
+  std::vector<torch::Tensor> fruit, env, leaves, centre, euler;
+  for (int i = 0; i < 32; ++i) {
+    const double side = i % 2 ? 1.0 : -1.0;
+    std::vector<Eigen::Vector3d> foliage;
+    for (int k = 0; k < 80; ++k) {
+      foliage.emplace_back(side * 0.1 + rng.Uniform(-0.03, 0.03), rng.Uniform(-0.05, 0.05), 0.58 + rng.Uniform(-0.03, 0.03));
+    }
+    GraspConfig c3 = gc;
+    c3.foliage_points = 48;
+    const GraspPoints p = PrepareGraspPoints(pts, {}, c3, nullptr, foliage);
+    ASSERT_EQ(p.foliage.sizes(), (std::vector<int64_t>{3, 48}));
+    EXPECT_FALSE(PrepareGraspPoints(pts, {}, gc, nullptr, foliage).foliage.defined());
+    fruit.push_back(p.fruit);
+    env.push_back(p.env);
+    leaves.push_back(p.foliage);
+    centre.push_back(torch::zeros({3}));
+    euler.push_back(torch::tensor({0.f, static_cast<float>(-0.3 * side), 0.f}));
+  }
+  const torch::Tensor F = torch::stack(fruit), E = torch::stack(env), L = torch::stack(leaves),
+                      C = torch::stack(centre), A = torch::stack(euler);
+  GraspNet grown = WithFoliage(base, 48);
+  EXPECT_EQ(grown->config().foliage_points, 48);
+  EXPECT_THROW(WithFoliage(grown, 48), std::invalid_argument);
+  {
+    base->eval();
+    grown->eval();
+    torch::NoGradGuard guard;
+    const GraspOutput a = base->forward(F, E), b = grown->forward(F, E, L);
+    EXPECT_TRUE(torch::allclose(a.euler, b.euler, 1e-5, 1e-6));
+    EXPECT_TRUE(torch::allclose(a.centre_cm, b.centre_cm, 1e-5, 1e-5));
+    EXPECT_EQ(b.feature_transforms.size(0), 3);
+    EXPECT_THROW(grown->forward(F, E), std::invalid_argument);
+  }
+  auto train = [&](GraspNet& net, bool with_leaves) {
+    net->train();
+    torch::optim::Adam optim(net->parameters(), torch::optim::AdamOptions(1e-3));
+    double last = 0;
+    for (int i = 0; i < 40; ++i) {
+      const GraspLosses l = ComputeGraspLosses(net->forward(F, E, with_leaves ? L : torch::Tensor()), C, A);
+      optim.zero_grad();
+      l.total.backward();
+      optim.step();
+      last = l.orientation.item<double>();
+    }
+    return last;
+  };
+  const double two = train(base, false), three = train(grown, true);
+  // Two subnets can only answer the mean: smooth-L1 of 0.3 rad on one of three angles, 0.015.
+  EXPECT_GT(two, 0.012);
+  EXPECT_LT(three, 0.2 * two) << "two subnets " << two << ", with the foliage subnet " << three;
+}
+
 // A toy task: y = 2x + 1 by one linear unit, batches a function of (epoch, step).
 class LineTask : public TrainingTask {
  public:

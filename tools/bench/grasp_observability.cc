@@ -75,6 +75,7 @@ int main(int argc, char** argv) {
     const a3n::LabelledPixels pixels = a3n::SplitPixels(f);
     // The net's obstacles are eval's (IsGraspObstacle); the rule's what the label counts.
     const Points env_W = BackProject(f, pixels.obstacles);
+    const Points foliage_W = VoxelDownsample(BackProject(f, pixels.foliage), kFoliageVoxel);
     std::vector<int> wood;
     for (int i : pixels.obstacles) {
       if (f.instances.data[static_cast<size_t>(i)] != instance::kGround) wood.push_back(i);
@@ -96,7 +97,7 @@ int main(int argc, char** argv) {
       radius /= static_cast<double>(fruit_W.size());
       const Points near_wood = Neighbourhood(wood_W, centre, 0.45);
       const Eigen::Vector3d sight = (centre - eye).normalized();
-      // The net's input as `pomona eval` gives it: the obstacles within 0.3 m of the points' mean.
+      // The net's input as `pomona eval` gives it: the obstacles (and leaves) within 0.3 m of the points' mean.
       Detection det;
       det.label = fl.id;
       det.pixels = px;
@@ -104,7 +105,8 @@ int main(int argc, char** argv) {
       Eigen::Vector3d mean = Eigen::Vector3d::Zero();
       for (const auto& p : fruit_W) mean += p;
       mean /= static_cast<double>(fruit_W.size());
-      const GraspEstimate g = net.Estimate(GraspInput{&f, &det, fruit_W, Neighbourhood(env_W, mean, 0.3)});
+      const GraspEstimate g = net.Estimate(
+          GraspInput{&f, &det, fruit_W, Neighbourhood(env_W, mean, 0.3), Neighbourhood(foliage_W, mean, 0.3)});
       if (!g.ok) continue;
       const double e[4] = {ApproachAngleDeg(RuleOnPoints(near_wood, centre, radius, sight), truth), ApproachAngleDeg(g.approach_W, truth),
                            ApproachAngleDeg(RuleOnPoints(near_wood, g.centre_W, g.radius, (g.centre_W - eye).normalized()), truth),
