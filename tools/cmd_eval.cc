@@ -21,6 +21,7 @@ void AddEvalCommand(CLI::App& app, int& code) {
     a3n::EvalOptions eval;
     double score_threshold = PerceptionConfig{}.a3n_score_threshold;
     int refine_px = PerceptionConfig{}.a3n_refine_px;
+    int min_pixels = PerceptionConfig{}.min_pixels;
     int threads = 2;
   };
   auto o = std::make_shared<Options>();
@@ -47,6 +48,9 @@ void AddEvalCommand(CLI::App& app, int& code) {
   sub->add_option("--refine-px", o->refine_px, "a3n: radius of the guided filter fitting masks to colour edges (0 = off)")
       ->check(CLI::Range(0, 64))
       ->capture_default_str();
+  sub->add_option("--min-pixels", o->min_pixels, "a3n: fewest mask pixels a detection needs")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
   sub->add_option("--threads", o->threads, "libtorch threads")->check(CLI::Range(1, 256))->capture_default_str();
   sub->callback([o, &code] {
     a3n::TuneTorchForCpu(o->threads);
@@ -56,7 +60,7 @@ void AddEvalCommand(CLI::App& app, int& code) {
       try {
         if (m == "a3n") {
           methods[m] = {std::make_unique<a3n::A3nDetector>(o->rpn.empty() ? a3n::DefaultRpnModel() : o->rpn,
-                                                           o->score_threshold, PerceptionConfig{}.min_pixels, o->refine_px),
+                                                           o->score_threshold, o->min_pixels, o->refine_px),
                         std::make_unique<a3n::A3nGraspEstimator>(o->grasp.empty() ? a3n::DefaultGraspModel() : o->grasp)};
         } else if (m == "classical") {
           methods[m] = {std::make_unique<ClassicalDetector>(40), std::make_unique<ClassicalGraspEstimator>()};

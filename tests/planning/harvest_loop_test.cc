@@ -506,6 +506,62 @@ TEST_F(HarvestLoopTest, TheEstimatorGetsNoObstaclePointsOnTheFramesFruitNorFlyin
   EXPECT_GT(estimator.wall_points, 20);   // the wall stays, in every input
 }
 
+// ViewDetector's obstacles, of which the top ten rows are foliage (left out when foliage is
+// ignored, as the map does by default).
+class FoliageDetector : public ViewDetector {
+ public:
+  static constexpr int kFoliageRows = 10;
+  std::vector<int> ObstaclePixels(const RgbdFrame& frame, const std::vector<Detection>& fruit,
+                                  bool ignore_foliage) const override {
+    std::vector<int> out = ViewDetector::ObstaclePixels(frame, fruit, false);
+    if (ignore_foliage) out.erase(std::remove_if(out.begin(), out.end(), [](int i) { return i / 40 < kFoliageRows; }), out.end());
+    return out;
+  }
+};
+
+// Records, of the base frame's estimates, the fewest foliage points and those that do not
+// project into the foliage rows, and the obstacle points that do.
+class FoliageEstimator : public FakeEstimator {
+ public:
+  explicit FoliageEstimator(bool uses) : uses_(uses) {}
+  bool UsesFoliage() const override { return uses_; }
+  GraspEstimate Estimate(const GraspInput& in) override {
+    if (in.frame->camera == "base") {
+      auto row = [&](const Vector3d& p_W) { return in.frame->intrinsics.Project(in.frame->X_WC.inverse() * p_W).y(); };
+      fewest = std::min(fewest, static_cast<int>(in.foliage_W.size()));
+      most = std::max(most, static_cast<int>(in.foliage_W.size()));
+      for (const Vector3d& p : in.foliage_W) stray_foliage += row(p) > FoliageDetector::kFoliageRows + 0.5;
+      for (const Vector3d& p : in.obstacles_W) leaves_as_obstacles += row(p) < FoliageDetector::kFoliageRows - 0.5;
+    }
+    return FakeEstimator::Estimate(in);
+  }
+  int fewest = 1 << 30, most = 0, stray_foliage = 0, leaves_as_obstacles = 0;
+
+ private:
+  bool uses_;
+};
+
+// An estimator that reads foliage gets the leaves' points within 0.3 m of each fruit, apart from
+// its obstacle points; one that does not gets none.
+TEST_F(HarvestLoopTest, AnEstimatorThatReadsFoliageGetsTheLeavesApartFromTheObstacles) {
+  s_.map.min_points = 1;
+  for (const bool uses : {true, false}) {
+    ViewRobot robot(ik_, HomeConfiguration(ik_), 0, false);
+    FoliageDetector detector;
+    FoliageEstimator estimator(uses);
+    HarvestLoop loop(robot, detector, estimator, model_, ik_, s_, setup_);
+    loop.Run({});
+    ASSERT_EQ(loop.seen().size(), 2u);
+    if (uses) {
+      EXPECT_GT(estimator.fewest, 20);  // of the 400 foliage pixels, those within 0.3 m
+    } else {
+      EXPECT_EQ(estimator.most, 0);
+    }
+    EXPECT_EQ(estimator.stray_foliage, 0);
+    EXPECT_EQ(estimator.leaves_as_obstacles, 0);
+  }
+}
+
 // The base camera looks at the arm itself, 0.4 m from its forearm's elbow housing (outside the
 // collision cylinder, inside the visual mesh): the housing's pixel, and a wall 0.3 m behind it
 // everywhere else.
