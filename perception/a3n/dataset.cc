@@ -84,6 +84,7 @@ DatasetReader::DatasetReader(const std::string& dir) : dir_(dir) {
         fl.distance_m = a.at("distance_m").get<double>();
         fl.occlusion = a.at("occlusion").get<double>();
         fl.visible_pixels = a.at("visible_pixels").get<int>();
+        fl.grasp_clearance_m = a.value("grasp_clearance_m", -1.0);
         f.fruits.push_back(fl);
       }
     } catch (const json::exception& e) {

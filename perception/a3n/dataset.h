@@ -21,6 +21,7 @@ struct FruitLabel {
   double distance_m = 0.0;
   double occlusion = 0.0;  // as labelled: the visible fraction of the unoccluded fruit
   int visible_pixels = 0;
+  double grasp_clearance_m = -1.0;  // the labelled approach's clearance (-1: not recorded)
 };
 
 struct FrameLabel {

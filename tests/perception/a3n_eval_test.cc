@@ -59,6 +59,8 @@ TEST_F(A3nEvalTest, TheReaderGivesBackTheWrittenFrames) {
         }
     EXPECT_EQ(n, inside);
     EXPECT_EQ(n, fl.visible_pixels);
+    EXPECT_GE(fl.grasp_clearance_m, 0.0);  // read back (-1 when absent), capped at 0.1 m
+    EXPECT_LE(fl.grasp_clearance_m, 0.1 + 1e-9);
   }
   EXPECT_THROW(DatasetReader(*dir_ + "/rgb"), std::invalid_argument);
   EXPECT_THROW(d.LoadFrame(7), std::out_of_range);

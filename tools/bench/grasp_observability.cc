@@ -6,7 +6,8 @@
 // fruit itself); an estimator that sees only the frame has no direct
 // evidence of it. Beside it, on the same fruit: the A3N grasp net's error, the rule run at the
 // net's centre, and the line of sight itself; each for all fruit and split by whether the label
-// is the line of sight.
+// is the line of sight, and a turned one by whether it found the safe clearance (an opening the
+// gripper fits) or, crowded, follows the best clearance there is.
 //
 //   pomona_grasp_observability --data DIR [--grasp MODEL.pt] [--max-frames N]
 
@@ -50,7 +51,9 @@ struct Group {
 struct Bin {
   const char* name;
   double lo, hi;
-  Group all, straight, turned;  // turned: the label is more than 2 deg off the line of sight
+  // turned: the label more than 2 deg off the line of sight; of those, crowded: its clearance
+  // short of the safe one (less the label's 1 mm) by more than half a millimetre.
+  Group all, straight, turned, opening, crowded;
 };
 
 }  // namespace
@@ -66,7 +69,7 @@ int main(int argc, char** argv) {
 
   const a3n::DatasetReader reader(data);
   a3n::A3nGraspEstimator net(grasp);
-  std::vector<Bin> bins = {{"0.4 m", 0.25, 0.55, {}, {}, {}}, {"0.8 m", 0.65, 0.95, {}, {}, {}}};
+  std::vector<Bin> bins = {{"0.4 m", 0.25, 0.55, {}, {}, {}, {}, {}}, {"0.8 m", 0.65, 0.95, {}, {}, {}, {}, {}}};
   std::vector<int> frames = reader.Frames();
   if (static_cast<int>(frames.size()) > max_frames) frames.resize(static_cast<size_t>(max_frames));
   for (int index : frames) {
@@ -113,13 +116,15 @@ int main(int argc, char** argv) {
                            ApproachAngleDeg(sight, truth)};
       bin->all.Add(e);
       (e[3] > 2.0 ? bin->turned : bin->straight).Add(e);
+      if (e[3] > 2.0) (fl.grasp_clearance_m < kSafeClearance - 0.0015 ? bin->crowded : bin->opening).Add(e);
     }
   }
   std::printf("| distance | label | fruit | rule on the visible wood, true centre | A3N net | rule at the net's centre | line of sight |\n");
   std::printf("|---|---|---|---|---|---|---|\n");
   for (const Bin& b : bins) {
     for (const auto& [name, g] : {std::pair<const char*, const Group*>{"all", &b.all}, {"on the line of sight", &b.straight},
-                                  {"turned off it", &b.turned}}) {
+                                  {"turned off it", &b.turned}, {"turned, to an opening", &b.opening},
+                                  {"turned, crowded", &b.crowded}}) {
       std::printf("| %s | %s | %d | %.1f | %.1f | %.1f | %.1f |\n", b.name, name, g->n, g->Rmse(0), g->Rmse(1),
                   g->Rmse(2), g->Rmse(3));
     }
