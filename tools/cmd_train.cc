@@ -85,9 +85,8 @@ void AddTrainCommand(CLI::App& app, int& code) {
   sub->add_option("--points", o->grasp.fruit_points, "grasp: points per set (fruit and surroundings)")
       ->capture_default_str();
   sub->add_option("--foliage-points", o->foliage_points,
-                                  "grasp: points of a third subnet on the leaves within 0.3 m (0 = the paper's two "
-                                  "subnets; with --init of a net without one, it is added, answering as that net "
-                                  "until trained)")
+                  "grasp: points of a third subnet on the leaves within 0.3 m (0 = the paper's two subnets; with "
+                  "--init of a net without one, it is added, answering as that net until trained)")
       ->check(CLI::Range(0, 8192));
   sub->callback([o, &code] {
     a3n::TuneTorchForCpu(o->threads);
