@@ -6,6 +6,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "common/rng.h"
+
 namespace pomona {
 namespace {
 
@@ -21,6 +23,26 @@ double Median(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
+// The 2.5th and 97.5th percentiles of the success rate over 2000 resamplings of the episodes
+// with replacement (each resample's harvested over its fruit): how far another draw of as many
+// episodes could move it. Fixed seed, so a report is reproducible.
+std::pair<double, double> EpisodeBootstrap95(const std::vector<std::pair<int, int>>& harvested_of) {
+  const int n = static_cast<int>(harvested_of.size());
+  if (n == 0) return {0.0, 0.0};
+  Rng rng(1, "episode_bootstrap");
+  std::vector<double> rates;
+  for (int b = 0; b < 2000; ++b) {
+    int h = 0, t = 0;
+    for (int i = 0; i < n; ++i) {
+      const auto& [eh, et] = harvested_of[static_cast<size_t>(rng.UniformInt(0, n - 1))];
+      h += eh, t += et;
+    }
+    rates.push_back(Ratio(h, t));
+  }
+  std::sort(rates.begin(), rates.end());
+  return {rates[49], rates[1949]};
+}
+
 }  // namespace
 
 nlohmann::json HarvestReport(const Scenario& s, const std::vector<EpisodeResult>& episodes, double wall_time_s) {
@@ -32,12 +54,15 @@ nlohmann::json HarvestReport(const Scenario& s, const std::vector<EpisodeResult>
   nlohmann::json outcomes = nlohmann::json::object();
   for (const char* o : kOutcomes) outcomes[o] = 0;
   nlohmann::json fruits = nlohmann::json::array();
+  std::vector<std::pair<int, int>> per_episode;  // harvested, fruit
   for (const EpisodeResult& e : episodes) {
+    per_episode.emplace_back(0, static_cast<int>(e.fruits.size()));
     for (const FruitRecord& f : e.fruits) {
       ++total;
       reachable += f.reachable;
       const bool h = f.outcome == "harvested";
       harvested += h;
+      per_episode.back().first += h;
       harvested_reachable += h && f.reachable;
       pre_grasp += f.pre_grasp_reachable;
       harvested_pre_grasp += h && f.pre_grasp_reachable;
@@ -58,6 +83,7 @@ nlohmann::json HarvestReport(const Scenario& s, const std::vector<EpisodeResult>
   }
   double mean_cycle = 0.0;
   for (double c : cycles) mean_cycle += c / cycles.size();
+  const auto [ci_lo, ci_hi] = EpisodeBootstrap95(per_episode);
   return {{"scenario", s.name},
           {"seed", s.seed},
           {"episodes", episodes.size()},
@@ -71,6 +97,7 @@ nlohmann::json HarvestReport(const Scenario& s, const std::vector<EpisodeResult>
           {"fruits_detected", detected},
           {"fruits_harvested", harvested},
           {"success_rate", Ratio(harvested, total)},
+          {"success_rate_ci95", {ci_lo, ci_hi}},
           {"success_rate_reachable", Ratio(harvested_reachable, reachable)},
           {"success_rate_pre_grasp_reachable", Ratio(harvested_pre_grasp, pre_grasp)},
           {"success_rate_detected", Ratio(harvested_detected, detected)},
@@ -113,6 +140,10 @@ std::string SummaryTable(const nlohmann::json& r) {
   row("success rate", num(100.0 * r["success_rate"].get<double>(), "%.1f %%") + " of all, " +
                           num(100.0 * r["success_rate_reachable"].get<double>(), "%.1f %%") + " of reachable, " +
                           num(100.0 * r["success_rate_detected"].get<double>(), "%.1f %%") + " of detected");
+  if (r["episodes"].get<int>() > 1)  // one episode has no spread to show
+    row("  95 % interval", num(100.0 * r["success_rate_ci95"][0].get<double>(), "%.1f - ") +
+                             num(100.0 * r["success_rate_ci95"][1].get<double>(), "%.1f %% of all") +
+                             " (the episodes resampled: where another draw of as many could land)");
   std::string outcomes;
   for (const char* k : kOutcomes) {
     const int n = r["outcomes"].value(k, 0);

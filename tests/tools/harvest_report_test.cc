@@ -48,6 +48,18 @@ TEST(HarvestReportTest, SumsEpisodesIntoRatesAndErrors) {
   EXPECT_EQ(r["branch_collisions"], 1);
   EXPECT_EQ(r["fruits"].size(), 5u);
   EXPECT_NE(SummaryTable(r).find("60.0 % of all"), std::string::npos);
+  // Two episodes, 1 of 3 and 2 of 2 harvested: a resample is both of one (1/3 or 1, a quarter of
+  // the time each) or one of each (3/5), so the 95 % interval runs from 1/3 to 1.
+  EXPECT_DOUBLE_EQ(r["success_rate_ci95"][0].get<double>(), 1.0 / 3.0);
+  EXPECT_DOUBLE_EQ(r["success_rate_ci95"][1].get<double>(), 1.0);
+  EXPECT_NE(SummaryTable(r).find("33.3 - 100.0 % of all"), std::string::npos);
+  // Episodes alike leave no spread; the interval is the same each time it is made.
+  const nlohmann::json same = HarvestReport(Scenario{}, {a, a, a, a}, 1.0);
+  EXPECT_DOUBLE_EQ(same["success_rate_ci95"][0].get<double>(), 1.0 / 3.0);
+  EXPECT_DOUBLE_EQ(same["success_rate_ci95"][1].get<double>(), 1.0 / 3.0);
+  EXPECT_EQ(HarvestReport(Scenario{}, {a, b, b, a, b}, 1.0)["success_rate_ci95"],
+            HarvestReport(Scenario{}, {a, b, b, a, b}, 1.0)["success_rate_ci95"]);
+  EXPECT_EQ(HarvestReport(Scenario{}, {}, 0.0)["success_rate_ci95"], nlohmann::json::array({0.0, 0.0}));
 }
 
 TEST(HarvestReportTest, ExpectationsNameWhatIsWrong) {
