@@ -42,10 +42,6 @@ double DiscClearance(const Eigen::Vector3d& axis, double blocked, const Eigen::V
   return std::min(0.1, (angle - blocked) * 180.0 / M_PI * 3e-3);
 }
 
-double Deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  return std::acos(std::clamp(a.dot(b), -1.0, 1.0)) * 180.0 / M_PI;
-}
-
 TEST(GraspGeometryTest, RefinedApproachFindsTheNearestFreeDirectionBetweenTheCandidates) {
   const Eigen::Vector3d sight = Eigen::Vector3d(0.3, -0.2, 1.0).normalized();
   const Eigen::Vector3d across = sight.cross(Eigen::Vector3d::UnitY()).normalized();
@@ -69,15 +65,17 @@ TEST(GraspGeometryTest, RefinedApproachFindsTheNearestFreeDirectionBetweenTheCan
     EXPECT_NEAR(r.norm(), 1.0, 1e-12);
     EXPECT_GE(c, kSafeClearance - 1e-3 - 1e-9);
     EXPECT_NEAR(c, clearance(r), 1e-12);
-    worst_refined = std::max(worst_refined, Deg(r, expected));
-    sum_refined += Deg(r, expected);
+    worst_refined = std::max(worst_refined, ApproachAngleDeg(r, expected));
+    sum_refined += ApproachAngleDeg(r, expected);
     const std::vector<Eigen::Vector3d> dirs = ApproachCandidates(sight);
     std::vector<double> cs;
     for (const auto& d : dirs) cs.push_back(clearance(d));
-    sum_picked += Deg(dirs[ChooseApproach(cs)], expected);
+    sum_picked += ApproachAngleDeg(dirs[ChooseApproach(cs)], expected);
     // The disc grew by 0.25 deg: the answer moves out by as much, not by a candidate's step.
-    if (n > 0) EXPECT_NEAR(Deg(r, sight) - last, 0.25, 0.05) << b_deg;
-    last = Deg(r, sight);
+    if (n > 0) {
+      EXPECT_NEAR(ApproachAngleDeg(r, sight) - last, 0.25, 0.05) << b_deg;
+    }
+    last = ApproachAngleDeg(r, sight);
   }
   std::printf("refined: mean %.2f, worst %.2f deg; picked candidate: mean %.2f deg\n", sum_refined / n, worst_refined,
               sum_picked / n);

@@ -15,6 +15,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "common/grasp_geometry.h"
 #include "common/scenario.h"
 #include "sim/camera_rig.h"
 #include "sim/labels.h"
@@ -29,7 +30,7 @@ int main(int argc, char** argv) {
     const Scenario s = LoadScenario(path);
     const Eigen::Isometry3d X_WC = BaseCameraPose(s);
     auto deg2 = [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-      const double t = std::acos(std::clamp(a.dot(b), -1.0, 1.0)) * 180.0 / M_PI;
+      const double t = ApproachAngleDeg(a, b);
       return t * t;
     };
     // Sums of squared angles: the refined label against the picks among 240, 240 turned and
