@@ -100,8 +100,11 @@ const std::vector<std::string>& MotionPlanner::PlannerNames() {
 }
 
 void MotionPlanner::Seed(std::uint64_t seed) {
-  ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
+  // Once seeds have been drawn OMPL reports reseeding as an error, but reseeds all the same: the
+  // random numbers made after this call are the new seed's.
+  ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
   ompl::RNG::setSeed(static_cast<std::uint_fast32_t>(seed & 0xffffffffu) | 1u);
+  ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
 }
 
 MotionPlanner::MotionPlanner(const CollisionWorld& world, const Ur5Ik& ik)

@@ -5,9 +5,9 @@
 // Cartesian segments (the final approach and the retreat) are solved by IK with joint continuity
 // and collision-checked. Results are statuses, never exceptions.
 //
-// Determinism: OMPL's random numbers are process-wide; call MotionPlanner::Seed once, before the
-// first planner exists, and set an iteration limit: the same seed and queries in the same order
-// then give the same paths.
+// Determinism: OMPL's random numbers are process-wide; call MotionPlanner::Seed before the
+// planners are made and set an iteration limit: the same seed and queries in the same order then
+// give the same paths.
 
 #include <Eigen/Geometry>
 #include <map>
@@ -72,7 +72,8 @@ class MotionPlanner {
   Vector6d NearestEquivalent(const Vector6d& start, Vector6d goal) const;
 
   static const std::vector<std::string>& PlannerNames();
-  // Seeds OMPL's process-wide random numbers; effective only before the first planner exists.
+  // Seeds OMPL's process-wide random numbers: the planners made after the call draw from this
+  // seed; planners made before it keep what they had.
   static void Seed(std::uint64_t seed);
   // True when every configuration along the straight joint-space segment a -> b is valid
   // (checked every 0.02 rad).

@@ -9,7 +9,6 @@
 #include "common/atomic_file.h"
 #include "perception/a3n/a3n_perception.h"
 #include "perception/perception.h"
-#include "planning/motion_planner.h"
 #include "sim/renderer.h"
 #include "tools/commands.h"
 #include "tools/harvest_episode.h"
@@ -55,7 +54,6 @@ void AddRunCommand(CLI::App& app, int& code) {
     const std::filesystem::path out(opts->out);
     PrepareOutputPath((out / "report.json").string());
     if (!opts->record.empty()) PrepareOutputPath((std::filesystem::path(opts->record) / "x").string());
-    MotionPlanner::Seed(s.seed);
 
     const bool tty = isatty(STDERR_FILENO);
     const auto wall0 = std::chrono::steady_clock::now();

@@ -13,6 +13,7 @@
 #include "common/rng.h"
 #include "perception/perception.h"
 #include "planning/harvest_loop.h"
+#include "planning/motion_planner.h"
 #include "planning/pick_geometry.h"
 #include "planning/urdf_loader.h"
 #include "sim/camera_rig.h"
@@ -176,6 +177,9 @@ EpisodeResult RunEpisode(const Scenario& s, int index, std::unique_ptr<Renderer>
   EpisodeResult out;
   out.episode = index;
   out.seed = EpisodeSeed(s.seed, index);
+  // The planners' random numbers from the episode's own seed, not from where the episodes before
+  // it left them: an episode gives what it gives alone (pomona run --seed SEED --episodes 1).
+  MotionPlanner::Seed(out.seed);
   const Orchard orchard = GenerateOrchard(s.orchard, out.seed);
   World world(orchard, s.physics);
   const RobotModel model = LoadUrdfFile(Ur5UrdfPath());

@@ -74,8 +74,9 @@ struct EpisodeOptions {
   std::function<void(const std::string&)> status;
 };
 
-// Runs episode `index` of scenario `s` (the OMPL seed must have been set once before). The
-// renderer is created on first use and reused by later episodes.
+// Runs episode `index` of scenario `s`, every random draw (orchard, sensor noise, perception,
+// OMPL's planners) from EpisodeSeed(s.seed, index): the same index gives the same episode
+// whatever ran before it. The renderer is created on first use and reused by later episodes.
 EpisodeResult RunEpisode(const Scenario& s, int index, std::unique_ptr<Renderer>& renderer,
                          const EpisodeOptions& options = {});
 

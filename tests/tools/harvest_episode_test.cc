@@ -4,7 +4,6 @@
 
 #include <map>
 
-#include "planning/motion_planner.h"
 #include "sim/renderer.h"
 
 namespace pomona {
@@ -17,7 +16,6 @@ TEST(HarvestEpisodeTest, AShortEpisodeIsConsistentWithTheWorld) {
   s.strategy.kind = "global_to_local";
   s.planner.max_iterations = 20000;  // planners stop on iterations, not on the clock
   s.planner.time_limit_s = 30.0;
-  MotionPlanner::Seed(s.seed);
   std::unique_ptr<Renderer> renderer;
   const EpisodeResult r = RunEpisode(s, 0, renderer);
   ASSERT_GE(r.fruits.size(), 5u);  // 10 of the 24 fruit hang within reach
@@ -42,6 +40,27 @@ TEST(HarvestEpisodeTest, AShortEpisodeIsConsistentWithTheWorld) {
   EXPECT_GE(harvested, 3) << "measured 6 of 10";
   EXPECT_GT(r.sim_time_s, 5.0);
   EXPECT_FALSE(r.attempts.empty());
+}
+
+// Episode 1 after episode 0 is episode 1 alone, to the planners' paths and the simulated times:
+// a run's k-th episode can be reproduced on its own with --seed EpisodeSeed(seed, k).
+TEST(HarvestEpisodeTest, AnEpisodeGivesWhatItGivesAloneWhateverRanBefore) {
+  Scenario s = LoadScenario(std::string(POMONA_SOURCE_DIR) + "/scenarios/quickstart.yaml");
+  s.perception.kind = "oracle";
+  s.planner.max_iterations = 20000;
+  s.planner.time_limit_s = 30.0;
+  s.orchard.fruit.per_tree = 10;  // a few picks are enough
+  auto run = [&](int index) {
+    static std::unique_ptr<Renderer> renderer;
+    nlohmann::json j = RunEpisode(s, index, renderer).ToJson();
+    j.erase("wall_time_s");
+    return j;
+  };
+  const nlohmann::json alone = run(1);
+  run(0);
+  const nlohmann::json after = run(1);
+  ASSERT_FALSE(alone["attempts"].empty());
+  EXPECT_EQ(alone.dump(), after.dump());
 }
 
 TEST(HarvestEpisodeTest, EpisodesGetTheirOwnOrchards) {
