@@ -1,5 +1,5 @@
 // pomona eval: the paper's perception metrics for A3N, the classical baseline and the oracle on a
-// labelled dataset; writes metrics.json and metrics.md.
+// labelled dataset; writes metrics.json, metrics.md and a picture of each method's detections.
 
 #include <cstdio>
 #include <filesystem>
@@ -9,6 +9,7 @@
 #include "common/scenario.h"
 #include "perception/a3n/a3n_perception.h"
 #include "perception/a3n/evaluation.h"
+#include "sim/image_io.h"
 #include "tools/commands.h"
 #include "tools/progress.h"
 
@@ -23,6 +24,7 @@ void AddEvalCommand(CLI::App& app, int& code) {
     int refine_px = PerceptionConfig{}.a3n_refine_px;
     int min_pixels = PerceptionConfig{}.min_pixels;
     int threads = 2;
+    int examples = 4;
   };
   auto o = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand("eval", "Perception metrics (detection F1, mask IoU, grasp RMSE, robustness) on a dataset");
@@ -30,7 +32,7 @@ void AddEvalCommand(CLI::App& app, int& code) {
   sub->add_option("--split", o->split, "only the frames of this split (default: every frame)");
   sub->add_option("--rpn", o->rpn, "region proposal weights (default assets/models/a3n_rpn.pt)");
   sub->add_option("--grasp", o->grasp, "grasp weights (default assets/models/a3n_grasp.pt)");
-  sub->add_option("--out", o->out, "output folder (metrics.json, metrics.md)")->required();
+  sub->add_option("--out", o->out, "output folder (metrics.json, metrics.md, examples_<method>.png)")->required();
   sub->add_option("--methods", o->methods, "methods to evaluate")
       ->check(CLI::IsMember({"a3n", "classical", "oracle"}))
       ->delimiter(',')
@@ -50,6 +52,10 @@ void AddEvalCommand(CLI::App& app, int& code) {
       ->capture_default_str();
   sub->add_option("--min-pixels", o->min_pixels, "a3n: fewest mask pixels a detection needs")
       ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  sub->add_option("--examples", o->examples,
+                  "frames, evenly spread, drawn with each method's detections and grasps into examples_<method>.png (0 = none)")
+      ->check(CLI::Range(0, 64))
       ->capture_default_str();
   sub->add_option("--threads", o->threads, "libtorch threads")->check(CLI::Range(1, 256))->capture_default_str();
   sub->callback([o, &code] {
@@ -77,6 +83,7 @@ void AddEvalCommand(CLI::App& app, int& code) {
       throw std::invalid_argument("--data " + o->data + ": no finished frames" +
                                   (o->split.empty() ? "" : " in split '" + o->split + "'"));
     }
+    o->eval.examples = o->examples;
     std::map<std::string, a3n::MethodMetrics> results;
     const int n = o->eval.max_frames > 0 ? std::min<int>(o->eval.max_frames, static_cast<int>(frames.size()))
                                          : static_cast<int>(frames.size());
@@ -89,7 +96,13 @@ void AddEvalCommand(CLI::App& app, int& code) {
     WriteFileAtomic(o->out + "/metrics.json", a3n::MetricsJson(results, o->data, n));
     const std::string md = a3n::MetricsMarkdown(results, o->data, n);
     WriteFileAtomic(o->out + "/metrics.md", md);
-    std::printf("%s\nwrote %s/metrics.json and metrics.md\n", md.c_str(), o->out.c_str());
+    std::string pictures;
+    for (const auto& [name, r] : results) {
+      if (r.examples.empty()) continue;
+      WriteRgbPng(o->out + "/examples_" + name + ".png", a3n::DrawExamples(data, r.examples, name));
+      pictures += ", examples_" + name + ".png";
+    }
+    std::printf("%s\nwrote %s/metrics.json, metrics.md%s\n", md.c_str(), o->out.c_str(), pictures.c_str());
     code = 0;
   });
 }

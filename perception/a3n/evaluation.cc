@@ -1,10 +1,14 @@
 #include "perception/a3n/evaluation.h"
 
 #include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <set>
 #include <sstream>
 #include <utility>
 
@@ -130,8 +134,16 @@ MethodMetrics Evaluate(const DatasetReader& data, const std::vector<int>& all_fr
   int grasp_calls = 0;
   size_t fruit_index = 0;
   Rng rng(o.seed, "eval_degrade");
+  std::set<size_t> example_at;
+  for (int k = 0; k < o.examples && !frames.empty(); ++k) example_at.insert(k * frames.size() / static_cast<size_t>(o.examples));
   int done = 0;
-  for (int index : frames) {
+  for (size_t position = 0; position < frames.size(); ++position) {
+    const int index = frames[position];
+    ExampleFrame* example = nullptr;
+    if (example_at.count(position)) {
+      m.examples.push_back({index, {}, {}, {}});
+      example = &m.examples.back();
+    }
     const RgbdFrame f = data.LoadFrame(index);
     const FrameLabel& label = data.Label(index);
     const int npix = f.rgb.width * f.rgb.height;
@@ -151,6 +163,10 @@ MethodMetrics Evaluate(const DatasetReader& data, const std::vector<int>& all_fr
         if (matched[g]) continue;
         const double iou = BoxIou(d.box, label.fruits[g].box);
         if (iou > best_iou) best_iou = iou, best = static_cast<int>(g);
+      }
+      if (example) {
+        example->detections.push_back(d);
+        example->match.push_back(best);
       }
       if (best < 0) {
         ++m.false_positives;
@@ -197,10 +213,11 @@ MethodMetrics Evaluate(const DatasetReader& data, const std::vector<int>& all_fr
       det.box = fl.box;
       const Eigen::Vector3d centre_W = f.X_WC * fl.centre_C;
       const Eigen::Vector3d approach_W = f.X_WC.linear() * fl.approach_C;
+      GraspEstimate e;
       auto error = [&](const Points& pts, double& c_cm, double& o_deg) {
         GraspInput in{&f, &det, pts, Neighbourhood(env_W, c, 0.3), Neighbourhood(foliage_W, c, 0.3)};
         const auto t1 = Clock::now();
-        const GraspEstimate e = estimator.Estimate(in);
+        e = estimator.Estimate(in);
         grasp_ms += std::chrono::duration<double, std::milli>(Clock::now() - t1).count();
         ++grasp_calls;
         if (!e.ok) return false;
@@ -213,6 +230,7 @@ MethodMetrics Evaluate(const DatasetReader& data, const std::vector<int>& all_fr
       const bool at_08 = fl.distance_m >= 0.65 && fl.distance_m < 0.95;
       if (main) {
         if (error(fruit_W, c_cm, o_deg)) {
+          if (example) example->grasp[fl.id] = e;
           all.Add(c_cm, o_deg);
           if (at_04) near.Add(c_cm, o_deg);
           if (at_08) far.Add(c_cm, o_deg);
@@ -335,6 +353,82 @@ std::string MetricsMarkdown(const std::map<std::string, MethodMetrics>& methods,
     }
   }
   return s.str();
+}
+
+Image<std::uint8_t> DrawExamples(const DatasetReader& data, const std::vector<ExampleFrame>& examples,
+                                 const std::string& method) {
+  if (examples.empty()) return {};
+  const cv::Scalar green(60, 200, 60), red(230, 50, 50), yellow(250, 220, 40), cyan(40, 220, 240),
+      white(255, 255, 255);  // RGB
+  constexpr int kCaption = 22;  // px above each frame
+  std::vector<cv::Mat> tiles;
+  for (const ExampleFrame& ex : examples) {
+    const RgbdFrame f = data.LoadFrame(ex.index, false);
+    const FrameLabel& label = data.Label(ex.index);
+    cv::Mat rgb(f.rgb.height, f.rgb.width, CV_8UC3, const_cast<std::uint8_t*>(f.rgb.data.data()));
+    cv::Mat tile(f.rgb.height + kCaption, f.rgb.width, CV_8UC3, cv::Scalar(25, 25, 25));
+    cv::Mat image = tile(cv::Rect(0, kCaption, f.rgb.width, f.rgb.height));
+    rgb.copyTo(image);
+    int tp = 0, fp = 0;
+    std::vector<bool> found(label.fruits.size(), false);
+    for (size_t k = 0; k < ex.detections.size(); ++k) {
+      const Detection& d = ex.detections[k];
+      const bool hit = ex.match[k] >= 0;
+      if (hit) found[static_cast<size_t>(ex.match[k])] = true;
+      (hit ? tp : fp)++;
+      const cv::Scalar colour = hit ? green : red;
+      for (int p : d.pixels) {
+        cv::Vec3b& px = image.at<cv::Vec3b>(p / f.rgb.width, p % f.rgb.width);
+        for (int ch = 0; ch < 3; ++ch) px[ch] = static_cast<uchar>(0.55 * px[ch] + 0.45 * colour[ch]);
+      }
+      cv::rectangle(image, cv::Rect(d.box[0], d.box[1], d.box[2], d.box[3]), colour, 1);
+      if (!hit) {
+        char score[16];
+        std::snprintf(score, sizeof score, "%.2f", d.score);
+        cv::putText(image, score, cv::Point(d.box[0], std::max(10, d.box[1] - 3)), cv::FONT_HERSHEY_SIMPLEX, 0.35, red, 1,
+                    cv::LINE_AA);
+      }
+    }
+    for (size_t g = 0; g < label.fruits.size(); ++g) {
+      const std::array<int, 4>& b = label.fruits[g].box;
+      if (!found[g]) cv::rectangle(image, cv::Rect(b[0] - 1, b[1] - 1, b[2] + 2, b[3] + 2), yellow, 1);
+    }
+    // The approach's last 5 cm, projected: where the gripper comes from, to the centre.
+    const Eigen::Isometry3d X_CW = f.X_WC.inverse();
+    auto line = [&](const Eigen::Vector3d& c_W, const Eigen::Vector3d& a_W, const cv::Scalar& colour, bool dot) {
+      const Eigen::Vector3d c = X_CW * c_W, from = X_CW * (c_W - 0.05 * a_W);
+      if (c.z() <= 0.01 || from.z() <= 0.01) return;
+      const Eigen::Vector2d u = f.intrinsics.Project(c), v = f.intrinsics.Project(from);
+      cv::line(image, cv::Point2d(v.x(), v.y()), cv::Point2d(u.x(), u.y()), colour, 1, cv::LINE_AA);
+      if (dot) cv::circle(image, cv::Point2d(u.x(), u.y()), 2, colour, cv::FILLED, cv::LINE_AA);
+    };
+    for (const FruitLabel& fl : label.fruits) {
+      const auto e = ex.grasp.find(fl.id);
+      if (e == ex.grasp.end()) continue;
+      line(f.X_WC * fl.centre_C, f.X_WC.linear() * fl.approach_C, white, false);
+      line(e->second.centre_W, e->second.approach_W, cyan, true);
+    }
+    char caption[160];
+    std::snprintf(caption, sizeof caption, "%s, frame %d (%s camera): %d found, %d false, %d missed of %zu", method.c_str(),
+                  ex.index, label.camera.c_str(), tp, fp, static_cast<int>(label.fruits.size()) - tp, label.fruits.size());
+    cv::putText(tile, caption, cv::Point(6, 15), cv::FONT_HERSHEY_SIMPLEX, 0.45, white, 1, cv::LINE_AA);
+    tiles.push_back(tile);
+  }
+  // Two a row; an odd last one beside a blank of its size.
+  std::vector<cv::Mat> rows;
+  for (size_t i = 0; i < tiles.size(); i += 2) {
+    cv::Mat right = i + 1 < tiles.size() ? tiles[i + 1] : cv::Mat(tiles[i].size(), tiles[i].type(), cv::Scalar(25, 25, 25));
+    if (right.size() != tiles[i].size()) cv::resize(right, right, tiles[i].size());
+    cv::Mat row;
+    cv::hconcat(tiles[i], right, row);
+    if (!rows.empty() && row.cols != rows.front().cols) cv::resize(row, row, cv::Size(rows.front().cols, row.rows * rows.front().cols / row.cols));
+    rows.push_back(row);
+  }
+  cv::Mat grid;
+  cv::vconcat(rows, grid);
+  Image<std::uint8_t> out(grid.cols, grid.rows, 3);
+  std::memcpy(out.data.data(), grid.data, out.data.size());
+  return out;
 }
 
 }  // namespace pomona::a3n

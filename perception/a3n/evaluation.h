@@ -57,6 +57,17 @@ struct RmsePair {
   int fruit = 0;
 };
 
+// A frame kept for pictures: what the method detected there (best score first), the labelled
+// fruit each detection matched (an index into the frame's FrameLabel::fruits; -1: a false
+// positive), and the estimates of the labelled fruit it estimated (by label id; from their
+// true-mask points, as the grasp metrics are).
+struct ExampleFrame {
+  int index = 0;
+  std::vector<Detection> detections;
+  std::vector<int> match;
+  std::map<int, GraspEstimate> grasp;
+};
+
 struct MethodMetrics {
   int true_positives = 0, false_positives = 0, false_negatives = 0;
   double precision = 0, recall = 0, f1 = 0, iou_mask = 0;
@@ -68,6 +79,7 @@ struct MethodMetrics {
   // Labelled fruit and those detected, by the hidden fraction of each (occlusion 0 - 25 %,
   // 25 - 50 %, 50 - 75 %, 75 - 100 %): where the misses are.
   std::array<int, 4> labelled_by_occlusion{}, detected_by_occlusion{};
+  std::vector<ExampleFrame> examples;  // EvalOptions::examples frames, evenly spread
 };
 
 struct EvalOptions {
@@ -75,12 +87,21 @@ struct EvalOptions {
   int max_fruit = 3000;      // grasp metrics on at most this many fruit (evenly spread)
   int robustness_fruit = 600;
   std::uint64_t seed = 1;    // degradation draws
+  int examples = 0;          // frames kept in MethodMetrics::examples
 };
 
 // Evaluates one method over `frames` of `data`; `progress(done, total)` per frame.
 MethodMetrics Evaluate(const DatasetReader& data, const std::vector<int>& frames, const Detector& detector,
                        GraspEstimator& estimator, const EvalOptions& options,
                        const std::function<void(int, int)>& progress = {});
+
+// For a person: the kept frames side by side, two a row, each as the camera saw it with the
+// method's detections over it: true positives' masks and boxes green, false positives' red
+// (with their scores), the labelled fruit it missed outlined yellow; for each estimated fruit the
+// estimated centre and the last 5 cm of the approach in cyan, the labelled approach in white; a
+// caption with the frame's counts. Throws std::runtime_error for a frame it cannot read.
+Image<std::uint8_t> DrawExamples(const DatasetReader& data, const std::vector<ExampleFrame>& examples,
+                                 const std::string& method);
 
 // metrics.json ({"methods": {name: {...}}, ...}) and a Markdown table laid out like the paper's.
 std::string MetricsJson(const std::map<std::string, MethodMetrics>& methods, const std::string& dataset, int frames);

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <set>
@@ -132,6 +133,59 @@ TEST_F(A3nEvalTest, TheOracleScoresPerfectlyAndNoiseShowsInTheRmse) {
   ASSERT_GT(hidden, 0);
   EXPECT_GT(static_cast<double>(c.detected_by_occlusion[0]) / c.labelled_by_occlusion[0],
             static_cast<double>(c.detected_by_occlusion[2] + c.detected_by_occlusion[3]) / hidden);
+}
+
+// The frames kept for pictures: evenly spread, each detection with its match, the estimates; the
+// metrics are the same with or without them; the picture tints a true positive's mask green.
+TEST_F(A3nEvalTest, ExampleFramesAreDrawnWithoutChangingTheMetrics) {
+  const DatasetReader d(*dir_);
+  OracleDetector oracle(20);
+  EvalOptions o;
+  OracleGraspEstimator plain(0.01, 5.0, 7), kept(0.01, 5.0, 7);  // noise drawn in call order
+  const MethodMetrics without = Evaluate(d, d.Frames(), oracle, plain, o);
+  EXPECT_TRUE(without.examples.empty());
+  o.examples = 2;
+  const MethodMetrics m = Evaluate(d, d.Frames(), oracle, kept, o);
+  EXPECT_EQ(m.true_positives, without.true_positives);
+  EXPECT_DOUBLE_EQ(m.all.centre_cm, without.all.centre_cm);
+  EXPECT_DOUBLE_EQ(m.robustness.at("outliers_40").orientation_deg, without.robustness.at("outliers_40").orientation_deg);
+  ASSERT_EQ(m.examples.size(), 2u);
+  EXPECT_EQ(m.examples[0].index, d.Frames()[0]);
+  EXPECT_EQ(m.examples[1].index, d.Frames()[2]);
+  for (const ExampleFrame& ex : m.examples) {
+    ASSERT_EQ(ex.match.size(), ex.detections.size());
+    EXPECT_EQ(ex.detections.size(), d.Label(ex.index).fruits.size());  // the oracle finds them all
+    for (int g : ex.match) EXPECT_GE(g, 0);
+    EXPECT_FALSE(ex.grasp.empty());
+  }
+
+  const Image<std::uint8_t> picture = DrawExamples(d, m.examples, "oracle");
+  EXPECT_EQ(picture.width, 2 * 320);  // two frames side by side under a 22 px caption
+  EXPECT_EQ(picture.height, 240 + 22);
+  // Without the grasps' lines, every mask pixel inside its box's outline is the frame's tinted
+  // green (boxes of overlapping fruit aside); the lines are drawn over the masks.
+  std::vector<ExampleFrame> no_lines = m.examples;
+  for (ExampleFrame& ex : no_lines) ex.grasp.clear();
+  const Image<std::uint8_t> masks_only = DrawExamples(d, no_lines, "oracle");
+  EXPECT_NE(masks_only.data, picture.data);
+  const RgbdFrame f = d.LoadFrame(m.examples[0].index, false);
+  int inside = 0, tinted = 0;
+  for (const Detection& det : m.examples[0].detections) {
+    for (int p : det.pixels) {
+      const int x = p % f.rgb.width, y = p / f.rgb.width;
+      if (x <= det.box[0] || y <= det.box[1] || x >= det.box[0] + det.box[2] - 1 || y >= det.box[1] + det.box[3] - 1) continue;
+      ++inside;
+      bool same = true;
+      for (int c = 0; c < 3; ++c) {
+        const double want = 0.55 * f.rgb.at(x, y, c) + 0.45 * (c == 1 ? 200 : 60);
+        same = same && std::abs(masks_only.at(x, y + 22, c) - want) <= 1.0;
+      }
+      tinted += same;
+    }
+  }
+  ASSERT_GT(inside, 100);
+  EXPECT_GT(tinted, 0.9 * inside);
+  EXPECT_TRUE(DrawExamples(d, {}, "oracle").data.empty());
 }
 
 TEST_F(A3nEvalTest, GraspSamplesHoldTheFruitAndItsSurroundings) {

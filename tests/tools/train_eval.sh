@@ -2,7 +2,8 @@
 # train_eval.sh POMONA SCENARIO DIR: a tiny dataset; `pomona train rpn` and `train grasp` for an
 # epoch each (small nets), refusing to overwrite a checkpoint and resuming it; starting from
 # trained weights (--init) and refusing an unusable file; `pomona eval` with
-# the new weights writes metrics for a3n, classical and oracle; `pomona run` takes them.
+# the new weights writes metrics and example pictures for a3n, classical and oracle; `pomona run`
+# takes them.
 set -eu
 pomona=$1 scenario=$2 dir=$3
 rm -rf "$dir"
@@ -39,4 +40,7 @@ for key in '"a3n"' '"classical"' '"oracle"' '"rmse_centre_cm_at_0.4m"' '"outlier
   grep -q "$key" "$dir/eval/metrics.json" || { echo "metrics.json lacks $key"; exit 1; }
 done
 grep -q "| oracle | 1.000 |" "$dir/eval/metrics.md" || { echo "oracle F1 is not 1"; cat "$dir/eval/metrics.md"; exit 1; }
+for m in a3n classical oracle; do
+  [ -s "$dir/eval/examples_$m.png" ] || { echo "no examples_$m.png"; exit 1; }
+done
 echo "train and eval ok"
