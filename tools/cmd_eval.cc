@@ -24,9 +24,9 @@ void AddEvalCommand(CLI::App& app, int& code) {
     int refine_px = PerceptionConfig{}.a3n_refine_px;
     int min_pixels = PerceptionConfig{}.min_pixels;
     int threads = 2;
-    int examples = 4;
   };
   auto o = std::make_shared<Options>();
+  o->eval.examples = 4;
   CLI::App* sub = app.add_subcommand("eval", "Perception metrics (detection F1, mask IoU, grasp RMSE, robustness) on a dataset");
   sub->add_option("--data", o->data, "dataset folder written by `pomona dataset`")->required();
   sub->add_option("--split", o->split, "only the frames of this split (default: every frame)");
@@ -53,7 +53,7 @@ void AddEvalCommand(CLI::App& app, int& code) {
   sub->add_option("--min-pixels", o->min_pixels, "a3n: fewest mask pixels a detection needs")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
-  sub->add_option("--examples", o->examples,
+  sub->add_option("--examples", o->eval.examples,
                   "frames, evenly spread, drawn with each method's detections and grasps into examples_<method>.png (0 = none)")
       ->check(CLI::Range(0, 64))
       ->capture_default_str();
@@ -83,7 +83,6 @@ void AddEvalCommand(CLI::App& app, int& code) {
       throw std::invalid_argument("--data " + o->data + ": no finished frames" +
                                   (o->split.empty() ? "" : " in split '" + o->split + "'"));
     }
-    o->eval.examples = o->examples;
     std::map<std::string, a3n::MethodMetrics> results;
     const int n = o->eval.max_frames > 0 ? std::min<int>(o->eval.max_frames, static_cast<int>(frames.size()))
                                          : static_cast<int>(frames.size());

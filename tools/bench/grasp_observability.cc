@@ -115,8 +115,12 @@ int main(int argc, char** argv) {
                            ApproachAngleDeg(RuleOnPoints(near_wood, g.centre_W, g.radius, (g.centre_W - eye).normalized()), truth),
                            ApproachAngleDeg(sight, truth)};
       bin->all.Add(e);
-      (e[3] > 2.0 ? bin->turned : bin->straight).Add(e);
-      if (e[3] > 2.0) (fl.grasp_clearance_m < kSafeClearance - 0.0015 ? bin->crowded : bin->opening).Add(e);
+      if (e[3] > 2.0) {
+        bin->turned.Add(e);
+        (fl.grasp_clearance_m < kSafeClearance - 0.0015 ? bin->crowded : bin->opening).Add(e);
+      } else {
+        bin->straight.Add(e);
+      }
     }
   }
   std::printf("| distance | label | fruit | rule on the visible wood, true centre | A3N net | rule at the net's centre | line of sight |\n");
