@@ -82,6 +82,10 @@ void AddTrainCommand(CLI::App& app, int& code) {
       ->check(CLI::IsMember({"panet", "c3"}))
       ->capture_default_str();
   sub->add_option("--neck-channels", o->rpn.neck_channels, "rpn: PANet / head width")->capture_default_str();
+  sub->add_option("--box-weight", o->rpn_train.loss_weights.box,
+                  "rpn: weight of the box term (the paper's 1.0; confidence 1.0, class 1.0, mask 2.5)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   sub->add_option("--points", o->grasp.fruit_points, "grasp: points per set (fruit and surroundings)")
       ->capture_default_str();
   sub->add_option("--foliage-points", o->foliage_points,

@@ -104,7 +104,7 @@ class RpnTask : public TrainingTask {
       targets.push_back(s.target);
     }
     const RpnOutput out = net_->forward(torch::stack(images).contiguous(torch::MemoryFormat::ChannelsLast));
-    const RpnLosses l = ComputeLosses(out, net_->anchors(), targets);
+    const RpnLosses l = ComputeLosses(out, net_->anchors(), targets, o_.loss_weights);
     return {l.total, Terms(l)};
   }
 
@@ -116,7 +116,7 @@ class RpnTask : public TrainingTask {
     for (int f : val_frames_) {
       RpnSample s = MakeRpnSample(*val_, f, net_->config().input_size, nullptr);
       const RpnOutput out = net_->forward(s.image.unsqueeze(0).contiguous(torch::MemoryFormat::ChannelsLast));
-      names = Terms(ComputeLosses(out, net_->anchors(), {s.target}));
+      names = Terms(ComputeLosses(out, net_->anchors(), {s.target}, o_.loss_weights));
       if (sum.empty()) sum.assign(names.size(), 0.0);
       for (size_t i = 0; i < names.size(); ++i) sum[i] += names[i].second;
     }

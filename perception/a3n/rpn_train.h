@@ -30,6 +30,7 @@ struct RpnTrainOptions {
   int batch = 4;
   std::uint64_t seed = 1;
   int val_frames = 48;  // validation losses over the first N val frames
+  LossWeights loss_weights;  // the paper's 1.0 / 1.0 / 1.0 / 2.5 by default
 };
 
 std::unique_ptr<TrainingTask> MakeRpnTask(RpnNet net, const DatasetReader& train, const DatasetReader* val,

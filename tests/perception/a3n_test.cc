@@ -111,7 +111,14 @@ TEST(A3nLossTest, KnownInputsGiveKnownLosses) {
   // A shifted box: the smooth-L1 of its encoded offset.
   out.boxes = torch::zeros({1, 4, 4});
   out.boxes[0][0][0] = 0.5;  // 0.5 * 0.1 * 16 = 0.8 px off in x; smooth-L1(0.5) = 0.125
-  EXPECT_NEAR(ComputeLosses(out, anchors, {t}).box.item<float>(), 0.125, 1e-6);
+  const RpnLosses shifted = ComputeLosses(out, anchors, {t});
+  EXPECT_NEAR(shifted.box.item<float>(), 0.125, 1e-6);
+  // The weights scale each term of the total only (pomona train rpn --box-weight).
+  LossWeights w;
+  w.box = 2.0;
+  const RpnLosses heavier = ComputeLosses(out, anchors, {t}, w);
+  EXPECT_NEAR(heavier.box.item<float>(), 0.125, 1e-6);
+  EXPECT_NEAR(heavier.total.item<float>() - shifted.total.item<float>(), 0.125, 1e-5);
 }
 
 // A tiny net on a synthetic scene (two red discs on green) learns: the loss falls.
