@@ -1,4 +1,5 @@
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -18,11 +19,13 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Four labelled frames of the quickstart orchard at 320 x 240, written once for the suite.
+// Four labelled frames of the quickstart orchard at 320 x 240, written once for the suite, in a
+// folder of this process's own: ctest runs each test as a process, side by side with -j.
 class A3nEvalTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new std::string((fs::temp_directory_path() / "pomona_a3n_eval_ds").string());
+    dir_ = new std::string(
+        (fs::temp_directory_path() / ("pomona_a3n_eval_ds_" + std::to_string(::getpid()))).string());
     fs::remove_all(*dir_);
     Scenario s = LoadScenario(std::string(POMONA_SOURCE_DIR) + "/scenarios/quickstart.yaml");
     s.cameras.base.width = s.cameras.wrist.width = 320;
