@@ -101,6 +101,10 @@ std::vector<std::pair<std::string, double>> ParseSplit(const std::string& text) 
   return out;
 }
 
+Orchard DatasetOrchard(const Scenario& s, int scene) {
+  return GenerateOrchard(s.orchard, MixSeed(s.seed, static_cast<std::uint64_t>(scene)));
+}
+
 DatasetResult WriteDataset(const Scenario& s, const DatasetOptions& opt,
                            const std::function<void(int, int)>& progress) {
   if (opt.frames < 1) throw std::invalid_argument("--frames must be at least 1");
@@ -149,7 +153,7 @@ DatasetResult WriteDataset(const Scenario& s, const DatasetOptions& opt,
     }
     const int scene = i / opt.frames_per_scene;
     if (scene != loaded_scene) {
-      orchard = GenerateOrchard(s.orchard, MixSeed(s.seed, static_cast<std::uint64_t>(scene)));
+      orchard = DatasetOrchard(s, scene);
       renderer.SetScene(orchard);
       loaded_scene = scene;
     }

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "common/scenario.h"
+#include "sim/orchard.h"
 
 namespace pomona {
 
@@ -43,6 +44,11 @@ struct DatasetResult {
 // Parses "train:0.8,val:0.2"; throws std::invalid_argument (fractions must be positive and sum
 // to 1 within 1e-6).
 std::vector<std::pair<std::string, double>> ParseSplit(const std::string& text);
+
+// The orchard section of a dataset's scene (frame i shows scene i / frames_per_scene) for the
+// scenario and seed of its manifest: what benches that need the true geometry behind a frame
+// regenerate.
+Orchard DatasetOrchard(const Scenario& scenario, int scene);
 
 // Writes the dataset; `progress(done, total)` is called after each frame. Throws
 // std::invalid_argument when DIR holds another dataset (or any frames, without resume).

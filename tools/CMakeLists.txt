@@ -52,4 +52,5 @@ target_compile_definitions(pomona_label_resolution PRIVATE POMONA_SOURCE_DIR="${
 target_link_libraries(pomona_label_resolution PRIVATE pomona::sim)
 
 add_executable(pomona_grasp_observability bench/grasp_observability.cc)
-target_link_libraries(pomona_grasp_observability PRIVATE pomona::perception CLI11::CLI11)
+target_compile_definitions(pomona_grasp_observability PRIVATE POMONA_SOURCE_DIR="${POMONA_SOURCE_DIR}")
+target_link_libraries(pomona_grasp_observability PRIVATE pomona::perception pomona::sim CLI11::CLI11)

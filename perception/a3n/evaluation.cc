@@ -68,6 +68,7 @@ LabelledPixels SplitPixels(const RgbdFrame& f) {
     else if (IsGraspObstacle(f, p)) out.obstacles.push_back(p);
     else if (id == instance::kLeaf && f.depth.data[static_cast<size_t>(p)] > 0) out.foliage.push_back(p);
   }
+  out.obstacles = DepthConsistent(f, out.obstacles);
   return out;
 }
 

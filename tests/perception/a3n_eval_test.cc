@@ -313,6 +313,34 @@ TEST(A3nGraspEstimatorTest, ACentreFarFromThePointsIsCutToTheLongestBelievableOf
   fs::remove(path);
 }
 
+// The estimator's obstacles are the wood's surface pixels: a flying pixel off the branch's edge
+// (wood in the labels, at a depth between it and the wall behind) is left out, as the harvest
+// loop leaves it out; fruit, leaves and the robot are sorted as labelled.
+TEST(A3nSplitPixelsTest, ObstaclesAreTheWoodsSurfacePixels) {
+  RgbdFrame f;
+  f.intrinsics = CameraIntrinsics::FromHorizontalFov(12, 6, 1.2);
+  f.rgb = Image<std::uint8_t>(12, 6, 3);
+  f.depth = Image<float>(12, 6, 1, 3.0f);
+  f.instances = Image<std::uint16_t>(12, 6, 1, instance::kLeaf);
+  for (int y = 0; y < 6; ++y) {
+    for (int x = 0; x < 4; ++x) {
+      f.instances.at(x, y) = instance::kWood;  // a branch 1 m away, 4 px wide
+      f.depth.at(x, y) = 1.0f;
+    }
+  }
+  f.instances.at(4, 2) = instance::kWood;  // its flying pixel
+  f.depth.at(4, 2) = 2.0f;
+  f.instances.at(8, 1) = 7;  // fruit 7
+  f.instances.at(8, 2) = 7;
+  f.instances.at(11, 5) = instance::kRobot;
+  const LabelledPixels p = SplitPixels(f);
+  EXPECT_EQ(p.obstacles.size(), 24u);
+  EXPECT_EQ(std::count(p.obstacles.begin(), p.obstacles.end(), 2 * 12 + 4), 0);
+  ASSERT_EQ(p.fruit.size(), 1u);
+  EXPECT_EQ(p.fruit.at(7), (std::vector<int>{1 * 12 + 8, 2 * 12 + 8}));
+  EXPECT_EQ(p.foliage.size(), 72u - 25u - 2u - 1u);
+}
+
 TEST(A3nDegradeTest, RemovesAndReplacesTheAskedFractions) {
   std::vector<Eigen::Vector3d> pts;
   for (int i = 0; i < 2000; ++i) pts.emplace_back(0.001 * (i % 40), 0.001 * (i / 40), 0.5);

@@ -1,20 +1,30 @@
 // How much of the ground-truth approach (sim/labels.h) a camera can see: on a labelled dataset,
-// the label's rule (RefinedApproach, the same gripper cylinder and clearances) run on the depth
-// points of the wood and trellis the frame shows (the renderer's labels; the fruit's stems are
-// drawn as wood) instead of the orchard's true wood, at the true centre, set against the label.
-// The part of the label this misses is wood the view does not show (behind leaves, fruit or the
-// fruit itself); an estimator that sees only the frame has no direct
-// evidence of it. Beside it, on the same fruit: the A3N grasp net's error, the rule run at the
-// net's centre, and the line of sight itself; each for all fruit and split by whether the label
-// is the line of sight, and a turned one by whether it found the safe clearance (an opening the
-// gripper fits) or, crowded, follows the best clearance there is.
+// the label's rule (RefinedApproach, the same gripper cylinder and clearances) run on what the
+// frame shows instead of the orchard's true wood, at the true centre, set against the label:
+//   - the depth points of the wood and trellis pixels (the renderer's labels; the fruit's stems
+//     are drawn as wood, and the D435 model's flying pixels come with them);
+//   - the label's own obstacles (branches, spurs, posts and wires of the orchard section the
+//     frame was rendered from, regenerated from the dataset's manifest) sampled on their
+//     surfaces, those the camera sees (the pixel shows wood or trellis at their depth), and all
+//     of them (which checks the sampling: near the label itself).
+// The part of the label the visible ones miss is wood the view does not show (behind leaves,
+// fruit or the fruit itself); an estimator that sees only the frame has no direct evidence of
+// it. Beside them, on the same fruit: the A3N grasp net's error, the rule run at the net's
+// centre, and the line of sight itself; each for all fruit and split by whether the label is the
+// line of sight, and a turned one by whether it found the safe clearance (an opening the gripper
+// fits) or, crowded, follows the best clearance there is; and the fruit whose label the visible
+// part of its obstacles sets (the rule on it within 2 deg of the label), all and those turned.
 //
-//   pomona_grasp_observability --data DIR [--grasp MODEL.pt] [--max-frames N]
+//   pomona_grasp_observability --data DIR [--grasp MODEL.pt] [--max-frames N] [--scenario YAML]
 
 #include <CLI/CLI.hpp>
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
 
 #include "common/grasp_geometry.h"
 #include "perception/a3n/a3n_perception.h"
@@ -22,27 +32,83 @@
 #include "perception/a3n/evaluation.h"
 #include "perception/grasp_estimator.h"
 #include "perception/point_cloud.h"
+#include "sim/dataset_writer.h"
 
 using namespace pomona;
 
 namespace {
 
-// The label's rule on points, by the classical estimator's clearance from them.
+// The label's rule on points, by the classical estimator's clearance from them; depth points
+// first go through its filter (CylinderObstacles: no flying pixels of the fruit's rim).
 Eigen::Vector3d RuleOnPoints(const Points& obstacles, const Eigen::Vector3d& centre, double radius,
-                             const Eigen::Vector3d& sight) {
-  const Points near = CylinderObstacles(obstacles, centre, radius, sight);
+                             const Eigen::Vector3d& sight, bool depth_points = true) {
+  const Points near = depth_points ? CylinderObstacles(obstacles, centre, radius, sight) : obstacles;
   return RefinedApproach(sight, [&](const Eigen::Vector3d& d, double below) {
     return CylinderClearance(near, centre, radius, d, below);
   });
 }
 
-// RMSE (deg) of each answer over a group of fruit: [0] the rule on the visible wood at the true
-// centre, [1] the net, [2] the rule at the net's centre, [3] the line of sight.
+// Surface points of the orchard's obstacles (sim/labels.h: branches, spurs, posts, wires) within
+// `reach` of c, as the label's capsules (the largest radius throughout): rings of 12 every 4 mm
+// along each segment, and on each end's cap rings at 30 and 60 deg and its pole.
+Points ObstacleSurface(const Orchard& o, const Eigen::Vector3d& c, double reach) {
+  Points out;
+  for (const std::vector<Segment>* list : {&o.branches, &o.posts, &o.wires}) {
+    for (const Segment& s : *list) {
+      const double r = s.max_radius();
+      if (DistanceToAxis(s, c) > reach + r) continue;
+      const Eigen::Vector3d axis = (s.p1 - s.p0).normalized();
+      const Eigen::Vector3d u = axis.unitOrthogonal(), v = axis.cross(u);
+      auto ring = [&](const Eigen::Vector3d& p, const Eigen::Vector3d& along, double polar) {
+        if ((p - c).norm() > reach + r) return;
+        if (polar == 0.0) {
+          out.push_back(p + r * along);
+          return;
+        }
+        for (int k = 0; k < 12; ++k) {
+          const double phi = k * M_PI / 6.0;
+          out.push_back(p + r * (std::cos(polar) * along + std::sin(polar) * (std::cos(phi) * u + std::sin(phi) * v)));
+        }
+      };
+      const int steps = std::max(1, static_cast<int>(std::ceil(s.length() / 0.004)));
+      for (int i = 0; i <= steps; ++i) ring(s.p0 + static_cast<double>(i) / steps * (s.p1 - s.p0), axis, M_PI / 2.0);
+      for (const auto& [end, out_dir] : {std::pair{s.p0, Eigen::Vector3d(-axis)}, std::pair{s.p1, axis}}) {
+        for (double polar : {0.0, M_PI / 6.0, M_PI / 3.0}) ring(end, out_dir, polar);
+      }
+    }
+  }
+  return out;
+}
+
+// Those of `points` the frame shows: in the image, on a wood or trellis pixel whose depth is
+// within 15 mm of theirs (a branch's far side counts with its near one).
+Points SeenIn(const RgbdFrame& f, const Points& points) {
+  Points out;
+  const Eigen::Isometry3d X_CW = f.X_WC.inverse();
+  for (const Eigen::Vector3d& p : points) {
+    const Eigen::Vector3d q = X_CW * p;
+    if (q.z() <= 0.0) continue;
+    const Eigen::Vector2d uv = f.intrinsics.Project(q);
+    const int x = static_cast<int>(std::floor(uv.x())), y = static_cast<int>(std::floor(uv.y()));
+    if (x < 0 || y < 0 || x >= f.intrinsics.width || y >= f.intrinsics.height) continue;
+    const std::uint16_t id = f.instances.at(x, y);
+    const float depth = f.depth.at(x, y);
+    if ((id == instance::kWood || id == instance::kTrellis) && depth > 0.0f && std::abs(q.z() - depth) < 0.015) {
+      out.push_back(p);
+    }
+  }
+  return out;
+}
+
+// RMSE (deg) of each answer over a group of fruit: [0] the rule on the visible wood pixels at the
+// true centre, [1] the net, [2] the rule at the net's centre, [3] the line of sight, [4] the rule
+// on the visible part of the label's own obstacles, [5] on all of them.
+constexpr int kAnswers = 6;
 struct Group {
-  double sum2[4] = {0, 0, 0, 0};
+  double sum2[kAnswers] = {};
   int n = 0;
   void Add(const double* e) {
-    for (int k = 0; k < 4; ++k) sum2[k] += e[k] * e[k];
+    for (int k = 0; k < kAnswers; ++k) sum2[k] += e[k] * e[k];
     ++n;
   }
   double Rmse(int k) const { return n ? std::sqrt(sum2[k] / n) : 0.0; }
@@ -54,6 +120,9 @@ struct Bin {
   // turned: the label more than 2 deg off the line of sight; of those, crowded: its clearance
   // short of the safe one (less the label's 1 mm) by more than half a millimetre.
   Group all, straight, turned, opening, crowded;
+  // shown: the rule on the visible part of the label's obstacles within 2 deg of the label (the
+  // frame shows what sets it); of those, the turned ones.
+  Group shown, shown_turned;
 };
 
 }  // namespace
@@ -61,19 +130,36 @@ struct Bin {
 int main(int argc, char** argv) {
   CLI::App app{"How much of the ground-truth approach the frame's visible obstacles determine"};
   std::string data, grasp = a3n::DefaultGraspModel();
+  std::string scenario_path;
   int max_frames = 300;
   app.add_option("--data", data, "labelled dataset (pomona dataset)")->required();
+  app.add_option("--scenario", scenario_path,
+                 "the scenario the dataset was written from (default: scenarios/NAME.yaml of its manifest)");
   app.add_option("--grasp", grasp, "A3N grasp weights, compared on the same fruit")->capture_default_str();
   app.add_option("--max-frames", max_frames, "frames read, at most");
   CLI11_PARSE(app, argc, argv);
 
   const a3n::DatasetReader reader(data);
+  nlohmann::json manifest;
+  std::ifstream(std::filesystem::path(data) / "dataset.json") >> manifest;
+  if (scenario_path.empty()) {
+    scenario_path = POMONA_SOURCE_DIR "/scenarios/" + manifest.at("scenario").get<std::string>() + ".yaml";
+  }
+  Scenario scenario = LoadScenario(scenario_path);
+  scenario.seed = manifest.at("seed").get<std::uint64_t>();
+  const int frames_per_scene = manifest.at("frames_per_scene").get<int>();
+  int loaded_scene = -1;
+  Orchard orchard;
   a3n::A3nGraspEstimator net(grasp);
-  std::vector<Bin> bins = {{"0.4 m", 0.25, 0.55, {}, {}, {}, {}, {}}, {"0.8 m", 0.65, 0.95, {}, {}, {}, {}, {}}};
+  std::vector<Bin> bins = {{"0.4 m", 0.25, 0.55, {}, {}, {}, {}, {}, {}, {}}, {"0.8 m", 0.65, 0.95, {}, {}, {}, {}, {}, {}, {}}};
   std::vector<int> frames = reader.Frames();
   if (static_cast<int>(frames.size()) > max_frames) frames.resize(static_cast<size_t>(max_frames));
   for (int index : frames) {
     const RgbdFrame f = reader.LoadFrame(index);
+    if (index / frames_per_scene != loaded_scene) {
+      loaded_scene = index / frames_per_scene;
+      orchard = DatasetOrchard(scenario, loaded_scene);
+    }
     const auto& label = reader.Label(index);
     const a3n::LabelledPixels pixels = a3n::SplitPixels(f);
     // The net's obstacles are eval's (IsGraspObstacle); the rule's what the label counts.
@@ -100,6 +186,13 @@ int main(int argc, char** argv) {
       radius /= static_cast<double>(fruit_W.size());
       const Points near_wood = Neighbourhood(wood_W, centre, 0.45);
       const Eigen::Vector3d sight = (centre - eye).normalized();
+      if (fl.id > static_cast<int>(orchard.fruits.size()) ||
+          (orchard.fruits[static_cast<size_t>(fl.id - 1)].centre - centre).norm() > 1e-3) {
+        throw std::runtime_error("frame " + std::to_string(index) + ": fruit " + std::to_string(fl.id) +
+                                 " is not where the regenerated orchard has it: another scenario than " + scenario_path + "?");
+      }
+      const Fruit& fruit = orchard.fruits[static_cast<size_t>(fl.id - 1)];
+      const Points truth_wood = ObstacleSurface(orchard, centre, 0.45);
       // The net's input as `pomona eval` gives it: the obstacles (and leaves) within 0.3 m of the points' mean.
       Detection det;
       det.label = fl.id;
@@ -111,9 +204,12 @@ int main(int argc, char** argv) {
       const GraspEstimate g = net.Estimate(
           GraspInput{&f, &det, fruit_W, Neighbourhood(env_W, mean, 0.3), Neighbourhood(foliage_W, mean, 0.3)});
       if (!g.ok) continue;
-      const double e[4] = {ApproachAngleDeg(RuleOnPoints(near_wood, centre, radius, sight), truth), ApproachAngleDeg(g.approach_W, truth),
-                           ApproachAngleDeg(RuleOnPoints(near_wood, g.centre_W, g.radius, (g.centre_W - eye).normalized()), truth),
-                           ApproachAngleDeg(sight, truth)};
+      const double e[kAnswers] = {
+          ApproachAngleDeg(RuleOnPoints(near_wood, centre, radius, sight), truth), ApproachAngleDeg(g.approach_W, truth),
+          ApproachAngleDeg(RuleOnPoints(near_wood, g.centre_W, g.radius, (g.centre_W - eye).normalized()), truth),
+          ApproachAngleDeg(sight, truth),
+          ApproachAngleDeg(RuleOnPoints(SeenIn(f, truth_wood), centre, fruit.radius, sight, false), truth),
+          ApproachAngleDeg(RuleOnPoints(truth_wood, centre, fruit.radius, sight, false), truth)};
       bin->all.Add(e);
       if (e[3] > 2.0) {
         bin->turned.Add(e);
@@ -121,16 +217,22 @@ int main(int argc, char** argv) {
       } else {
         bin->straight.Add(e);
       }
+      if (e[4] <= 2.0) {
+        bin->shown.Add(e);
+        if (e[3] > 2.0) bin->shown_turned.Add(e);
+      }
     }
   }
-  std::printf("| distance | label | fruit | rule on the visible wood, true centre | A3N net | rule at the net's centre | line of sight |\n");
-  std::printf("|---|---|---|---|---|---|---|\n");
+  std::printf("| distance | label | fruit | rule on the wood pixels, true centre | A3N net | rule at the net's centre | "
+              "line of sight | rule on the label's obstacles the frame shows | on all of them |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|\n");
   for (const Bin& b : bins) {
     for (const auto& [name, g] : {std::pair<const char*, const Group*>{"all", &b.all}, {"on the line of sight", &b.straight},
                                   {"turned off it", &b.turned}, {"turned, to an opening", &b.opening},
-                                  {"turned, crowded", &b.crowded}}) {
-      std::printf("| %s | %s | %d | %.1f | %.1f | %.1f | %.1f |\n", b.name, name, g->n, g->Rmse(0), g->Rmse(1),
-                  g->Rmse(2), g->Rmse(3));
+                                  {"turned, crowded", &b.crowded}, {"set by the obstacles the frame shows", &b.shown},
+                                  {"turned, by the obstacles the frame shows", &b.shown_turned}}) {
+      std::printf("| %s | %s | %d | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f |\n", b.name, name, g->n, g->Rmse(0),
+                  g->Rmse(1), g->Rmse(2), g->Rmse(3), g->Rmse(4), g->Rmse(5));
     }
   }
   return 0;
