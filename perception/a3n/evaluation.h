@@ -36,9 +36,9 @@ bool IsGraspObstacle(const RgbdFrame& frame, int pixel);
 
 // A labelled frame's depth pixels by role: each fruit instance's pixels (by id), the grasp
 // obstacles' (IsGraspObstacle) whose depth their obstacle neighbours share (DepthConsistent, as
-// the harvest loop gives the estimator: the D435 model's flying pixels off the wood's edges
-// would turn the label's rule, run on them, 20.5 deg RMSE from the label at 0.4 m, against 17.x
-// without them), and the leaves' with depth, as pixel indices y * width + x.
+// the harvest loop gives the estimator: run on all of them, the label's own rule lands 20.5 deg
+// RMSE from the label at 0.4 m, on these 14.1; pomona_grasp_observability, held-out set), and
+// the leaves' with depth, as pixel indices y * width + x.
 struct LabelledPixels {
   std::map<int, std::vector<int>> fruit;
   std::vector<int> obstacles, foliage;
