@@ -13,7 +13,8 @@
 // centre, and the line of sight itself; each for all fruit and split by whether the label is the
 // line of sight, and a turned one by whether it found the safe clearance (an opening the gripper
 // fits) or, crowded, follows the best clearance there is; and the fruit whose label the visible
-// part of its obstacles sets (the rule on it within 2 deg of the label), all and those turned.
+// part of its obstacles sets (the rule on it within 2 deg of the label), all and those turned,
+// and the rest.
 //
 //   pomona_grasp_observability --data DIR [--grasp MODEL.pt] [--max-frames N] [--scenario YAML]
 
@@ -121,8 +122,8 @@ struct Bin {
   // short of the safe one (less the label's 1 mm) by more than half a millimetre.
   Group all, straight, turned, opening, crowded;
   // shown: the rule on the visible part of the label's obstacles within 2 deg of the label (the
-  // frame shows what sets it); of those, the turned ones.
-  Group shown, shown_turned;
+  // frame shows what sets it); of those, the turned ones; hidden: the rest.
+  Group shown, shown_turned, hidden;
 };
 
 }  // namespace
@@ -151,7 +152,7 @@ int main(int argc, char** argv) {
   int loaded_scene = -1;
   Orchard orchard;
   a3n::A3nGraspEstimator net(grasp);
-  std::vector<Bin> bins = {{"0.4 m", 0.25, 0.55, {}, {}, {}, {}, {}, {}, {}}, {"0.8 m", 0.65, 0.95, {}, {}, {}, {}, {}, {}, {}}};
+  std::vector<Bin> bins = {{"0.4 m", 0.25, 0.55, {}, {}, {}, {}, {}, {}, {}, {}}, {"0.8 m", 0.65, 0.95, {}, {}, {}, {}, {}, {}, {}, {}}};
   std::vector<int> frames = reader.Frames();
   if (static_cast<int>(frames.size()) > max_frames) frames.resize(static_cast<size_t>(max_frames));
   for (int index : frames) {
@@ -220,6 +221,8 @@ int main(int argc, char** argv) {
       if (e[4] <= 2.0) {
         bin->shown.Add(e);
         if (e[3] > 2.0) bin->shown_turned.Add(e);
+      } else {
+        bin->hidden.Add(e);
       }
     }
   }
@@ -230,7 +233,8 @@ int main(int argc, char** argv) {
     for (const auto& [name, g] : {std::pair<const char*, const Group*>{"all", &b.all}, {"on the line of sight", &b.straight},
                                   {"turned off it", &b.turned}, {"turned, to an opening", &b.opening},
                                   {"turned, crowded", &b.crowded}, {"set by the obstacles the frame shows", &b.shown},
-                                  {"turned, by the obstacles the frame shows", &b.shown_turned}}) {
+                                  {"turned, by the obstacles the frame shows", &b.shown_turned},
+                                  {"not set by them", &b.hidden}}) {
       std::printf("| %s | %s | %d | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f |\n", b.name, name, g->n, g->Rmse(0),
                   g->Rmse(1), g->Rmse(2), g->Rmse(3), g->Rmse(4), g->Rmse(5));
     }
