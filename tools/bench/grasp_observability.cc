@@ -1,8 +1,9 @@
 // How much of the ground-truth approach (sim/labels.h) a camera can see: on a labelled dataset,
 // the label's rule (RefinedApproach, the same gripper cylinder and clearances) run on what the
 // frame shows instead of the orchard's true wood, at the true centre, set against the label:
-//   - the depth points of the wood and trellis pixels (the renderer's labels; the fruit's stems
-//     are drawn as wood, and the D435 model's flying pixels come with them);
+//   - the depth points of the wood and trellis pixels as the estimator gets them (SplitPixels:
+//     the renderer's labels, less the pixels whose depth their neighbours do not share; the
+//     fruit's stems are drawn as wood);
 //   - the label's own obstacles (branches, spurs, posts and wires of the orchard section the
 //     frame was rendered from, regenerated from the dataset's manifest) sampled on their
 //     surfaces, those the camera sees (the pixel shows wood or trellis at their depth), and all
