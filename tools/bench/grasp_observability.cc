@@ -21,6 +21,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -127,20 +128,9 @@ struct Bin {
   Group shown, shown_turned, hidden;
 };
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  CLI::App app{"How much of the ground-truth approach the frame's visible obstacles determine"};
-  std::string data, grasp = a3n::DefaultGraspModel();
-  std::string scenario_path;
-  int max_frames = 300;
-  app.add_option("--data", data, "labelled dataset (pomona dataset)")->required();
-  app.add_option("--scenario", scenario_path,
-                 "the scenario the dataset was written from (default: scenarios/NAME.yaml of its manifest)");
-  app.add_option("--grasp", grasp, "A3N grasp weights, compared on the same fruit")->capture_default_str();
-  app.add_option("--max-frames", max_frames, "frames read, at most");
-  CLI11_PARSE(app, argc, argv);
-
+// Prints the table for the dataset in `data`, written from the scenario at `scenario_path`
+// ("" = scenarios/NAME.yaml of its manifest).
+void Report(const std::string& data, const std::string& grasp, std::string scenario_path, int max_frames) {
   const a3n::DatasetReader reader(data);
   nlohmann::json manifest;
   std::ifstream(std::filesystem::path(data) / "dataset.json") >> manifest;
@@ -188,12 +178,13 @@ int main(int argc, char** argv) {
       radius /= static_cast<double>(fruit_W.size());
       const Points near_wood = Neighbourhood(wood_W, centre, 0.45);
       const Eigen::Vector3d sight = (centre - eye).normalized();
-      if (fl.id > static_cast<int>(orchard.fruits.size()) ||
-          (orchard.fruits[static_cast<size_t>(fl.id - 1)].centre - centre).norm() > 1e-3) {
+      const auto fruit_it = std::find_if(orchard.fruits.begin(), orchard.fruits.end(),
+                                         [&](const Fruit& o) { return o.id == fl.id; });
+      if (fruit_it == orchard.fruits.end() || (fruit_it->centre - centre).norm() > 1e-3) {
         throw std::runtime_error("frame " + std::to_string(index) + ": fruit " + std::to_string(fl.id) +
                                  " is not where the regenerated orchard has it: another scenario than " + scenario_path + "?");
       }
-      const Fruit& fruit = orchard.fruits[static_cast<size_t>(fl.id - 1)];
+      const Fruit& fruit = *fruit_it;
       const Points truth_wood = ObstacleSurface(orchard, centre, 0.45);
       // The net's input as `pomona eval` gives it: the obstacles (and leaves) within 0.3 m of the points' mean.
       Detection det;
@@ -239,6 +230,27 @@ int main(int argc, char** argv) {
       std::printf("| %s | %s | %d | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f |\n", b.name, name, g->n, g->Rmse(0),
                   g->Rmse(1), g->Rmse(2), g->Rmse(3), g->Rmse(4), g->Rmse(5));
     }
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"How much of the ground-truth approach the frame's visible obstacles determine"};
+  std::string data, grasp = a3n::DefaultGraspModel();
+  std::string scenario_path;
+  int max_frames = 300;
+  app.add_option("--data", data, "labelled dataset (pomona dataset)")->required();
+  app.add_option("--scenario", scenario_path,
+                 "the scenario the dataset was written from (default: scenarios/NAME.yaml of its manifest)");
+  app.add_option("--grasp", grasp, "A3N grasp weights, compared on the same fruit")->capture_default_str();
+  app.add_option("--max-frames", max_frames, "frames read, at most");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    Report(data, grasp, scenario_path, max_frames);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "pomona_grasp_observability: %s\n", e.what());
+    return 2;
   }
   return 0;
 }
