@@ -6,16 +6,18 @@
 //     fruit's stems are drawn as wood);
 //   - the label's own obstacles (branches, spurs, posts and wires of the orchard section the
 //     frame was rendered from, regenerated from the dataset's manifest) sampled on their
-//     surfaces, those the camera sees (the pixel shows wood or trellis at their depth), and all
+//     surfaces, those the camera sees (the pixel shows wood or trellis at their depth), the
+//     whole of each segment and of each limb the camera sees any part of (partly hidden wood
+//     completed: what an estimator that knew the wood's shape could at best recover), and all
 //     of them (which checks the sampling: near the label itself).
 // The part of the label the visible ones miss is wood the view does not show (behind leaves,
 // fruit or the fruit itself); an estimator that sees only the frame has no direct evidence of
-// it. Beside them, on the same fruit: the A3N grasp net's error, the rule run at the net's
-// centre, and the line of sight itself; each for all fruit and split by whether the label is the
-// line of sight, and a turned one by whether it found the safe clearance (an opening the gripper
-// fits) or, crowded, follows the best clearance there is; and the fruit whose label the visible
-// part of its obstacles sets (the rule on it within 2 deg of the label), all and those turned,
-// and the rest.
+// it, and of the wood it shows no part of, not even indirect evidence. Beside them, on the same
+// fruit: the A3N grasp net's error, the rule run at the net's centre, and the line of sight
+// itself; each for all fruit and split by whether the label is the line of sight, and a turned
+// one by whether it found the safe clearance (an opening the gripper fits) or, crowded, follows
+// the best clearance there is; and the fruit whose label the visible part of its obstacles sets
+// (the rule on it within 2 deg of the label), all and those turned, and the rest.
 //
 //   pomona_grasp_observability --data DIR [--grasp MODEL.pt] [--max-frames N] [--scenario YAML]
 
@@ -27,6 +29,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <stdexcept>
 
 #include "common/grasp_geometry.h"
@@ -51,62 +54,98 @@ Eigen::Vector3d RuleOnPoints(const Points& obstacles, const Eigen::Vector3d& cen
   });
 }
 
-// Surface points of the orchard's obstacles (sim/labels.h: branches, spurs, posts, wires) within
-// `reach` of c, as the label's capsules (the largest radius throughout): rings of 12 every 4 mm
-// along each segment, and on each end's cap rings at 30 and 60 deg and its pole.
-Points ObstacleSurface(const Orchard& o, const Eigen::Vector3d& c, double reach) {
+// The orchard's obstacles (sim/labels.h: branches, spurs, posts, wires) in one list.
+std::vector<Segment> ObstacleSegments(const Orchard& o) {
+  std::vector<Segment> out(o.branches);
+  out.insert(out.end(), o.posts.begin(), o.posts.end());
+  out.insert(out.end(), o.wires.begin(), o.wires.end());
+  return out;
+}
+
+// For each of `segments`, its limb: the run of segments joined end to start (a leader or a
+// lateral, as the generator builds them), numbered by its first segment.
+std::vector<int> Limbs(const std::vector<Segment>& segments) {
+  std::vector<int> limb(segments.size());
+  for (size_t k = 0; k < segments.size(); ++k) {
+    const bool joined = k > 0 && (segments[k].p0 - segments[k - 1].p1).norm() < 1e-9;
+    limb[k] = joined ? limb[k - 1] : static_cast<int>(k);
+  }
+  return limb;
+}
+
+// Surface points of `segments` within `reach` of c, as the label's capsules (the largest radius
+// throughout): rings of 12 every 4 mm along each segment, and on each end's cap rings at 30 and
+// 60 deg and its pole; `segment_of` gets each point's segment index.
+Points ObstacleSurface(const std::vector<Segment>& segments, const Eigen::Vector3d& c, double reach,
+                       std::vector<int>* segment_of) {
   Points out;
-  for (const std::vector<Segment>* list : {&o.branches, &o.posts, &o.wires}) {
-    for (const Segment& s : *list) {
-      const double r = s.max_radius();
-      if (DistanceToAxis(s, c) > reach + r) continue;
-      const Eigen::Vector3d axis = (s.p1 - s.p0).normalized();
-      const Eigen::Vector3d u = axis.unitOrthogonal(), v = axis.cross(u);
-      auto ring = [&](const Eigen::Vector3d& p, const Eigen::Vector3d& along, double polar) {
-        if ((p - c).norm() > reach + r) return;
-        if (polar == 0.0) {
-          out.push_back(p + r * along);
-          return;
-        }
-        for (int k = 0; k < 12; ++k) {
-          const double phi = k * M_PI / 6.0;
-          out.push_back(p + r * (std::cos(polar) * along + std::sin(polar) * (std::cos(phi) * u + std::sin(phi) * v)));
-        }
-      };
-      const int steps = std::max(1, static_cast<int>(std::ceil(s.length() / 0.004)));
-      for (int i = 0; i <= steps; ++i) ring(s.p0 + static_cast<double>(i) / steps * (s.p1 - s.p0), axis, M_PI / 2.0);
-      for (const auto& [end, out_dir] : {std::pair{s.p0, Eigen::Vector3d(-axis)}, std::pair{s.p1, axis}}) {
-        for (double polar : {0.0, M_PI / 6.0, M_PI / 3.0}) ring(end, out_dir, polar);
+  segment_of->clear();
+  for (size_t index = 0; index < segments.size(); ++index) {
+    const Segment& s = segments[index];
+    const double r = s.max_radius();
+    if (DistanceToAxis(s, c) > reach + r) continue;
+    const Eigen::Vector3d axis = (s.p1 - s.p0).normalized();
+    const Eigen::Vector3d u = axis.unitOrthogonal(), v = axis.cross(u);
+    auto ring = [&](const Eigen::Vector3d& p, const Eigen::Vector3d& along, double polar) {
+      if ((p - c).norm() > reach + r) return;
+      if (polar == 0.0) {
+        out.push_back(p + r * along);
+        segment_of->push_back(static_cast<int>(index));
+        return;
       }
+      for (int k = 0; k < 12; ++k) {
+        const double phi = k * M_PI / 6.0;
+        out.push_back(p + r * (std::cos(polar) * along + std::sin(polar) * (std::cos(phi) * u + std::sin(phi) * v)));
+        segment_of->push_back(static_cast<int>(index));
+      }
+    };
+    const int steps = std::max(1, static_cast<int>(std::ceil(s.length() / 0.004)));
+    for (int i = 0; i <= steps; ++i) ring(s.p0 + static_cast<double>(i) / steps * (s.p1 - s.p0), axis, M_PI / 2.0);
+    for (const auto& [end, out_dir] : {std::pair{s.p0, Eigen::Vector3d(-axis)}, std::pair{s.p1, axis}}) {
+      for (double polar : {0.0, M_PI / 6.0, M_PI / 3.0}) ring(end, out_dir, polar);
     }
   }
   return out;
 }
 
-// Those of `points` the frame shows: in the image, on a wood or trellis pixel whose depth is
-// within 15 mm of theirs (a branch's far side counts with its near one).
-Points SeenIn(const RgbdFrame& f, const Points& points) {
-  Points out;
+// Whether the frame shows each of `points`: in the image, on a wood or trellis pixel whose depth
+// is within 15 mm of its own (a branch's far side counts with its near one).
+std::vector<bool> SeenIn(const RgbdFrame& f, const Points& points) {
+  std::vector<bool> out(points.size(), false);
   const Eigen::Isometry3d X_CW = f.X_WC.inverse();
-  for (const Eigen::Vector3d& p : points) {
-    const Eigen::Vector3d q = X_CW * p;
+  for (size_t i = 0; i < points.size(); ++i) {
+    const Eigen::Vector3d q = X_CW * points[i];
     if (q.z() <= 0.0) continue;
     const Eigen::Vector2d uv = f.intrinsics.Project(q);
     const int x = static_cast<int>(std::floor(uv.x())), y = static_cast<int>(std::floor(uv.y()));
     if (x < 0 || y < 0 || x >= f.intrinsics.width || y >= f.intrinsics.height) continue;
     const std::uint16_t id = f.instances.at(x, y);
     const float depth = f.depth.at(x, y);
-    if ((id == instance::kWood || id == instance::kTrellis) && depth > 0.0f && std::abs(q.z() - depth) < 0.015) {
-      out.push_back(p);
-    }
+    out[i] = (id == instance::kWood || id == instance::kTrellis) && depth > 0.0f && std::abs(q.z() - depth) < 0.015;
+  }
+  return out;
+}
+
+// The points of the obstacles whose `part` (a segment, or a limb) the frame shows any point of.
+Points WholeWhereSeen(const Points& points, const std::vector<bool>& seen, const std::vector<int>& part) {
+  std::set<int> shown;
+  for (size_t i = 0; i < points.size(); ++i) {
+    if (seen[i]) shown.insert(part[i]);
+  }
+  Points out;
+  for (size_t i = 0; i < points.size(); ++i) {
+    if (shown.count(part[i])) out.push_back(points[i]);
   }
   return out;
 }
 
 // RMSE (deg) of each answer over a group of fruit: [0] the rule on the visible wood pixels at the
 // true centre, [1] the net, [2] the rule at the net's centre, [3] the line of sight, [4] the rule
-// on the visible part of the label's own obstacles, [5] on all of them.
-constexpr int kAnswers = 6;
+// on the visible part of the label's own obstacles, [5] on those whole segments (15 cm pieces)
+// and [6] whole limbs (a leader, a lateral, a spur, a post or wire) the frame shows any part of
+// (partly seen wood completed, as an estimator that knew the wood's shape might), [7] on all of
+// them.
+constexpr int kAnswers = 8;
 struct Group {
   double sum2[kAnswers] = {};
   int n = 0;
@@ -141,7 +180,9 @@ void Report(const std::string& data, const std::string& grasp, std::string scena
   scenario.seed = manifest.at("seed").get<std::uint64_t>();
   const int frames_per_scene = manifest.at("frames_per_scene").get<int>();
   int loaded_scene = -1;
-  Orchard orchard;
+  std::vector<Fruit> fruits;
+  std::vector<Segment> segments;
+  std::vector<int> limbs;
   a3n::A3nGraspEstimator net(grasp);
   std::vector<Bin> bins = {{"0.4 m", 0.25, 0.55, {}, {}, {}, {}, {}, {}, {}, {}}, {"0.8 m", 0.65, 0.95, {}, {}, {}, {}, {}, {}, {}, {}}};
   std::vector<int> frames = reader.Frames();
@@ -150,7 +191,10 @@ void Report(const std::string& data, const std::string& grasp, std::string scena
     const RgbdFrame f = reader.LoadFrame(index);
     if (index / frames_per_scene != loaded_scene) {
       loaded_scene = index / frames_per_scene;
-      orchard = DatasetOrchard(scenario, loaded_scene);
+      const Orchard orchard = DatasetOrchard(scenario, loaded_scene);
+      fruits = orchard.fruits;
+      segments = ObstacleSegments(orchard);
+      limbs = Limbs(segments);
     }
     const auto& label = reader.Label(index);
     const a3n::LabelledPixels pixels = a3n::SplitPixels(f);
@@ -178,14 +222,20 @@ void Report(const std::string& data, const std::string& grasp, std::string scena
       radius /= static_cast<double>(fruit_W.size());
       const Points near_wood = Neighbourhood(wood_W, centre, 0.45);
       const Eigen::Vector3d sight = (centre - eye).normalized();
-      const auto fruit_it = std::find_if(orchard.fruits.begin(), orchard.fruits.end(),
-                                         [&](const Fruit& o) { return o.id == fl.id; });
-      if (fruit_it == orchard.fruits.end() || (fruit_it->centre - centre).norm() > 1e-3) {
+      const auto fruit_it = std::find_if(fruits.begin(), fruits.end(), [&](const Fruit& o) { return o.id == fl.id; });
+      if (fruit_it == fruits.end() || (fruit_it->centre - centre).norm() > 1e-3) {
         throw std::runtime_error("frame " + std::to_string(index) + ": fruit " + std::to_string(fl.id) +
                                  " is not where the regenerated orchard has it: another scenario than " + scenario_path + "?");
       }
       const Fruit& fruit = *fruit_it;
-      const Points truth_wood = ObstacleSurface(orchard, centre, 0.45);
+      std::vector<int> segment_of, limb_of;
+      const Points truth_wood = ObstacleSurface(segments, centre, 0.45, &segment_of);
+      const std::vector<bool> seen = SeenIn(f, truth_wood);
+      Points seen_wood;
+      for (size_t i = 0; i < truth_wood.size(); ++i) {
+        if (seen[i]) seen_wood.push_back(truth_wood[i]);
+        limb_of.push_back(limbs[static_cast<size_t>(segment_of[i])]);
+      }
       // The net's input as `pomona eval` gives it: the obstacles (and leaves) within 0.3 m of the points' mean.
       Detection det;
       det.label = fl.id;
@@ -201,7 +251,9 @@ void Report(const std::string& data, const std::string& grasp, std::string scena
           ApproachAngleDeg(RuleOnPoints(near_wood, centre, radius, sight), truth), ApproachAngleDeg(g.approach_W, truth),
           ApproachAngleDeg(RuleOnPoints(near_wood, g.centre_W, g.radius, (g.centre_W - eye).normalized()), truth),
           ApproachAngleDeg(sight, truth),
-          ApproachAngleDeg(RuleOnPoints(SeenIn(f, truth_wood), centre, fruit.radius, sight, false), truth),
+          ApproachAngleDeg(RuleOnPoints(seen_wood, centre, fruit.radius, sight, false), truth),
+          ApproachAngleDeg(RuleOnPoints(WholeWhereSeen(truth_wood, seen, segment_of), centre, fruit.radius, sight, false), truth),
+          ApproachAngleDeg(RuleOnPoints(WholeWhereSeen(truth_wood, seen, limb_of), centre, fruit.radius, sight, false), truth),
           ApproachAngleDeg(RuleOnPoints(truth_wood, centre, fruit.radius, sight, false), truth)};
       bin->all.Add(e);
       if (e[3] > 2.0) {
@@ -219,16 +271,17 @@ void Report(const std::string& data, const std::string& grasp, std::string scena
     }
   }
   std::printf("| distance | label | fruit | rule on the wood pixels, true centre | A3N net | rule at the net's centre | "
-              "line of sight | rule on the label's obstacles the frame shows | on all of them |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|\n");
+              "line of sight | rule on the label's obstacles the frame shows | on the segments it shows any of | on the limbs it shows any of | on all of them |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const Bin& b : bins) {
     for (const auto& [name, g] : {std::pair<const char*, const Group*>{"all", &b.all}, {"on the line of sight", &b.straight},
                                   {"turned off it", &b.turned}, {"turned, to an opening", &b.opening},
                                   {"turned, crowded", &b.crowded}, {"set by the obstacles the frame shows", &b.shown},
                                   {"turned, by the obstacles the frame shows", &b.shown_turned},
                                   {"not set by them", &b.hidden}}) {
-      std::printf("| %s | %s | %d | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f |\n", b.name, name, g->n, g->Rmse(0),
-                  g->Rmse(1), g->Rmse(2), g->Rmse(3), g->Rmse(4), g->Rmse(5));
+      std::printf("| %s | %s | %d |", b.name, name, g->n);
+      for (int k = 0; k < kAnswers; ++k) std::printf(" %.1f |", g->Rmse(k));
+      std::printf("\n");
     }
   }
 }
