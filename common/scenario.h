@@ -353,6 +353,10 @@ struct StrategyConfig {
   // its first steps of contact, before any stop, and 30 N harvested no more than unguarded (30
   // oracle episodes, two runs each: 388 and 398 against 392 and 393).
   double guard_force_n = 0.0;
+  // global_to_local: once every target is done, look again this many times for fruit no view
+  // found (the base camera, then the wrist along the local sweep's lower two rows); a look that
+  // finds none ends the episode.
+  int rescans = 1;
 
   template <class V>
   void Visit(V& v) {
@@ -363,6 +367,7 @@ struct StrategyConfig {
     v.Field("grasp_close_s", grasp_close_s, Range{0.05, 5.0});
     v.Field("pull_twist_deg", pull_twist_deg, Range{0.0, 180.0});
     v.Field("guard_force_n", guard_force_n, Range{0.0, 1000.0});
+    v.Field("rescans", rescans, Range{0, 10});
   }
 };
 

@@ -39,6 +39,8 @@ constexpr double kShakeAngle = 1.0;         // rad the wrist turns to shake a st
 constexpr double kSeenCloseAngle = 30.0 * M_PI / 180.0;  // a wrist view this near the approach will do
 constexpr double kSeenCloseDistance = 0.2;  // m beyond view_distance_m that such a view may be
 constexpr double kUpperRow = 0.5;           // m above the arm base: the sweeps' top row of wrist views
+constexpr double kMiddleRow = 0.05;         // and their middle and bottom rows
+constexpr double kBottomRow = -0.4;
 constexpr double kRunOnAngle = 10.0 * M_PI / 180.0;  // a straight transit this near the approach runs on
 constexpr double kTouchCone = 20.0 * M_PI / 180.0;  // no new approach this near one the guard stopped
 constexpr size_t kMaxTouches = 2;                   // approaches tried after the first one stopped
@@ -476,7 +478,7 @@ void HarvestLoop::Run(const Callbacks& cb) {
     // else 0.3 m in front of it (10 episodes, oracle: 146 fruit detected against 122, 106
     // harvested against 76; at 0.3 m alone the camera came within its minimum range of the
     // wood nearest the robot, which stayed out of the map: 91 harvested, 38 collisions).
-    for (double z : {-0.4, 0.05, kUpperRow}) Sweep(z, {-0.45, -0.15, 0.15, 0.45});
+    for (double z : {kBottomRow, kMiddleRow, kUpperRow}) Sweep(z, {-0.45, -0.15, 0.15, 0.45});
   } else {
     MoveToNearest({ScanConfiguration()});
     Observe(robot_.Capture("base"), robot_.JointPositions());
@@ -488,7 +490,22 @@ void HarvestLoop::Run(const Callbacks& cb) {
   }
 
   std::map<int, int> tries;
-  for (std::vector<const TrackedFruit*> open = tracker_.open(); !open.empty(); open = tracker_.open()) {
+  int rescans = kind == "global_to_local" ? s_.strategy.rescans : 0;
+  for (std::vector<const TrackedFruit*> open = tracker_.open();; open = tracker_.open()) {
+    if (open.empty()) {
+      // Every target done: look again for fruit no view found, the base camera (the picks have
+      // taken away fruit that hid others) and the wrist camera along the local sweep's middle
+      // and bottom rows, below the upper-canopy views (10 episodes, A3N: 131 harvested against
+      // 126, not_detected 7 -> 2; the base camera alone 127).
+      if (rescans-- <= 0 || (cb_.clock && cb_.clock() > s_.strategy.episode_time_limit_s)) break;
+      phase_ = "view";
+      MoveToNearest({ScanConfiguration()});
+      Observe(robot_.Capture("base"), robot_.JointPositions());
+      Sweep(kMiddleRow, {0.45, 0.15, -0.15, -0.45});
+      Sweep(kBottomRow, {-0.45, -0.15, 0.15, 0.45});
+      if (tracker_.open().empty()) break;
+      continue;
+    }
     if (cb_.clock && cb_.clock() > s_.strategy.episode_time_limit_s) {
       for (const TrackedFruit* t : open) timed_out_.push_back(t->best);
       break;

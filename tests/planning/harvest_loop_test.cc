@@ -62,6 +62,7 @@ class FakeRobot : public Robot {
   RgbdFrame Capture(const std::string& camera) override {
     // A 40 x 30 frame; each fruit is a 4 x 4 patch with depth (the fake detector's masks). With
     // wrist_depth set, a wrist frame looks at the fruit from 0.45 m and has that depth all over.
+    ++captures[camera];
     RgbdFrame f;
     f.camera = camera;
     f.intrinsics = CameraIntrinsics::FromHorizontalFov(40, 30, 1.0);
@@ -80,6 +81,7 @@ class FakeRobot : public Robot {
     return f;
   }
   float wrist_depth = 0.0f;
+  std::map<std::string, int> captures;  // frames taken, by camera
   std::vector<JointTrajectory> trajectories;
   std::vector<Vector3d> releases;   // where a held fruit's centre is (B) at each release
   std::vector<size_t> release_at;   // trajectories executed before it
@@ -100,7 +102,9 @@ class FakeDetector : public Detector {
   std::vector<Detection> Detect(const RgbdFrame& frame) const override {
     std::vector<Detection> out;
     if (frame.camera == "wrist" && blind_wrist) return out;
+    if (frame.camera == "base") ++base_frames;
     for (int k = 0; k < static_cast<int>(kFruit.size()); ++k) {
+      if (k == 1 && base_frames < second_from) continue;
       Detection d;
       for (int y = 0; y < 4; ++y) {
         for (int x = 0; x < 4; ++x) d.pixels.push_back((y + 4) * 40 + x + 10 * k);
@@ -113,6 +117,8 @@ class FakeDetector : public Detector {
   }
   std::vector<int> ObstaclePixels(const RgbdFrame&, const std::vector<Detection>&, bool) const override { return {}; }
   bool blind_wrist = false;  // the wrist camera sees no fruit
+  int second_from = 0;       // the base camera sees the second fruit from its frame of this number on
+  mutable int base_frames = 0;
 };
 
 class FakeEstimator : public GraspEstimator {
@@ -305,6 +311,39 @@ TEST_F(HarvestLoopTest, ACloseViewThatMissesItsTargetClosesItAsLostOnlyWhereItSe
   }
 }
 
+TEST_F(HarvestLoopTest, OnceItsTargetsAreDoneTheBaseCameraLooksAgainForFruitItMissed) {
+  // global_to_local; the base camera sees the second fruit only from its second frame on (as
+  // if the first hid it). Without a rescan it is never found; with one, the base camera looks
+  // again once the first fruit is picked, and it is picked too. A rescan that finds nothing new
+  // ends the episode however many more are allowed. Each rescan's wrist views: the local
+  // sweep's middle and bottom rows, four each.
+  s_.strategy.kind = "global_to_local";
+  detector_.blind_wrist = true;
+  detector_.second_from = 2;
+  std::map<int, int> wrist_frames;  // by rescans allowed
+  for (int rescans : {0, 1, 3}) {
+    s_.strategy.rescans = rescans;
+    detector_.base_frames = 0;
+    FakeRobot robot(ik_, HomeConfiguration(ik_), 0, false);
+    robot.wrist_depth = 0.2f;  // the close views do not see the fruit, something nearer hides them
+    HarvestLoop loop(robot, detector_, estimator_, model_, ik_, s_, setup_);
+    loop.Run({});
+    ASSERT_EQ(loop.attempts().size(), rescans > 0 ? 2u : 1u) << rescans;
+    for (const PickAttempt& a : loop.attempts()) EXPECT_EQ(a.status, "picked") << rescans << " " << a.detail;
+    EXPECT_NEAR(loop.attempts()[0].estimate.centre_W.z(), kFruit[0].z(), 1e-12);
+    EXPECT_EQ(detector_.base_frames, std::min(rescans, 2) + 1) << rescans;
+    EXPECT_EQ(robot.captures["base"], detector_.base_frames) << rescans;
+    EXPECT_EQ(robot.releases.size(), loop.attempts().size());
+    wrist_frames[rescans] = robot.captures["wrist"];
+  }
+  // Per rescan up to eight wrist views (a view the arm cannot take is left out), and
+  // the close view of the fruit the first rescan found.
+  const int per_rescan = wrist_frames[1] - wrist_frames[0] - 1;
+  EXPECT_GE(per_rescan, 6);
+  EXPECT_LE(per_rescan, 8);
+  EXPECT_EQ(wrist_frames[3], wrist_frames[0] + 2 * per_rescan + 1);
+}
+
 // Counts the wrist views and the trajectories executed before each; the global-to-local upper
 // sweep's views (the flange 0.5 m above the arm base, facing the row) have no depth: they see
 // nothing, and are counted apart.
@@ -348,6 +387,7 @@ TEST_F(HarvestLoopTest, ATargetAWristViewAlreadySawFromNearItsOwnCloseViewGetsNo
   // gets no close view of its own, at 0.25 (limit 0.45 m) it does.
   ViewEstimator estimator;
   s_.strategy.kind = "global_to_local";
+  s_.strategy.rescans = 0;  // its wrist views would count too
   for (double view : {0.4, 0.25}) {
     s_.strategy.view_distance_m = view;
     ViewCounter robot(ik_, HomeConfiguration(ik_));
