@@ -127,6 +127,12 @@ add_test(NAME cli.run.expect_unknown_key COMMAND ${EXPECT} 2 "the report has no 
 add_test(NAME cli.run.expect_malformed COMMAND ${EXPECT} 2 "expected KEY>=VALUE or KEY<=VALUE"
          ${POMONA} run ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml --expect success_rate=0.5
          --out ${CMAKE_CURRENT_BINARY_DIR}/cli_run_bad)
+# The A3N harvest bar: paper_fankhauser's ten seeded episodes, A3N and global-to-local (the
+# defaults), at least 80 % of all fruit in reach harvested. About 4 minutes on two cores: slow.
+add_test(NAME acceptance.harvest.a3n_paper_fankhauser
+         COMMAND ${POMONA} run ${PROJECT_SOURCE_DIR}/scenarios/paper_fankhauser.yaml --episodes 10
+         --expect success_rate>=0.8 --out ${CMAKE_CURRENT_BINARY_DIR}/acceptance_harvest)
+set_tests_properties(acceptance.harvest.a3n_paper_fankhauser PROPERTIES LABELS slow TIMEOUT 3600)
 add_test(NAME cli.run.a3n_missing_weights COMMAND ${EXPECT} 2 "model file not found: ${DATA}/none.pt"
          ${POMONA} run ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml --set perception.kind=a3n
          --set perception.a3n_rpn_model=${DATA}/none.pt --out ${CMAKE_CURRENT_BINARY_DIR}/cli_run_bad)
