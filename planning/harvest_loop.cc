@@ -495,8 +495,9 @@ void HarvestLoop::Run(const Callbacks& cb) {
     if (open.empty()) {
       // Every target done: look again for fruit no view found, the base camera (the picks have
       // taken away fruit that hid others) and the wrist camera along the local sweep's middle
-      // and bottom rows, below the upper-canopy views (10 episodes, A3N: 131 harvested against
-      // 126, not_detected 7 -> 2; the base camera alone 127).
+      // and bottom rows, below the upper-canopy views (A3N: 131 harvested against 126 in 10
+      // episodes, not_detected 7 -> 2, and 409 against 404 in 30, for about 23 s more an episode;
+      // the base camera alone 127 and 405).
       if (rescans-- <= 0 || (cb_.clock && cb_.clock() > s_.strategy.episode_time_limit_s)) break;
       phase_ = "view";
       MoveToNearest({ScanConfiguration()});
