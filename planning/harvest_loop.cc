@@ -499,6 +499,7 @@ void HarvestLoop::Run(const Callbacks& cb) {
       // episodes, not_detected 7 -> 2, and 409 against 404 in 30, for about 23 s more an episode;
       // the base camera alone 127 and 405).
       if (rescans-- <= 0 || (cb_.clock && cb_.clock() > s_.strategy.episode_time_limit_s)) break;
+      if (cb_.rescan) cb_.rescan();
       phase_ = "view";
       MoveToNearest({ScanConfiguration()});
       Observe(robot_.Capture("base"), robot_.JointPositions());

@@ -99,6 +99,7 @@ class HarvestLoop {
     std::function<void(const PickAttempt&)> pick_start;   // planned, before its motion
     std::function<void()> grasping;                       // at the fruit, before closing
     std::function<void(const PickAttempt&)> pick_end;     // after it
+    std::function<void()> rescan;                         // looking again once the targets are done
   };
 
   // The robot, model and IK must outlive the loop; the robot starts where it is.

@@ -115,6 +115,9 @@ gtest_discover_tests(pomona_perception_tests DISCOVERY_TIMEOUT 60)
 add_test(NAME cli.run.deterministic
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/run_determinism.sh ${POMONA}
          ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml ${CMAKE_CURRENT_BINARY_DIR}/cli_run)
+add_test(NAME cli.run.record
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/run_record.sh ${POMONA}
+         ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml ${CMAKE_CURRENT_BINARY_DIR}/cli_run_record)
 add_test(NAME cli.run.expect_missed COMMAND ${EXPECT} 3 "expect success_rate>=1.01 +MISSED"
          ${POMONA} run ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml --expect success_rate>=1.01
          --expect fruits_total>=1 --out ${CMAKE_CURRENT_BINARY_DIR}/cli_run_expect)

@@ -252,8 +252,12 @@ EpisodeResult RunEpisode(const Scenario& s, int index, std::unique_ptr<Renderer>
   double grasp_time = 0.0;  // of the pick under way
   HarvestLoop::Callbacks cb;
   cb.clock = [&] { return world.time(); };
+  int base_frames = 0;
   cb.frame = [&](const RgbdFrame& f) {
-    if (recorder && f.camera == "base") recorder->Still("base", "_base_view");
+    if (f.camera != "base" || !recorder) return;
+    // The scan's, then each rescan's (episode_<e>_base_view_2.png, ...).
+    ++base_frames;
+    recorder->Still("base", "_base_view" + (base_frames > 1 ? "_" + std::to_string(base_frames) : std::string()));
   };
   cb.pick_start = [&](const PickAttempt& a) {
     tally_contacts();  // the moves before this pick
@@ -268,6 +272,7 @@ EpisodeResult RunEpisode(const Scenario& s, int index, std::unique_ptr<Renderer>
       recorder->PickStart(pick_count);
     }
   };
+  cb.rescan = [&] { status("episode " + std::to_string(index) + ": looking again for fruit no view found"); };
   cb.grasping = [&] {
     grasp_time = world.time();
     if (recorder) recorder->Grasping(pick_count);
