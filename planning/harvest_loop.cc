@@ -457,7 +457,9 @@ PickAttempt HarvestLoop::Pick(const TrackedFruit& target, int attempt) {
   return out;
 }
 
-void HarvestLoop::Sweep(double z, const std::vector<double>& xs) {
+void HarvestLoop::Sweep(double z, bool from_scan_side) {
+  std::vector<double> xs = {-0.45, -0.15, 0.15, 0.45};  // the sweep's columns, m along the row
+  if (from_scan_side) std::reverse(xs.begin(), xs.end());
   for (double x : xs) {
     for (double y : {0.05, 0.15, 0.3}) {
       if (MoveToPose(GraspToolPose(Eigen::Vector3d(x, y, z), Eigen::Vector3d::UnitY())).empty()) {
@@ -478,7 +480,7 @@ void HarvestLoop::Run(const Callbacks& cb) {
     // else 0.3 m in front of it (10 episodes, oracle: 146 fruit detected against 122, 106
     // harvested against 76; at 0.3 m alone the camera came within its minimum range of the
     // wood nearest the robot, which stayed out of the map: 91 harvested, 38 collisions).
-    for (double z : {kBottomRow, kMiddleRow, kUpperRow}) Sweep(z, {-0.45, -0.15, 0.15, 0.45});
+    for (double z : {kBottomRow, kMiddleRow, kUpperRow}) Sweep(z, false);
   } else {
     MoveToNearest({ScanConfiguration()});
     Observe(robot_.Capture("base"), robot_.JointPositions());
@@ -486,9 +488,10 @@ void HarvestLoop::Run(const Callbacks& cb) {
     // thin wood no camera had seen struck its links on the way to and from high fruit. Four
     // wrist views along the local sweep's top row map it first, from the scan pose's side
     // (30 episodes, oracle: 389 harvested against 364, collisions 28 against 37).
-    if (kind == "global_to_local") Sweep(kUpperRow, {0.45, 0.15, -0.15, -0.45});
+    if (kind == "global_to_local") Sweep(kUpperRow, true);
   }
 
+  auto out_of_time = [&] { return cb_.clock && cb_.clock() > s_.strategy.episode_time_limit_s; };
   std::map<int, int> tries;
   int rescans = kind == "global_to_local" ? s_.strategy.rescans : 0;
   for (std::vector<const TrackedFruit*> open = tracker_.open();; open = tracker_.open()) {
@@ -498,17 +501,17 @@ void HarvestLoop::Run(const Callbacks& cb) {
       // and bottom rows, below the upper-canopy views (A3N: 131 harvested against 126 in 10
       // episodes, not_detected 7 -> 2, and 409 against 404 in 30, for about 23 s more an episode;
       // the base camera alone 127 and 405).
-      if (rescans-- <= 0 || (cb_.clock && cb_.clock() > s_.strategy.episode_time_limit_s)) break;
+      if (rescans-- <= 0 || out_of_time()) break;
       if (cb_.rescan) cb_.rescan();
       phase_ = "view";
       MoveToNearest({ScanConfiguration()});
       Observe(robot_.Capture("base"), robot_.JointPositions());
-      Sweep(kMiddleRow, {0.45, 0.15, -0.15, -0.45});
-      Sweep(kBottomRow, {-0.45, -0.15, 0.15, 0.45});
+      Sweep(kMiddleRow, true);
+      Sweep(kBottomRow, false);
       if (tracker_.open().empty()) break;
       continue;
     }
-    if (cb_.clock && cb_.clock() > s_.strategy.episode_time_limit_s) {
+    if (out_of_time()) {
       for (const TrackedFruit* t : open) timed_out_.push_back(t->best);
       break;
     }

@@ -135,9 +135,10 @@ class HarvestLoop {
   // Sets the gripper, waiting `settle_s` (counted to `phase`).
   void Grip(GripperCommand command, double settle_s, const char* phase);
   PickAttempt Pick(const TrackedFruit& target, int attempt);
-  // Wrist views facing the row at height z (arm base frame) at each x in turn, 5 cm in front
-  // of the arm, else 15 or 30 cm where the arm cannot take the view there.
-  void Sweep(double z, const std::vector<double>& xs);
+  // Wrist views facing the row at height z (arm base frame) at the sweep's four columns in turn
+  // (x -0.45 to 0.45 m, or the other way from the scan pose's side, +x), 5 cm in front of the
+  // arm, else 15 or 30 cm where the arm cannot take the view there.
+  void Sweep(double z, bool from_scan_side);
   bool InReach(const Eigen::Vector3d& p_W) const;
   // The map's obstacles in B, but thin wood within `spare_radius` of `spare` (world;
   // WorkspaceMap::OccupiedCentres).
