@@ -8,7 +8,22 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+option(BUILD_SHARED_LIBS "Build Pomona's libraries as shared libraries" ON)
+# BUILD_TESTING (from CTest, default ON): the tests, GoogleTest and Google Benchmark, and the
+# benchmark and experiment programs. Off for users who only want the libraries and the CLI.
+include(CTest)
+
+# The build tree has the install layout: bin/, lib/ and share/pomona/assets (a link to the
+# sources' assets), so programs find their assets the same way built and installed.
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/share/pomona)
+file(CREATE_LINK ${CMAKE_SOURCE_DIR}/assets ${CMAKE_BINARY_DIR}/share/pomona/assets SYMBOLIC)
 
 add_compile_options(-Wall -Wextra)
 
@@ -28,20 +43,37 @@ set(OpenGL_GL_PREFERENCE GLVND)
 find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio ximgproc)
 find_package(Torch REQUIRED)
-find_package(GTest REQUIRED)
-find_package(benchmark REQUIRED)
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(TINYXML2 REQUIRED IMPORTED_TARGET tinyxml2)
+if(BUILD_TESTING)
+  find_package(GTest REQUIRED)
+  find_package(benchmark REQUIRED)
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(TINYXML2 REQUIRED IMPORTED_TARGET tinyxml2)
+endif()
 
-# Assets are found through this definition, overridable at run time by POMONA_ASSET_DIR.
-set(POMONA_ASSET_DIR "${CMAKE_SOURCE_DIR}/assets")
-set(POMONA_SOURCE_DIR "${CMAKE_SOURCE_DIR}")
+set(POMONA_SOURCE_DIR "${CMAKE_SOURCE_DIR}")  # tests and benchmarks read scenarios/ from here
+include(cmake/PomonaLibrary.cmake)
 
 add_subdirectory(common)
 add_subdirectory(sim)
 add_subdirectory(perception)
+add_subdirectory(perception/a3n)
 add_subdirectory(planning)
+add_subdirectory(harvest)
+add_subdirectory(episode)
 add_subdirectory(tools)
 
-enable_testing()
-add_subdirectory(tests)
+# The package: libraries, headers, assets, the pomona binary and the CMake config.
+install(DIRECTORY assets/ DESTINATION ${CMAKE_INSTALL_DATADIR}/pomona/assets)
+install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/pomona/scenarios)
+set(POMONA_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/pomona)
+install(EXPORT pomonaTargets NAMESPACE pomona:: DESTINATION ${POMONA_CMAKE_DIR})
+configure_package_config_file(cmake/pomonaConfig.cmake.in ${CMAKE_BINARY_DIR}/pomonaConfig.cmake
+                              INSTALL_DESTINATION ${POMONA_CMAKE_DIR})
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/pomonaConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/pomonaConfig.cmake ${CMAKE_BINARY_DIR}/pomonaConfigVersion.cmake
+        DESTINATION ${POMONA_CMAKE_DIR})
+
+if(BUILD_TESTING)
+  add_subdirectory(tests)
+endif()

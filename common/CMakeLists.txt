@@ -1,4 +1,7 @@
-add_library(pomona_common
+# Value types, the Robot and Camera ports, configuration and scenarios, RNG streams, atomic
+# files, asset lookup.
+pomona_library(common SOURCES
+  assets.cc
   atomic_file.cc
   camera.cc
   grasp_geometry.cc
@@ -8,7 +11,4 @@ add_library(pomona_common
   rng.cc
   scenario.cc
 )
-add_library(pomona::common ALIAS pomona_common)
-target_include_directories(pomona_common PUBLIC ${PROJECT_SOURCE_DIR})
-target_compile_definitions(pomona_common PUBLIC POMONA_ASSET_DIR="${POMONA_ASSET_DIR}")
-target_link_libraries(pomona_common PUBLIC Eigen3::Eigen yaml-cpp spdlog::spdlog)
+target_link_libraries(pomona_common PUBLIC Eigen3::Eigen yaml-cpp PRIVATE spdlog::spdlog ${CMAKE_DL_LIBS})

@@ -18,6 +18,8 @@
 #include <string>
 #include <vector>
 
+#include "common/enum_names.h"
+
 namespace pomona {
 
 // Bad configuration input; the message names the file (or --set), the key path and the value.
@@ -61,6 +63,13 @@ class ConfigReader {
   void Field(const char* key, std::string& v, const std::vector<std::string>& choices = {});
   void Field(const char* key, Interval& v, Range r = {});
   void Field(const char* key, std::vector<double>& v, Range r = {});
+  // An enum with EnumNames: one of its names.
+  template <class E, std::enable_if_t<HasEnumNames<E>::value, int> = 0>
+  void Field(const char* key, E& v) {
+    std::string text = ToString(v);
+    Field(key, text, EnumNameList<E>());
+    ParseEnum(text, v);
+  }
 
   template <class S>
   void Section(const char* key, S& s) {
@@ -109,6 +118,10 @@ class ConfigWriter {
   }
   void Field(const char* key, const Interval& v, Range = {});
   void Field(const char* key, const std::vector<double>& v, Range = {});
+  template <class E, std::enable_if_t<HasEnumNames<E>::value, int> = 0>
+  void Field(const char* key, E v) {
+    stack_.back()[key] = ToString(v);
+  }
   template <class S>
   void Section(const char* key, S& s) {
     stack_.emplace_back(YAML::NodeType::Map);

@@ -132,10 +132,4 @@ RobotBase RobotBaseShapes(double h, const Eigen::Vector3d& camera_mount) {
   return base;
 }
 
-std::string AssetPath(const std::string& relative) {
-  const char* env = std::getenv("POMONA_ASSET_DIR");
-  const std::string dir = env && *env ? env : POMONA_ASSET_DIR;
-  return dir + "/" + relative;
-}
-
 }  // namespace pomona

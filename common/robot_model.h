@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "common/assets.h"
+
 namespace pomona {
 
 struct CollisionShape {
@@ -100,8 +102,6 @@ struct RobotBase {
 };
 RobotBase RobotBaseShapes(double arm_height, const Eigen::Vector3d& camera_mount);
 
-// A file under the asset folder: POMONA_ASSET_DIR from the environment if set, else the build's.
-std::string AssetPath(const std::string& relative);
 // Pomona's UR5 with its gripper, assets/robots/ur5/ur5.urdf.
 inline std::string Ur5UrdfPath() { return AssetPath("robots/ur5/ur5.urdf"); }
 

@@ -294,8 +294,17 @@ struct RenderConfig {
   }
 };
 
+// Which detector and grasp estimator see the fruit: ground truth, colour and depth rules, or the
+// A3N networks (the committed weights unless perception.a3n_*_model name others).
+enum class PerceptionKind { kOracle, kClassical, kA3n };
+template <>
+struct EnumNames<PerceptionKind> {
+  static constexpr std::pair<PerceptionKind, const char*> kNames[] = {
+      {PerceptionKind::kOracle, "oracle"}, {PerceptionKind::kClassical, "classical"}, {PerceptionKind::kA3n, "a3n"}};
+};
+
 struct PerceptionConfig {
-  std::string kind = "a3n";              // oracle | classical | a3n (the committed weights)
+  PerceptionKind kind = PerceptionKind::kA3n;
   int min_pixels = 40;                   // smallest fruit blob that counts as a detection
   double oracle_centre_noise_m = 0.0;    // oracle: std dev added to each centre coordinate
   double oracle_angle_noise_deg = 0.0;   // oracle: std dev of the approach's tilt
@@ -306,7 +315,7 @@ struct PerceptionConfig {
 
   template <class V>
   void Visit(V& v) {
-    v.Field("kind", kind, {"oracle", "classical", "a3n"});
+    v.Field("kind", kind);
     v.Field("min_pixels", min_pixels, Range{1, 100000});
     v.Field("oracle_centre_noise_m", oracle_centre_noise_m, Range{0.0, 0.5});
     v.Field("oracle_angle_noise_deg", oracle_angle_noise_deg, Range{0.0, 90.0});
@@ -336,8 +345,17 @@ struct PlannerConfig {
   }
 };
 
+// How the harvest loop looks for fruit (harvest/harvest_loop.h): one base-camera frame, a sweep
+// of wrist views, or the base frame refined by a close wrist view before each pick.
+enum class StrategyKind { kGlobal, kLocal, kGlobalToLocal };
+template <>
+struct EnumNames<StrategyKind> {
+  static constexpr std::pair<StrategyKind, const char*> kNames[] = {
+      {StrategyKind::kGlobal, "global"}, {StrategyKind::kLocal, "local"}, {StrategyKind::kGlobalToLocal, "global_to_local"}};
+};
+
 struct StrategyConfig {
-  std::string kind = "global_to_local";  // global | local | global_to_local
+  StrategyKind kind = StrategyKind::kGlobalToLocal;
   double view_distance_m = 0.4;          // global_to_local: wrist camera to target (0.3 - 0.5)
   int max_attempts = 2;                  // planning tries per target before it is given up
   double episode_time_limit_s = 600.0;   // simulated; targets not tried by then time out
@@ -360,7 +378,7 @@ struct StrategyConfig {
 
   template <class V>
   void Visit(V& v) {
-    v.Field("kind", kind, {"global", "local", "global_to_local"});
+    v.Field("kind", kind);
     v.Field("view_distance_m", view_distance_m, Range{0.2, 1.0});
     v.Field("max_attempts", max_attempts, Range{1, 10});
     v.Field("episode_time_limit_s", episode_time_limit_s, Range{1.0, 36000.0});

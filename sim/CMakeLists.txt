@@ -1,4 +1,6 @@
-add_library(pomona_sim
+# The simulator: orchard generation, the Bullet world, the robot in it, rendering, D435 noise,
+# labels, datasets and exports. Bullet stays behind world_impl.h.
+pomona_library(sim PRIVATE_HEADERS world_impl.h SOURCES
   camera_rig.cc
   coco_rle.cc
   d435_noise.cc
@@ -13,8 +15,7 @@ add_library(pomona_sim
   sim_robot.cc
   world.cc
 )
-add_library(pomona::sim ALIAS pomona_sim)
-target_include_directories(pomona_sim PUBLIC ${BULLET_INCLUDE_DIRS})
+target_include_directories(pomona_sim PRIVATE ${BULLET_INCLUDE_DIRS})
 target_link_libraries(pomona_sim
   PUBLIC pomona::common nlohmann_json::nlohmann_json
   PRIVATE ${BULLET_LIBRARIES} assimp::assimp OpenGL::OpenGL OpenGL::EGL ${OpenCV_LIBS})

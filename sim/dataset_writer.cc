@@ -234,7 +234,7 @@ DatasetResult WriteDataset(const Scenario& s, const DatasetOptions& opt,
                         {"approach_world", l["approach_world"]},
                         {"euler", l["euler"]},
                         {"distance_m", l["distance_m"]},
-                        {"occlusion", l["occlusion"]},
+                        {"visible_fraction", l["visible_fraction"]},
                         {"grasp_clearance_m", l["grasp_clearance_m"]}});
     }
   }

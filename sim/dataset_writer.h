@@ -11,7 +11,7 @@
 //   labels/NNNNNN.json     per frame: camera, split, fruit labels with COCO RLE masks; written
 //                          last, so a frame counts as done once it exists
 //   annotations.json       COCO instance segmentation ("apple"), images carry their camera
-//   grasps.json            per annotation: centre, approach, Euler angles, distance, occlusion
+//   grasps.json            per annotation: centre, approach, Euler angles, distance, visible fraction
 //   dataset.json           manifest: scenario, seed, frames, split, frames_per_scene
 
 #include <functional>

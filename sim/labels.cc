@@ -50,10 +50,10 @@ class Clearance {
 // The grasp label of an approach (world frame) and its clearance.
 GraspLabel Label(const Eigen::Vector3d& approach_W, double clearance, const Eigen::Isometry3d& X_WC) {
   GraspLabel l;
-  l.approach_world = approach_W;
+  l.approach_W = approach_W;
   l.clearance_m = clearance;
-  l.approach_camera = X_WC.linear().transpose() * approach_W;
-  l.euler = ApproachEuler(l.approach_camera);
+  l.approach_C = X_WC.linear().transpose() * approach_W;
+  l.euler = ApproachEuler(l.approach_C);
   return l;
 }
 
@@ -94,10 +94,10 @@ std::vector<FruitLabel> LabelFrame(const RgbdFrame& frame, const Orchard& orchar
     FruitLabel l;
     l.id = id;
     l.visible_pixels = pixels;
-    l.centre_world = centres_W.empty() ? f.centre : centres_W[index];
-    l.centre_camera = X_CW * l.centre_world;
-    l.distance_m = l.centre_camera.norm();
-    const Eigen::Vector3d& c = l.centre_camera;
+    l.centre_W = centres_W.empty() ? f.centre : centres_W[index];
+    l.centre_C = X_CW * l.centre_W;
+    l.distance_m = l.centre_C.norm();
+    const Eigen::Vector3d& c = l.centre_C;
     // Amodal box: tangent planes from the camera centre to the sphere, in x-z and y-z.
     auto extent = [&](double lateral, double f_px, double principal, double& lo, double& hi) {
       const double d = std::hypot(lateral, c.z());
@@ -124,8 +124,8 @@ std::vector<FruitLabel> LabelFrame(const RgbdFrame& frame, const Orchard& orchar
       }
     }
     l.unoccluded_pixels = std::max(unoccluded, pixels);
-    l.occlusion = static_cast<double>(pixels) / l.unoccluded_pixels;
-    l.grasp = GroundTruthGrasp(orchard, l.centre_world, f.radius, frame.X_WC);
+    l.visible_fraction = static_cast<double>(pixels) / l.unoccluded_pixels;
+    l.grasp = GroundTruthGrasp(orchard, l.centre_W, f.radius, frame.X_WC);
     out.push_back(l);
   }
   return out;
@@ -142,14 +142,14 @@ nlohmann::json ToJson(const FruitLabel& l) {
   return {{"id", l.id},
           {"visible_pixels", l.visible_pixels},
           {"unoccluded_pixels", l.unoccluded_pixels},
-          {"occlusion", l.occlusion},
+          {"visible_fraction", l.visible_fraction},
           {"bbox", l.bbox},
           {"truncated", l.truncated},
-          {"centre_camera", Vec(l.centre_camera)},
-          {"centre_world", Vec(l.centre_world)},
+          {"centre_camera", Vec(l.centre_C)},
+          {"centre_world", Vec(l.centre_W)},
           {"distance_m", l.distance_m},
-          {"approach_camera", Vec(l.grasp.approach_camera)},
-          {"approach_world", Vec(l.grasp.approach_world)},
+          {"approach_camera", Vec(l.grasp.approach_C)},
+          {"approach_world", Vec(l.grasp.approach_W)},
           {"euler", l.grasp.euler},
           {"grasp_clearance_m", l.grasp.clearance_m}};
 }

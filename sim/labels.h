@@ -26,8 +26,8 @@
 namespace pomona {
 
 struct GraspLabel {
-  Eigen::Vector3d approach_world = Eigen::Vector3d::UnitY();
-  Eigen::Vector3d approach_camera = Eigen::Vector3d::UnitZ();
+  Eigen::Vector3d approach_W = Eigen::Vector3d::UnitY();
+  Eigen::Vector3d approach_C = Eigen::Vector3d::UnitZ();
   std::array<double, 3> euler{0.0, 0.0, 0.0};  // alpha, beta, gamma, rad
   double clearance_m = 0.0;                    // of the chosen direction, at most 0.1 (negative: blocked)
 };
@@ -36,11 +36,11 @@ struct FruitLabel {
   int id = 0;
   int visible_pixels = 0;
   int unoccluded_pixels = 0;        // pixels the fruit would cover in this image if nothing hid it
-  double occlusion = 0.0;           // visible / unoccluded, in [0, 1]
+  double visible_fraction = 0.0;    // visible / unoccluded pixels, in [0, 1]
   std::array<int, 4> bbox{0, 0, 0, 0};  // amodal box x, y, w, h in px, clipped to the image
   bool truncated = false;           // the amodal box crosses the image border
-  Eigen::Vector3d centre_camera = Eigen::Vector3d::Zero();
-  Eigen::Vector3d centre_world = Eigen::Vector3d::Zero();
+  Eigen::Vector3d centre_C = Eigen::Vector3d::Zero();
+  Eigen::Vector3d centre_W = Eigen::Vector3d::Zero();
   double distance_m = 0.0;          // camera origin to fruit centre
   GraspLabel grasp;
 };
@@ -65,7 +65,7 @@ std::vector<FruitLabel> LabelFrame(const RgbdFrame& frame, const Orchard& orchar
 
 namespace pomona {
 
-// {"id", "visible_pixels", "unoccluded_pixels", "occlusion", "bbox", "truncated",
+// {"id", "visible_pixels", "unoccluded_pixels", "visible_fraction", "bbox", "truncated",
 //  "centre_camera", "centre_world", "distance_m", "approach_camera", "approach_world", "euler",
 //  "grasp_clearance_m"}
 nlohmann::json ToJson(const FruitLabel& label);

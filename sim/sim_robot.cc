@@ -27,9 +27,33 @@ struct LinkRef {
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
 };
 
+// A model link that becomes a Bullet link, with the joint to its parent.
+struct PendingLink {
+  const RobotJoint* joint;
+  const RobotLink* link;
+  int parent;
+  Eigen::Isometry3d X_pJ;  // joint frame in the parent Bullet link's COM frame
+};
+
 }  // namespace
 
 struct SimRobot::Impl {
+  // The constructor's steps, in order.
+  // Which model links become Bullet links (massless fixed frames fold into their parent); fills
+  // `links`.
+  std::vector<PendingLink> PlanLinks();
+  void BuildMultiBody(const std::vector<PendingLink>& pending, const Eigen::Isometry3d& X_WB, World::Impl& w);
+  // One compound collider per Bullet link, shapes placed relative to its COM frame.
+  void AddColliders(const std::vector<PendingLink>& pending, World::Impl& w);
+  // The arm's joints, a motor on every moving joint, the fingers and their pads' friction.
+  void AddMotorsAndFingers(const std::vector<PendingLink>& pending, const KinematicChain& arm, double dt,
+                           World::Impl& w);
+  // The home pose, gripper open.
+  void SetHome(const Eigen::VectorXd& q_home, double dt);
+  // Platform, pedestal, bin and camera mast (colliders and visuals); returns the bin's inside.
+  Eigen::AlignedBox3d AddStaticParts(const Eigen::Isometry3d& X_WB, const Eigen::Vector3d& camera_mount,
+                                     World::Impl& w);
+
   RobotModel model;
   RobotLink static_parts;  // platform, pedestal and bin, for the renderer
   std::unique_ptr<btMultiBody> mb;
@@ -84,29 +108,11 @@ struct SimRobot::Impl {
   }
 };
 
-SimRobot::SimRobot(World& world, const RobotModel& model, const Eigen::Isometry3d& X_WB,
-                   const GripperConfig& gripper, const Eigen::VectorXd& q_home,
-                   const Eigen::Vector3d& camera_mount, const std::string& arm_tip)
-    : impl_(new Impl), world_(world), X_WB_(X_WB) {
-  Impl& m = *impl_;
-  World::Impl& w = world.impl();
-  m.model = model;
-  m.gripper = gripper;
+std::vector<PendingLink> SimRobot::Impl::PlanLinks() {
+  Impl& m = *this;
   const std::string root = model.root();
-  arm_ = model.Chain(root, arm_tip);
-  if (arm_.dof() != 6 || q_home.size() != 6) {
-    throw std::invalid_argument("SimRobot: the chain " + root + " -> " + arm_tip +
-                                " must have 6 joints and q_home 6 values");
-  }
-
   // Pass 1: which URDF links become Bullet links (massless fixed frames fold into their parent).
-  struct Pending {
-    const RobotJoint* joint;
-    const RobotLink* link;
-    int parent;
-    Eigen::Isometry3d X_pJ;  // joint frame in the parent Bullet link's COM frame
-  };
-  std::vector<Pending> pending;
+  std::vector<PendingLink> pending;
   const RobotLink& root_link = model.link(root);
   m.links[root] = {-1, Eigen::Isometry3d(Eigen::Translation3d(-root_link.X_LI.translation()))};
   std::deque<std::string> queue{root};
@@ -129,6 +135,13 @@ SimRobot::SimRobot(World& world, const RobotModel& model, const Eigen::Isometry3
     }
   }
 
+  return pending;
+}
+
+void SimRobot::Impl::BuildMultiBody(const std::vector<PendingLink>& pending, const Eigen::Isometry3d& X_WB,
+                                    World::Impl& w) {
+  Impl& m = *this;
+  const RobotLink& root_link = model.link(model.root());
   // Pass 2: the multibody.
   auto inertia = [](const RobotLink& l) {
     const Eigen::Vector3d d = l.inertia_diagonal.cwiseMax(1e-6);
@@ -139,7 +152,7 @@ SimRobot::SimRobot(World& world, const RobotModel& model, const Eigen::Isometry3
                                        false);
   m.mb->setBaseWorldTransform(ToBt(X_WB * Eigen::Translation3d(root_link.X_LI.translation())));
   for (size_t i = 0; i < pending.size(); ++i) {
-    const Pending& p = pending[i];
+    const PendingLink& p = pending[i];
     const Eigen::Quaterniond r(p.X_pJ.linear());
     const btQuaternion parent_to_this = btQuaternion(r.x(), r.y(), r.z(), r.w()).inverse();
     const btVector3 pivot = ToBt(Eigen::Vector3d(p.X_pJ.translation()));
@@ -163,6 +176,10 @@ SimRobot::SimRobot(World& world, const RobotModel& model, const Eigen::Isometry3
   m.mb->setAngularDamping(0.0);
   w.world.addMultiBody(m.mb.get());
 
+}
+
+void SimRobot::Impl::AddColliders(const std::vector<PendingLink>& pending, World::Impl& w) {
+  Impl& m = *this;
   // Colliders: one compound per Bullet link, shapes placed relative to its COM frame.
   std::vector<btCompoundShape*> compounds(pending.size() + 1, nullptr);
   auto compound_of = [&](int b) {
@@ -218,6 +235,11 @@ SimRobot::SimRobot(World& world, const RobotModel& model, const Eigen::Isometry3
     m.colliders.push_back(std::move(col));
   }
 
+}
+
+void SimRobot::Impl::AddMotorsAndFingers(const std::vector<PendingLink>& pending, const KinematicChain& arm_,
+                                         double dt, World::Impl& w) {
+  Impl& m = *this;
   // Arm joints, fingers, motors.
   for (int i : arm_.moving) m.arm.push_back(m.links[arm_.joints[i]->child].bullet);
   m.motors.resize(pending.size());
@@ -225,7 +247,7 @@ SimRobot::SimRobot(World& world, const RobotModel& model, const Eigen::Isometry3
     if (pending[i].joint->type == RobotJoint::Type::kFixed) continue;
     const double effort = pending[i].joint->effort > 0 ? pending[i].joint->effort : 1.0;
     m.motors[i] = std::make_unique<btMultiBodyJointMotor>(m.mb.get(), static_cast<int>(i), 0.0,
-                                                          effort * world.dt());
+                                                          effort * dt);
     w.world.addMultiBodyConstraint(m.motors[i].get());
   }
   for (size_t i = 0; i < pending.size(); ++i) {
@@ -244,6 +266,10 @@ SimRobot::SimRobot(World& world, const RobotModel& model, const Eigen::Isometry3
     }
   }
 
+}
+
+void SimRobot::Impl::SetHome(const Eigen::VectorXd& q_home, double dt) {
+  Impl& m = *this;
   // Initial state: home pose, gripper open.
   for (int k = 0; k < 6; ++k) {
     m.mb->setJointPos(m.arm[k], q_home[k]);
@@ -251,12 +277,18 @@ SimRobot::SimRobot(World& world, const RobotModel& model, const Eigen::Isometry3
     m.motors[m.arm[k]]->setVelocityTarget(0.0, kArmKd);
   }
   for (const Impl::Finger& f : m.fingers) m.mb->setJointPos(f.proximal, -0.3);
-  m.SetFingerTargets(world.dt());
+  m.SetFingerTargets(dt);
   btAlignedObjectArray<btQuaternion> scratch_q;
   btAlignedObjectArray<btVector3> scratch_m;
   m.mb->forwardKinematics(scratch_q, scratch_m);
   m.mb->updateCollisionObjectWorldTransforms(scratch_q, scratch_m);
 
+}
+
+Eigen::AlignedBox3d SimRobot::Impl::AddStaticParts(const Eigen::Isometry3d& X_WB, const Eigen::Vector3d& camera_mount,
+                                                   World::Impl& w) {
+  Impl& m = *this;
+  Eigen::AlignedBox3d bin_;
   // The robot's own world: platform, pedestal, bin and camera mast (colliders and visuals).
   const RobotBase base = RobotBaseShapes(X_WB.translation().z(), camera_mount);
   m.static_parts.name = "robot_base_static";
@@ -275,6 +307,29 @@ SimRobot::SimRobot(World& world, const RobotModel& model, const Eigen::Isometry3
   bin_.extend(X_WB * base.bin_inside.min());
   // Fruit resting on the bin's contents, up to one large fruit over its rim, are in it too.
   bin_.extend(X_WB * base.bin_inside.max() + Eigen::Vector3d(0, 0, 0.09));
+  return bin_;
+}
+
+
+SimRobot::SimRobot(World& world, const RobotModel& model, const Eigen::Isometry3d& X_WB,
+                   const GripperConfig& gripper, const Eigen::VectorXd& q_home,
+                   const Eigen::Vector3d& camera_mount, const std::string& arm_tip)
+    : impl_(new Impl), world_(world), X_WB_(X_WB) {
+  Impl& m = *impl_;
+  World::Impl& w = world.impl();
+  m.model = model;
+  m.gripper = gripper;
+  arm_ = model.Chain(model.root(), arm_tip);
+  if (arm_.dof() != 6 || q_home.size() != 6) {
+    throw std::invalid_argument("SimRobot: the chain " + model.root() + " -> " + arm_tip +
+                                " must have 6 joints and q_home 6 values");
+  }
+  const std::vector<PendingLink> pending = m.PlanLinks();
+  m.BuildMultiBody(pending, X_WB, w);
+  m.AddColliders(pending, w);
+  m.AddMotorsAndFingers(pending, arm_, world.dt(), w);
+  m.SetHome(q_home, world.dt());
+  bin_ = m.AddStaticParts(X_WB, camera_mount, w);
   w.robots.push_back(this);
 }
 

@@ -1,30 +1,55 @@
 include(GoogleTest)
 # Listing a test binary at build time loads libtorch for some; on a loaded 2-core machine that
 # can take longer than the default 5 s, which fails the link step: every binary gets 60 s.
+#
+# Labels: unit (milliseconds to a second each, no physics episode: `tools/test -L unit`),
+# integration (physics, rendering, networks, the CLI, the installed package) and slow (minutes;
+# skipped unless POMONA_SLOW_TESTS=1).
 
-add_executable(pomona_common_tests
-  common/atomic_file_test.cc
-  common/config_test.cc
-  common/grasp_geometry_test.cc
-  common/rng_test.cc
-)
-target_link_libraries(pomona_common_tests PRIVATE pomona::common GTest::gtest_main)
-gtest_discover_tests(pomona_common_tests DISCOVERY_TIMEOUT 60)
+# pomona_test(NAME LABEL SOURCES... LIBS ...): a GoogleTest binary whose tests carry LABEL.
+function(pomona_test name label)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_compile_definitions(${name} PRIVATE POMONA_SOURCE_DIR="${POMONA_SOURCE_DIR}")
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${label})
+endfunction()
 
-add_executable(pomona_sim_tests
-  sim/coco_rle_test.cc
-  sim/d435_noise_test.cc
-  sim/dataset_writer_test.cc
-  sim/orchard_export_test.cc
-  sim/orchard_generator_test.cc
-  sim/renderer_test.cc
-  sim/sim_robot_test.cc
-  sim/world_test.cc
-)
-target_compile_definitions(pomona_sim_tests PRIVATE POMONA_SOURCE_DIR="${POMONA_SOURCE_DIR}")
-target_link_libraries(pomona_sim_tests PRIVATE pomona::sim pomona::planning assimp::assimp
-                      PkgConfig::TINYXML2 GTest::gtest_main)
-gtest_discover_tests(pomona_sim_tests DISCOVERY_TIMEOUT 60)
+find_package(Threads REQUIRED)
+
+pomona_test(pomona_common_tests unit
+  SOURCES common/atomic_file_test.cc common/config_test.cc common/grasp_geometry_test.cc common/rng_test.cc
+  LIBS pomona::common)
+pomona_test(pomona_sim_unit_tests unit
+  SOURCES sim/coco_rle_test.cc sim/d435_noise_test.cc sim/orchard_generator_test.cc
+  LIBS pomona::sim)
+pomona_test(pomona_sim_tests integration
+  SOURCES sim/dataset_writer_test.cc sim/orchard_export_test.cc sim/renderer_test.cc sim/sim_robot_test.cc
+          sim/world_test.cc
+  LIBS pomona::sim pomona::planning assimp::assimp PkgConfig::TINYXML2)
+pomona_test(pomona_planning_tests unit
+  SOURCES planning/collision_world_test.cc planning/motion_planner_test.cc planning/pick_geometry_test.cc
+          planning/trajectory_timing_test.cc planning/urdf_loader_test.cc planning/ur5_ik_test.cc
+  LIBS pomona::planning Threads::Threads)
+pomona_test(pomona_perception_unit_tests unit
+  SOURCES perception/fruit_tracker_test.cc perception/grasp_estimator_test.cc perception/point_cloud_test.cc
+          perception/workspace_map_test.cc
+  LIBS pomona::perception octomap octomath)
+pomona_test(pomona_perception_tests integration
+  SOURCES perception/detector_test.cc
+  LIBS pomona::perception pomona::sim)
+pomona_test(pomona_a3n_tests integration
+  SOURCES perception/a3n_test.cc perception/a3n_eval_test.cc
+  LIBS pomona::a3n pomona::sim)
+pomona_test(pomona_harvest_tests unit
+  SOURCES harvest/harvest_loop_test.cc
+  LIBS pomona::harvest)
+pomona_test(pomona_episode_unit_tests unit
+  SOURCES episode/judge_test.cc episode/report_test.cc
+  LIBS pomona::episode)
+pomona_test(pomona_episode_tests integration
+  SOURCES episode/episode_test.cc episode/reachability_test.cc episode/pick_test.cc
+  LIBS pomona::episode)
 
 # The CLI's contracts: exit codes and messages.
 set(EXPECT ${CMAKE_CURRENT_SOURCE_DIR}/tools/expect_exit.sh)
@@ -69,25 +94,7 @@ add_test(NAME cli.render.no_egl COMMAND ${CMAKE_COMMAND} -E env
          ${POMONA} render ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml
          --out ${CMAKE_CURRENT_BINARY_DIR}/cli_no_egl)
 
-add_executable(pomona_planning_tests
-  planning/collision_world_test.cc
-  planning/motion_planner_test.cc
-  planning/harvest_loop_test.cc
-  planning/pick_geometry_test.cc
-  planning/trajectory_timing_test.cc
-  planning/urdf_loader_test.cc
-  planning/ur5_ik_test.cc
-)
-find_package(Threads REQUIRED)
-target_link_libraries(pomona_planning_tests PRIVATE pomona::planning GTest::gtest_main Threads::Threads)
-target_compile_definitions(pomona_planning_tests PRIVATE POMONA_SOURCE_DIR="${POMONA_SOURCE_DIR}")
-gtest_discover_tests(pomona_planning_tests DISCOVERY_TIMEOUT 60)
 
-add_executable(pomona_tools_tests tools/harvest_episode_test.cc tools/harvest_report_test.cc tools/oracle_pick_test.cc
-               tools/reachability_test.cc)
-target_compile_definitions(pomona_tools_tests PRIVATE POMONA_SOURCE_DIR="${POMONA_SOURCE_DIR}")
-target_link_libraries(pomona_tools_tests PRIVATE pomona::tools GTest::gtest_main)
-gtest_discover_tests(pomona_tools_tests DISCOVERY_TIMEOUT 60)
 add_test(NAME cli.pick.json COMMAND ${EXPECT} 0 "\"outcome\":"
          ${POMONA} pick ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml --fruit 1 --oracle --json)
 add_test(NAME cli.pick.bad_fruit COMMAND ${EXPECT} 2 "--fruit 999"
@@ -99,17 +106,6 @@ add_test(NAME cli.plan_bench.bad_planner COMMAND ${EXPECT} 2 "unknown planner 'N
          ${POMONA} plan-bench ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml --planners Nope
          --out ${CMAKE_CURRENT_BINARY_DIR}/cli_plan_bench_bad)
 
-add_executable(pomona_perception_tests
-  perception/detector_test.cc
-  perception/fruit_tracker_test.cc
-  perception/grasp_estimator_test.cc
-  perception/point_cloud_test.cc
-  perception/workspace_map_test.cc
-)
-target_compile_definitions(pomona_perception_tests PRIVATE POMONA_SOURCE_DIR="${POMONA_SOURCE_DIR}")
-target_link_libraries(pomona_perception_tests PRIVATE pomona::perception pomona::sim octomap octomath
-                      GTest::gtest_main)
-gtest_discover_tests(pomona_perception_tests DISCOVERY_TIMEOUT 60)
 
 # pomona run: determinism, --expect gating, bad input.
 add_test(NAME cli.run.deterministic
@@ -157,8 +153,26 @@ add_test(NAME cli.run.bad_strategy COMMAND ${EXPECT} 2 "strategy.kind"
 add_test(NAME cli.run.unwritable_out COMMAND ${EXPECT} 2 "cannot create output folder"
          ${POMONA} run ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml --out /proc/pomona_no_such_dir)
 
-# A3N networks (libtorch): boxes, NMS, masks, losses, a few training steps, model files, resume.
-add_executable(pomona_a3n_tests perception/a3n_test.cc perception/a3n_eval_test.cc)
-target_compile_definitions(pomona_a3n_tests PRIVATE POMONA_SOURCE_DIR="${POMONA_SOURCE_DIR}")
-target_link_libraries(pomona_a3n_tests PRIVATE pomona::perception pomona::sim GTest::gtest_main)
-gtest_discover_tests(pomona_a3n_tests DISCOVERY_TIMEOUT 60)
+
+# Every command-line test not labelled above: integration, but the quick checks of bad input.
+get_property(cli_tests DIRECTORY PROPERTY TESTS)
+foreach(t ${cli_tests})
+  get_test_property(${t} LABELS labels)
+  if(labels)
+    continue()
+  elseif(t MATCHES "^cli\\.(validate\\.|help$)")
+    set_tests_properties(${t} PROPERTIES LABELS unit)
+  else()
+    set_tests_properties(${t} PROPERTIES LABELS integration)
+  endif()
+endforeach()
+
+# The installed package: cmake --install, a separate project built against it, one episode.
+add_test(NAME package.install_and_consume
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/install_consumer.sh ${CMAKE_BINARY_DIR}
+         ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/package)
+set_tests_properties(package.install_and_consume PROPERTIES LABELS integration TIMEOUT 900)
+
+# The layers' include rules.
+add_test(NAME structure.layers COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/layers.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(structure.layers PROPERTIES LABELS unit)

@@ -8,11 +8,11 @@
 
 #include "common/atomic_file.h"
 #include "perception/a3n/a3n_perception.h"
-#include "perception/perception.h"
+#include "episode/make_perception.h"
 #include "sim/renderer.h"
 #include "tools/commands.h"
-#include "tools/harvest_episode.h"
-#include "tools/harvest_report.h"
+#include "episode/episode.h"
+#include "episode/report.h"
 #include "tools/scenario_args.h"
 
 namespace pomona {
@@ -50,7 +50,7 @@ void AddRunCommand(CLI::App& app, int& code) {
       ReportValue(empty, expectations.back().key);  // an unknown key is bad input, before any work
     }
     MakePerception(s.perception, 0);  // an unavailable kind is bad input, before any work
-    if (s.perception.kind == "a3n") a3n::TuneTorchForCpu(0);
+    if (s.perception.kind == PerceptionKind::kA3n) a3n::TuneTorchForCpu(0);
     const std::filesystem::path out(opts->out);
     PrepareOutputPath((out / "report.json").string());
     if (!opts->record.empty()) PrepareOutputPath((std::filesystem::path(opts->record) / "x").string());
@@ -70,7 +70,7 @@ void AddRunCommand(CLI::App& app, int& code) {
       results.push_back(RunEpisode(s, e, renderer, eo));
       const EpisodeResult& r = results.back();
       int harvested = 0;
-      for (const FruitRecord& f : r.fruits) harvested += f.outcome == "harvested";
+      for (const FruitRecord& f : r.fruits) harvested += f.outcome == FruitOutcome::kHarvested;
       eo.status("harvested " + std::to_string(harvested) + " of " + std::to_string(r.fruits.size()) + " (" +
                 std::to_string(static_cast<int>(r.sim_time_s)) + " s simulated)");
       if (tty) std::fprintf(stderr, "\n");

@@ -82,7 +82,9 @@ DatasetReader::DatasetReader(const std::string& dir) : dir_(dir) {
         fl.approach_C = Vec(a.at("approach_camera"));
         for (int k = 0; k < 3; ++k) fl.euler[static_cast<size_t>(k)] = a.at("euler").at(k).get<double>();
         fl.distance_m = a.at("distance_m").get<double>();
-        fl.occlusion = a.at("occlusion").get<double>();
+        // Datasets written before the key was named for what it holds call it "occlusion".
+        fl.visible_fraction = a.contains("visible_fraction") ? a.at("visible_fraction").get<double>()
+                                                             : a.at("occlusion").get<double>();
         fl.visible_pixels = a.at("visible_pixels").get<int>();
         fl.grasp_clearance_m = a.value("grasp_clearance_m", -1.0);
         f.fruits.push_back(fl);

@@ -19,7 +19,7 @@ struct FruitLabel {
   Eigen::Vector3d approach_C = Eigen::Vector3d::UnitZ(); // unit, camera frame
   std::array<double, 3> euler{0.0, 0.0, 0.0};            // the paper's angles, rad
   double distance_m = 0.0;
-  double occlusion = 0.0;  // as labelled: the visible fraction of the unoccluded fruit
+  double visible_fraction = 0.0;  // as labelled: visible / unoccluded pixels
   int visible_pixels = 0;
   double grasp_clearance_m = -1.0;  // the labelled approach's clearance (-1: not recorded)
 };

@@ -185,7 +185,7 @@ MethodMetrics Evaluate(const DatasetReader& data, const std::vector<int>& all_fr
     }
     for (size_t g = 0; g < label.fruits.size(); ++g) {
       m.false_negatives += matched[g] ? 0 : 1;
-      const size_t bin = OcclusionBin(1.0 - label.fruits[g].occlusion);  // the label is the visible fraction
+      const size_t bin = OcclusionBin(1.0 - label.fruits[g].visible_fraction);
       ++m.labelled_by_occlusion[bin];
       m.detected_by_occlusion[bin] += matched[g] ? 1 : 0;
     }

@@ -102,15 +102,15 @@ TEST_F(RendererTest, LabelsOfAnUnoccludedFruit) {
   ASSERT_EQ(dut.size(), 1u);
   const FruitLabel& l = dut[0];
   EXPECT_EQ(l.id, 1);
-  EXPECT_GT(l.occlusion, 0.95);
+  EXPECT_GT(l.visible_fraction, 0.95);
   EXPECT_NEAR(l.distance_m, 0.5, 1e-9);
-  EXPECT_NEAR(l.centre_camera.z(), 0.5, 1e-9);
+  EXPECT_NEAR(l.centre_C.z(), 0.5, 1e-9);
   // Amodal box around the projected disc.
   const double rad_px = k_.fx * 0.04 / std::sqrt(0.25 - 0.0016);
   EXPECT_NEAR(l.bbox[2], 2 * rad_px, 2.0);
   EXPECT_NEAR(l.bbox[0], k_.cx - rad_px, 1.5);
   // Nothing in the way: the approach is the line of sight, straight along the optical axis.
-  EXPECT_NEAR(l.grasp.approach_camera.z(), 1.0, 1e-9);
+  EXPECT_NEAR(l.grasp.approach_C.z(), 1.0, 1e-9);
   EXPECT_NEAR(l.grasp.euler[0], 0.0, 1e-9);
   EXPECT_NEAR(l.grasp.euler[1], 0.0, 1e-9);
   EXPECT_GT(l.grasp.clearance_m, 0.0);
@@ -132,12 +132,12 @@ TEST_F(RendererTest, LeavesOccludeAndBranchesDeflectTheGrasp) {
   const RgbdFrame frame = renderer_->Render(k_, X_WC_);
   const std::vector<FruitLabel> dut = LabelFrame(frame, o);
   ASSERT_EQ(dut.size(), 1u);
-  EXPECT_LT(dut[0].occlusion, 0.8);
-  EXPECT_GT(dut[0].occlusion, 0.2);
+  EXPECT_LT(dut[0].visible_fraction, 0.8);
+  EXPECT_GT(dut[0].visible_fraction, 0.2);
   // The branch blocks the straight approach: the chosen one tilts up or down, away from it.
   const GraspLabel& g = dut[0].grasp;
-  EXPECT_GT(std::abs(g.approach_world.z()), 0.2);
-  EXPECT_LT(std::acos(g.approach_world.dot(Vector3d::UnitY())), M_PI / 4 + 1e-9);
+  EXPECT_GT(std::abs(g.approach_W.z()), 0.2);
+  EXPECT_LT(std::acos(g.approach_W.dot(Vector3d::UnitY())), M_PI / 4 + 1e-9);
   EXPECT_GT(g.clearance_m, 0.0);
 }
 

@@ -10,8 +10,8 @@
 #include "planning/urdf_loader.h"
 #include "sim/orchard_generator.h"
 #include "tools/bench/scenario_bench.h"
-#include "tools/oracle_pick.h"
-#include "tools/scene_points.h"
+#include "episode/scene.h"
+#include "episode/scene_points.h"
 
 namespace {
 

@@ -1,4 +1,4 @@
-#include "planning/harvest_loop.h"
+#include "harvest/harvest_loop.h"
 
 #include <algorithm>
 #include <cmath>
@@ -270,153 +270,130 @@ std::vector<Vector6d> HarvestLoop::ReleaseConfigurations(const Eigen::Vector3d& 
   return out;
 }
 
-PickAttempt HarvestLoop::Pick(const TrackedFruit& target, int attempt) {
-  PickAttempt out;
-  out.track = target.id;
-  out.attempt = attempt;
-  out.estimate = target.best;
-  const GraspEstimate& e = target.best;
-  const Eigen::Vector3d c = X_BW_ * e.centre_W;
-  Eigen::Vector3d a = X_BW_.linear() * e.approach_W;
-  if (attempt > 1) {
-    // A retry comes from the arm's side: the approach turned towards the line from the
-    // shoulder to the fruit, by at most kApproachCone, which keeps the wrist out of the canopy.
-    const Eigen::Vector3d from_arm = (c - shoulder_B_).normalized();
-    const double angle = std::acos(std::clamp(a.dot(from_arm), -1.0, 1.0));
-    if (angle > 1e-6) {
-      const Eigen::Vector3d axis = a.cross(from_arm).normalized();
-      a = Eigen::AngleAxisd(std::min(angle, kApproachCone), axis) * a;
-    }
-  }
+// What the steps of one pick share: the target in B, the obstacles it is planned against, the
+// approach directions it may take and the guard's record.
+struct HarvestLoop::PickContext {
+  const GraspEstimate& e;
+  Eigen::Vector3d p_BF;                    // the fruit's centre, B
+  Eigen::Vector3d a_B;                     // the approach aimed at (unit, gripper to fruit), B
+  double margin;                           // VoxelMargin of the map and padding
+  std::vector<Eigen::Vector3d> obstacles;  // the map's, thin wood near the target spared, B
+  std::vector<Eigen::Vector3d> fruit;      // the other fruit seen, B
+  std::vector<Eigen::Vector3d> directions; // ApproachCandidates(a)
+  std::vector<Eigen::Vector3d> round_fruit;  // obstacles and fruit where the open fingers go
+  std::vector<Eigen::Vector3d> touched;    // approaches the guard stopped
+  PickPoses poses;                         // the chosen approach's
+  PlanResult approach;                     // its straight segment, pre-grasp to grasp
+};
+
+PickPoses HarvestLoop::PosesAlong(const PickContext& p, const Eigen::Vector3d& d, double shell) const {
+  return PickPosesFor(p.p_BF, d, p.e.radius, p.margin, shell,
+                      FingerRoll(p.p_BF, d, p.e.radius, p.round_fruit, 0.5 * s_.map.resolution));
+}
+
+std::vector<Vector6d> HarvestLoop::ChooseApproach(PickContext& p, const Vector6d& q0) {
   // The estimated approach if its pre-grasp pose has a collision-free IK solution from which the
   // straight approach is free, else the nearest such direction within kApproachCone of it:
   // first with no wood allowed in the shell where the pads close (the fingertips struck wood
   // there), then with it allowed. None within kTouchCone of an approach the guard stopped.
-  const double margin = VoxelMargin(s_.map.resolution, s_.planner.padding_m);
-  const std::vector<Eigen::Vector3d> obstacles = ObstaclesInBase(e.centre_W, kSpareThin),
-                                     fruit = FruitInBase(target.id);
-  const std::vector<Eigen::Vector3d> directions = ApproachCandidates(a);
-  // The map's leaves (and neighbours) round the fruit, where the open fingers go: each
-  // direction's grasp turns its fingers past the most of them (FingerRoll).
-  std::vector<Eigen::Vector3d> round_fruit;
-  for (const std::vector<Eigen::Vector3d>* set : {&obstacles, &fruit}) {
-    for (const Eigen::Vector3d& p : *set) {
-      if ((p - c).norm() < e.radius + kFingerReach + s_.map.resolution) round_fruit.push_back(p);
-    }
-  }
-  auto poses_along = [&](const Eigen::Vector3d& d, double shell) {
-    return PickPosesFor(c, d, e.radius, margin, shell, FingerRoll(c, d, e.radius, round_fruit, 0.5 * s_.map.resolution));
-  };
-  std::vector<Eigen::Vector3d> touched;  // approaches the guard stopped
   auto untouched = [&](const Eigen::Vector3d& d) {
-    return std::none_of(touched.begin(), touched.end(),
+    return std::none_of(p.touched.begin(), p.touched.end(),
                         [&](const Eigen::Vector3d& t) { return d.dot(t) > std::cos(kTouchCone); });
   };
-  PickPoses poses;
-  PlanResult approach;
-  for (;;) {
-    const Vector6d q0 = robot_.JointPositions();
-    std::vector<Vector6d> pre_goal;
-    for (double shell : {0.0, kPadShell}) {
-      poses = poses_along(a, shell);
-      world_.SetObstaclePoints(obstacles, s_.map.resolution, poses.allowed, fruit);
-      for (size_t k = 0; k < directions.size() && pre_goal.empty(); k += k == 0 ? 1 : kCandidateStride) {
-        if (!untouched(directions[k])) continue;
-        const PickPoses p = poses_along(directions[k], shell);
-        for (const Vector6d& q : ik_.Solve(p.pre_grasp, q0)) {
-          if (!world_.IsValid(q) || !planner_.CartesianSegment(q, p.grasp).ok()) continue;
-          poses = p;
-          pre_goal = {q};
-          break;
-        }
+  for (double shell : {0.0, kPadShell}) {
+    p.poses = PosesAlong(p, p.a_B, shell);
+    world_.SetObstaclePoints(p.obstacles, s_.map.resolution, p.poses.allowed, p.fruit);
+    for (size_t k = 0; k < p.directions.size(); k += k == 0 ? 1 : kCandidateStride) {
+      if (!untouched(p.directions[k])) continue;
+      const PickPoses poses = PosesAlong(p, p.directions[k], shell);
+      for (const Vector6d& q : ik_.Solve(poses.pre_grasp, q0)) {
+        if (!world_.IsValid(q) || !planner_.CartesianSegment(q, poses.grasp).ok()) continue;
+        p.poses = poses;
+        return {q};
       }
-      if (!pre_goal.empty()) break;
-    }
-    if (pre_goal.empty() && !touched.empty()) {
-      out.status = "no_path";
-      out.detail = "the approach touched wood (a protective stop) and no other was free";
-      return out;
-    }
-    const Eigen::Isometry3d& grasp = poses.grasp;
-    const Eigen::Isometry3d& pre = poses.pre_grasp;
-
-    // Near the approach line (after a local view along it, or a stopped approach): straight
-    // in; else (or when the straight approach from there is blocked) plan to the checked
-    // pre-grasp configuration, else to any collision-free IK solution of the pre-grasp pose.
-    PlanResult transit;
-    auto approach_from = [&](const PlanResult& t) {
-      if (t.ok()) approach = planner_.CartesianSegment(t.path.back(), grasp);
-      return t.ok() && approach.ok();
-    };
-    bool ready = false;
-    if ((ik_.Forward(q0).translation() - pre.translation()).norm() < 0.4) {
-      ready = approach_from(transit = planner_.CartesianSegment(q0, pre));
-    }
-    const bool straight = ready;
-    if (!ready && !pre_goal.empty()) ready = approach_from(transit = planner_.PlanToConfigurations(q0, pre_goal, options_));
-    if (!ready && !transit.ok()) ready = approach_from(transit = planner_.PlanToPose(q0, pre, options_));
-    if (!transit.ok()) {
-      out.status = transit.status == PlanStatus::kNoIk || transit.status == PlanStatus::kGoalInCollision
-                       ? "no_ik"
-                       : "no_path";
-      out.detail = std::string(ToString(transit.status)) + ": " + transit.detail;
-      return out;
-    }
-    if (!ready) {
-      out.status = "no_path";
-      out.detail = std::string("approach ") + ToString(approach.status) + ": " + approach.detail;
-      return out;
-    }
-    if (touched.empty()) {
-      out.path = transit.path;
-      if (cb_.pick_start) cb_.pick_start(out);
-      Grip(GripperCommand::kOpen, 0.0, "");
-    }
-    // A straight transit that runs on into the approach (from a close view along it) is one
-    // motion; else the arm stops at the pre-grasp pose, which a blended corner would cut.
-    const Eigen::Vector3d in = pre.translation() - ik_.Forward(transit.path.front()).translation();
-    const Eigen::Vector3d ahead = grasp.translation() - pre.translation();
-    phase_ = "transit";
-    std::vector<Vector6d> guarded = approach.path;
-    double speed = kApproachSpeed;
-    if (straight && in.norm() > 1e-3 && in.normalized().dot(ahead.normalized()) > std::cos(kRunOnAngle)) {
-      guarded = transit.path;
-      guarded.insert(guarded.end(), approach.path.begin() + 1, approach.path.end());
-      speed = std::min(1.0, kApproachSpeed);
-    } else {
-      Execute(transit.path, 1.0);
-      phase_ = "approach";
-    }
-    if (Execute(guarded, speed, s_.strategy.guard_force_n)) break;
-    // A protective stop: back out along the motion to its start, and try another approach.
-    touched.push_back(grasp.linear().col(2));
-    phase_ = "back_out";
-    Execute(BackAlong(guarded, robot_.JointPositions()), 1.0);
-    if (touched.size() > kMaxTouches) {
-      out.status = "no_path";
-      out.detail = "the approach touched wood (a protective stop) on each of " + std::to_string(touched.size()) + " tries";
-      return out;
     }
   }
-  if (cb_.grasping) cb_.grasping();
-  Grip(GripperCommand::kClose, s_.strategy.grasp_close_s, "close");
+  return {};
+}
+
+HarvestLoop::Reach HarvestLoop::TransitAndApproach(PickContext& p, const std::vector<Vector6d>& pre_goal,
+                                                   PickAttempt& out) {
+  const Vector6d q0 = robot_.JointPositions();
+  const Eigen::Isometry3d& grasp = p.poses.grasp;
+  const Eigen::Isometry3d& pre = p.poses.pre_grasp;
+  // Near the approach line (after a local view along it, or a stopped approach): straight
+  // in; else (or when the straight approach from there is blocked) plan to the checked
+  // pre-grasp configuration, else to any collision-free IK solution of the pre-grasp pose.
+  PlanResult transit;
+  auto approach_from = [&](const PlanResult& t) {
+    if (t.ok()) p.approach = planner_.CartesianSegment(t.path.back(), grasp);
+    return t.ok() && p.approach.ok();
+  };
+  bool ready = false;
+  if ((ik_.Forward(q0).translation() - pre.translation()).norm() < 0.4) {
+    ready = approach_from(transit = planner_.CartesianSegment(q0, pre));
+  }
+  const bool straight = ready;
+  if (!ready && !pre_goal.empty()) ready = approach_from(transit = planner_.PlanToConfigurations(q0, pre_goal, options_));
+  if (!ready && !transit.ok()) ready = approach_from(transit = planner_.PlanToPose(q0, pre, options_));
+  if (!transit.ok()) {
+    out.status = transit.status == PlanStatus::kNoIk || transit.status == PlanStatus::kGoalInCollision
+                     ? PickStatus::kNoIk
+                     : PickStatus::kNoPath;
+    out.detail = std::string(ToString(transit.status)) + ": " + transit.detail;
+    return Reach::kFailed;
+  }
+  if (!ready) {
+    out.status = PickStatus::kNoPath;
+    out.detail = std::string("approach ") + ToString(p.approach.status) + ": " + p.approach.detail;
+    return Reach::kFailed;
+  }
+  if (p.touched.empty()) {
+    out.path = transit.path;
+    if (cb_.pick_start) cb_.pick_start(out);
+    Grip(GripperCommand::kOpen, 0.0, "");
+  }
+  // A straight transit that runs on into the approach (from a close view along it) is one
+  // motion; else the arm stops at the pre-grasp pose, which a blended corner would cut.
+  const Eigen::Vector3d in = pre.translation() - ik_.Forward(transit.path.front()).translation();
+  const Eigen::Vector3d ahead = grasp.translation() - pre.translation();
+  phase_ = "transit";
+  std::vector<Vector6d> guarded = p.approach.path;
+  double speed = kApproachSpeed;
+  if (straight && in.norm() > 1e-3 && in.normalized().dot(ahead.normalized()) > std::cos(kRunOnAngle)) {
+    guarded = transit.path;
+    guarded.insert(guarded.end(), p.approach.path.begin() + 1, p.approach.path.end());
+    speed = std::min(1.0, kApproachSpeed);
+  } else {
+    Execute(transit.path, 1.0);
+    phase_ = "approach";
+  }
+  if (Execute(guarded, speed, s_.strategy.guard_force_n)) return Reach::kAtFruit;
+  // A protective stop: back out along the motion to its start.
+  p.touched.push_back(grasp.linear().col(2));
+  phase_ = "back_out";
+  Execute(BackAlong(guarded, robot_.JointPositions()), 1.0);
+  return Reach::kStopped;
+}
+
+bool HarvestLoop::PullAndCarry(const PickContext& p, const TrackedFruit& target) {
   // Pull back along the approach line, the wrist turning by pull_twist_deg on the way, and on to
   // the bin without stopping (the move planned from the pull's end with the fruit as part of the
   // robot; a fruit not held at the bin was not picked).
-  std::vector<Vector6d> motion(approach.path.rbegin(), approach.path.rend());
+  std::vector<Vector6d> motion(p.approach.path.rbegin(), p.approach.path.rend());
   const double turn = s_.strategy.pull_twist_deg * M_PI / 180.0;
   const double twist = motion.front()[5] > 0.0 ? -turn : turn;  // towards mid-range
   for (size_t k = 0; k < motion.size(); ++k) motion[k][5] += twist * k / std::max<size_t>(1, motion.size() - 1);
   motion.front() = robot_.JointPositions();
   picked_.insert(target.id);
-  const double held = kPalmToFruit + e.radius;  // flange to the held fruit's centre
-  world_.AttachSphere(e.radius, Eigen::Vector3d(0, 0, held));
+  const double held = kPalmToFruit + p.e.radius;  // flange to the held fruit's centre
+  world_.AttachSphere(p.e.radius, Eigen::Vector3d(0, 0, held));
   // Over the bin at one of nine spots in turn (a 3 x 3 grid: dropped in one place the fruit
   // stack up over the rim), else the next one the arm can reach.
   const Eigen::AlignedBox3d& bin = setup_.base.bin_inside;
   const Vector6d pulled = motion.back();
-  world_.SetObstaclePoints(ObstaclesInBase(e.centre_W, kSpareThin), s_.map.resolution, poses.allowed, FruitInBase());
-  std::string to_bin;
+  world_.SetObstaclePoints(ObstaclesInBase(p.e.centre_W, kSpareThin), s_.map.resolution, p.poses.allowed, FruitInBase());
+  carry_failure_.clear();
   for (size_t k = 0; k < 9; ++k) {
     const size_t spot = (picked_.size() + 4 * k) % 9;  // 4 is coprime to 9: every spot once
     const Eigen::Vector3d over(bin.center().x() + 0.3 * (static_cast<double>(spot % 3) - 1.0) * bin.sizes().x(),
@@ -425,23 +402,20 @@ PickAttempt HarvestLoop::Pick(const TrackedFruit& target, int attempt) {
     const PlanResult carry = PlanToNearest(pulled, ReleaseConfigurations(over, held, pulled));
     if (carry.ok()) {
       motion.insert(motion.end(), carry.path.begin() + 1, carry.path.end());
-      to_bin.clear();
+      carry_failure_.clear();
       break;
     }
-    to_bin = std::string(ToString(carry.status)) + ": " + carry.detail;
+    carry_failure_ = std::string(ToString(carry.status)) + ": " + carry.detail;
   }
   phase_ = "pull_carry";
   Execute(motion, 1.0);
-  if (!robot_.grasp_state().holding) {
-    picked_.erase(target.id);
-    world_.AttachSphere(0.0, Eigen::Vector3d::Zero());
-    Grip(GripperCommand::kRelease, 0.3, "release");
-    Grip(GripperCommand::kOpen, 0.0, "");
-    out.status = "not_held";
-    return out;
-  }
-  if (!to_bin.empty()) out.detail = "no path to the bin (" + to_bin + "); released where it was";
   world_.AttachSphere(0.0, Eigen::Vector3d::Zero());
+  if (robot_.grasp_state().holding) return true;
+  picked_.erase(target.id);
+  return false;
+}
+
+void HarvestLoop::Release() {
   Grip(GripperCommand::kRelease, 0.3, "release");
   phase_ = "shake";
   // A fruit wedged between the open fingers is shaken loose: the last wrist joint turns to and
@@ -452,9 +426,76 @@ PickAttempt HarvestLoop::Pick(const TrackedFruit& target, int attempt) {
     turned[5] += kShakeAngle;
     Execute({q, turned, q}, 1.0);
   }
+}
+
+PickAttempt HarvestLoop::Pick(const TrackedFruit& target, int attempt) {
+  PickAttempt out;
+  out.track = target.id;
+  out.attempt = attempt;
+  out.estimate = target.best;
+  const GraspEstimate& e = target.best;
+  PickContext p{e, X_BW_ * e.centre_W, X_BW_.linear() * e.approach_W, VoxelMargin(s_.map.resolution, s_.planner.padding_m)};
+  if (attempt > 1) {
+    // A retry comes from the arm's side: the approach turned towards the line from the
+    // shoulder to the fruit, by at most kApproachCone, which keeps the wrist out of the canopy.
+    const Eigen::Vector3d from_arm = (p.p_BF - shoulder_B_).normalized();
+    const double angle = std::acos(std::clamp(p.a_B.dot(from_arm), -1.0, 1.0));
+    if (angle > 1e-6) {
+      const Eigen::Vector3d axis = p.a_B.cross(from_arm).normalized();
+      p.a_B = Eigen::AngleAxisd(std::min(angle, kApproachCone), axis) * p.a_B;
+    }
+  }
+  p.obstacles = ObstaclesInBase(e.centre_W, kSpareThin);
+  p.fruit = FruitInBase(target.id);
+  p.directions = ApproachCandidates(p.a_B);
+  // The map's leaves (and neighbours) round the fruit, where the open fingers go: each
+  // direction's grasp turns its fingers past the most of them (FingerRoll).
+  for (const std::vector<Eigen::Vector3d>* set : {&p.obstacles, &p.fruit}) {
+    for (const Eigen::Vector3d& q : *set) {
+      if ((q - p.p_BF).norm() < e.radius + kFingerReach + s_.map.resolution) p.round_fruit.push_back(q);
+    }
+  }
+  // Choose the approach, transit and approach; after a protective stop, another approach.
+  for (;;) {
+    const std::vector<Vector6d> pre_goal = ChooseApproach(p, robot_.JointPositions());
+    if (pre_goal.empty() && !p.touched.empty()) {
+      out.status = PickStatus::kNoPath;
+      out.detail = "the approach touched wood (a protective stop) and no other was free";
+      return out;
+    }
+    const Reach reach = TransitAndApproach(p, pre_goal, out);
+    if (reach == Reach::kFailed) return out;
+    if (reach == Reach::kAtFruit) break;
+    if (p.touched.size() > kMaxTouches) {
+      out.status = PickStatus::kNoPath;
+      out.detail = "the approach touched wood (a protective stop) on each of " + std::to_string(p.touched.size()) + " tries";
+      return out;
+    }
+  }
+  if (cb_.grasping) cb_.grasping();
+  Grip(GripperCommand::kClose, s_.strategy.grasp_close_s, "close");
+  if (cb_.closed) cb_.closed();
+  // Pull and carry; release (and shake loose) over the bin, or where the fruit was lost.
+  if (!PullAndCarry(p, target)) {
+    Grip(GripperCommand::kRelease, 0.3, "release");
+    Grip(GripperCommand::kOpen, 0.0, "");
+    out.status = PickStatus::kNotHeld;
+    return out;
+  }
+  if (!carry_failure_.empty()) out.detail = "no path to the bin (" + carry_failure_ + "); released where it was";
+  Release();
   Grip(GripperCommand::kOpen, 0.0, "");  // back to the width the planner checks
-  out.status = "picked";
+  out.status = PickStatus::kPicked;
   return out;
+}
+
+std::vector<const TrackedFruit*> HarvestLoop::OpenTargets() const {
+  std::vector<const TrackedFruit*> open = tracker_.open();
+  if (cb_.pick_only) {
+    open.erase(std::remove_if(open.begin(), open.end(), [&](const TrackedFruit* t) { return !cb_.pick_only(t->best); }),
+               open.end());
+  }
+  return open;
 }
 
 void HarvestLoop::Sweep(double z, bool from_scan_side) {
@@ -472,8 +513,8 @@ void HarvestLoop::Sweep(double z, bool from_scan_side) {
 
 void HarvestLoop::Run(const Callbacks& cb) {
   cb_ = cb;
-  const std::string& kind = s_.strategy.kind;
-  if (kind == "local") {
+  const StrategyKind kind = s_.strategy.kind;
+  if (kind == StrategyKind::kLocal) {
     // A 4 x 3 grid of views facing the row, 5 cm in front of the arm (3 x 3 at 0.2 m: 24
     // fruit detected in 3 episodes, this: 33); a view the arm cannot take there (the middle row
     // folds the wrist onto the upper arm, the bottom one meets the platform) is taken 0.15 m,
@@ -488,13 +529,13 @@ void HarvestLoop::Run(const Callbacks& cb) {
     // thin wood no camera had seen struck its links on the way to and from high fruit. Four
     // wrist views along the local sweep's top row map it first, from the scan pose's side
     // (30 episodes, oracle: 389 harvested against 364, collisions 28 against 37).
-    if (kind == "global_to_local") Sweep(kUpperRow, true);
+    if (kind == StrategyKind::kGlobalToLocal) Sweep(kUpperRow, true);
   }
 
   auto out_of_time = [&] { return cb_.clock && cb_.clock() > s_.strategy.episode_time_limit_s; };
   std::map<int, int> tries;
-  int rescans = kind == "global_to_local" ? s_.strategy.rescans : 0;
-  for (std::vector<const TrackedFruit*> open = tracker_.open();; open = tracker_.open()) {
+  int rescans = kind == StrategyKind::kGlobalToLocal ? s_.strategy.rescans : 0;
+  for (std::vector<const TrackedFruit*> open = OpenTargets();; open = OpenTargets()) {
     if (open.empty()) {
       // Every target done: look again for fruit no view found, the base camera (the picks have
       // taken away fruit that hid others) and the wrist camera along the local sweep's middle
@@ -508,7 +549,7 @@ void HarvestLoop::Run(const Callbacks& cb) {
       Observe(robot_.Capture("base"), robot_.JointPositions());
       Sweep(kMiddleRow, true);
       Sweep(kBottomRow, false);
-      if (tracker_.open().empty()) break;
+      if (OpenTargets().empty()) break;
       continue;
     }
     if (out_of_time()) {
@@ -531,7 +572,7 @@ void HarvestLoop::Run(const Callbacks& cb) {
                             (b.centre_W - b.camera_W).normalized().dot(b.approach_W) > std::cos(kSeenCloseAngle);
     phase_s_.clear();
     phase_ = "view";
-    if (kind == "global_to_local" && tries[id] == 0 && !seen_close) {
+    if (kind == StrategyKind::kGlobalToLocal && tries[id] == 0 && !seen_close) {
       // A close look along the estimated approach; the view's estimate replaces the global one
       // when it is the same fruit. A fruit the close view does not see again, with the depth at
       // its place beyond it, is gone (knocked off) or was never one: it is closed as lost. One
@@ -547,7 +588,7 @@ void HarvestLoop::Run(const Callbacks& cb) {
           PickAttempt lost;
           lost.track = id;
           lost.estimate = g;
-          lost.status = "lost";
+          lost.status = PickStatus::kLost;
           lost.detail = "the close view did not see it again";
           lost.phase_s = phase_s_;
           attempts_.push_back(lost);
@@ -563,7 +604,7 @@ void HarvestLoop::Run(const Callbacks& cb) {
     phase_ = "move";
     attempts_.push_back(attempt);
     if (cb_.pick_end) cb_.pick_end(attempt);
-    const bool planning_failed = attempt.status == "no_ik" || attempt.status == "no_path";
+    const bool planning_failed = PlanningFailed(attempt.status);
     if (!planning_failed || tries[id] >= s_.strategy.max_attempts) {
       tracker_.Close(id);
       if (!planning_failed) map_.ClearSphere(target.best.centre_W, target.best.radius + 0.02);

@@ -56,6 +56,7 @@
 #include <string>
 #include <vector>
 
+#include "common/outcome.h"
 #include "common/robot.h"
 #include "common/robot_model.h"
 #include "common/scenario.h"
@@ -65,6 +66,7 @@
 #include "perception/workspace_map.h"
 #include "planning/collision_world.h"
 #include "planning/motion_planner.h"
+#include "planning/pick_geometry.h"
 
 namespace pomona {
 
@@ -77,12 +79,7 @@ struct PickAttempt {
   int track = 0;
   int attempt = 1;          // 1 for the first try of this target
   GraspEstimate estimate;   // what was aimed at
-  // picked: still held over the bin after the pull and released there; not_held: the gripper
-  // closed, pulled and went to the bin without the fruit; no_ik: the pre-grasp pose has no collision-free IK
-  // solution; no_path: no path to it, or the straight approach is blocked; lost: the
-  // global-to-local close view did not see it again and showed its place empty (nothing was
-  // tried).
-  std::string status;
+  PickStatus status = PickStatus::kNoPath;
   std::string detail;
   std::vector<Vector6d> path;  // the planned transit to the pre-grasp pose (for drawing)
   // Simulated seconds of this attempt's motions and gripper waits, by phase: view (the move to
@@ -98,8 +95,11 @@ class HarvestLoop {
     std::function<void(const RgbdFrame&)> frame;          // each frame captured
     std::function<void(const PickAttempt&)> pick_start;   // planned, before its motion
     std::function<void()> grasping;                       // at the fruit, before closing
+    std::function<void()> closed;                         // the gripper closed on it
     std::function<void(const PickAttempt&)> pick_end;     // after it
     std::function<void()> rescan;                         // looking again once the targets are done
+    // Which fruit seen may be picked (all when empty): one chosen pick. The others stay open.
+    std::function<bool(const GraspEstimate&)> pick_only;
   };
 
   // The robot, model and IK must outlive the loop; the robot starts where it is.
@@ -134,12 +134,30 @@ class HarvestLoop {
   bool Execute(const std::vector<Vector6d>& path, double speed, double guard_force_n = 0.0);
   // Sets the gripper, waiting `settle_s` (counted to `phase`).
   void Grip(GripperCommand command, double settle_s, const char* phase);
+  // One pick, in four steps: choose the approach, transit and approach, pull and carry to the
+  // bin, release there.
   PickAttempt Pick(const TrackedFruit& target, int attempt);
+  struct PickContext;
+  enum class Reach { kAtFruit, kStopped, kFailed };  // how a transit and approach ended
+  PickPoses PosesAlong(const PickContext& p, const Eigen::Vector3d& d, double shell) const;
+  // The pre-grasp configuration of the first free approach direction (and its poses in p), or
+  // none.
+  std::vector<Vector6d> ChooseApproach(PickContext& p, const Vector6d& q0);
+  // Plans to the pre-grasp pose and moves on straight into the grasp; kStopped after a
+  // protective stop and backing out, kFailed (with out's status) when planning failed.
+  Reach TransitAndApproach(PickContext& p, const std::vector<Vector6d>& pre_goal, PickAttempt& out);
+  // Pulls, twisting, and carries the fruit over the bin; false when the gripper does not hold it
+  // there. carry_failure_ says why no path to the bin was found, if none was.
+  bool PullAndCarry(const PickContext& p, const TrackedFruit& target);
+  // Opens the gripper wide over the bin and shakes a fruit stuck in it loose.
+  void Release();
   // Wrist views facing the row at height z (arm base frame) at the sweep's four columns in turn
   // (x -0.45 to 0.45 m, or the other way from the scan pose's side, +x), 5 cm in front of the
   // arm, else 15 or 30 cm where the arm cannot take the view there.
   void Sweep(double z, bool from_scan_side);
   bool InReach(const Eigen::Vector3d& p_W) const;
+  // The tracker's open targets that cb_.pick_only accepts.
+  std::vector<const TrackedFruit*> OpenTargets() const;
   // The map's obstacles in B, but thin wood within `spare_radius` of `spare` (world;
   // WorkspaceMap::OccupiedCentres).
   std::vector<Eigen::Vector3d> ObstaclesInBase(const Eigen::Vector3d& spare = Eigen::Vector3d::Zero(),
@@ -165,6 +183,7 @@ class HarvestLoop {
   std::vector<PickAttempt> attempts_;
   std::vector<GraspEstimate> timed_out_;
   std::set<int> picked_;  // tracks taken to the bin
+  std::string carry_failure_;             // of the pick under way
   std::string phase_ = "move";             // what Execute's motions count as
   std::map<std::string, double> phase_s_;  // the attempt under way's phases
 };

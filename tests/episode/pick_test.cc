@@ -1,9 +1,10 @@
-#include "tools/oracle_pick.h"
+#include "episode/pick.h"
 
 #include <gtest/gtest.h>
 
 #include "common/rng.h"
-#include "planning/urdf_loader.h"
+#include "episode/judge.h"
+#include "sim/renderer.h"
 
 namespace pomona {
 namespace {
@@ -34,54 +35,56 @@ Orchard FreeHangingFruit(const Scenario& s, std::uint64_t seed) {
   return o;
 }
 
-class OraclePickTest : public ::testing::Test {
+// The harvest's planned pick of that fruit, ground-truth perception, one base-camera view.
+class PlannedPickTest : public ::testing::Test {
  protected:
   void SetUp() override {
     scenario_ = ParseScenario("robot: {x_m: 0, row_distance_m: 0.75, arm_height_m: 1.2}", "test");
-    model_ = LoadUrdfFile(Ur5UrdfPath());
+    scenario_.perception.kind = PerceptionKind::kOracle;
+    scenario_.strategy.kind = StrategyKind::kGlobal;
   }
   PickResult Pick(const Orchard& o, const GripperConfig& gripper) {
-    World world(o, scenario_.physics);
-    SimRobot robot(world, model_, ArmBasePose(scenario_), gripper, HomeConfiguration(ik_), MastMount(scenario_));
-    world.Step(60);
-    return OraclePick(world, robot, ik_, o, scenario_, 0);
+    Scenario s = scenario_;
+    s.gripper = gripper;
+    const PickRun run = PlannedPick(s, o, {0}, renderer_);
+    EXPECT_EQ(run.fruit.size(), 1u);
+    return run.fruit.at(0);
   }
   Scenario scenario_;
-  RobotModel model_;
-  Ur5Ik ik_;
+  Renderer renderer_;
 };
 
-TEST_F(OraclePickTest, NineOfTenFreeHangingFruitReachTheBin) {
+TEST_F(PlannedPickTest, NineOfTenFreeHangingFruitReachTheBin) {
   int harvested = 0;
   for (std::uint64_t seed = 1; seed <= 10; ++seed) {
     const PickResult r = Pick(FreeHangingFruit(scenario_, seed), scenario_.gripper);
-    harvested += r.outcome == "harvested" && r.detached && r.in_bin;
+    harvested += r.outcome == FruitOutcome::kHarvested && r.detached && r.in_bin;
     EXPECT_LT(r.max_branch_impulse, kCollisionImpulse) << "seed " << seed;
-    RecordProperty("seed_" + std::to_string(seed), r.outcome);
+    EXPECT_GT(r.phase_s.at("transit"), 0.0) << r.ToJson().dump();
+    RecordProperty("seed_" + std::to_string(seed), ToString(r.outcome));
   }
   EXPECT_GE(harvested, 9);
 }
 
-TEST_F(OraclePickTest, SlipperyPadsSlip) {
+TEST_F(PlannedPickTest, SlipperyPadsSlip) {
   GripperConfig slippery = scenario_.gripper;
   slippery.pad_friction = 0.01;
   const PickResult r = Pick(FreeHangingFruit(scenario_, 3), slippery);
-  // The fingers still bend the stem off (bending needs little force), but the fruit slides out.
-  EXPECT_EQ(r.outcome, "slip") << r.ToJson().dump();
+  EXPECT_EQ(r.outcome, FruitOutcome::kSlip) << r.ToJson().dump();
   EXPECT_FALSE(r.in_bin);
 }
 
-TEST_F(OraclePickTest, AStemStrongerThanTheGripIsAFailedDetachment) {
+TEST_F(PlannedPickTest, AStemStrongerThanTheGripIsAFailedDetachment) {
   Orchard o = FreeHangingFruit(scenario_, 4);
   o.fruits[0].pull_threshold_n = 5000.0;
   o.fruits[0].twist_threshold_nm = 500.0;
   o.fruits[0].bend_threshold_nm = 500.0;
   const PickResult r = Pick(o, scenario_.gripper);
-  EXPECT_EQ(r.outcome, "detach_failed");
+  EXPECT_EQ(r.outcome, FruitOutcome::kDetachFailed) << r.ToJson().dump();
   EXPECT_FALSE(r.detached);
 }
 
-TEST_F(OraclePickTest, PickIsDeterministic) {
+TEST_F(PlannedPickTest, PickIsDeterministic) {
   const Orchard o = FreeHangingFruit(scenario_, 5);
   const PickResult a = Pick(o, scenario_.gripper), b = Pick(o, scenario_.gripper);
   EXPECT_EQ(a.ToJson().dump(), b.ToJson().dump());

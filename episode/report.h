@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "common/scenario.h"
-#include "tools/harvest_episode.h"
+#include "episode/episode.h"
 
 namespace pomona {
 

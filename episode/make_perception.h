@@ -16,7 +16,7 @@ struct Perception {
   std::unique_ptr<GraspEstimator> estimator;
 };
 
-// Throws std::invalid_argument for an unknown kind, or a3n weights that are missing or unusable
+// Throws std::invalid_argument for a3n weights that are missing or unusable
 // (the message names the file).
 Perception MakePerception(const PerceptionConfig& config, std::uint64_t seed);
 

@@ -1,4 +1,4 @@
-#include "planning/harvest_loop.h"
+#include "harvest/harvest_loop.h"
 
 #include <gtest/gtest.h>
 
@@ -139,7 +139,7 @@ class HarvestLoopTest : public ::testing::Test {
  protected:
   void SetUp() override {
     s_ = LoadScenario(std::string(POMONA_SOURCE_DIR) + "/scenarios/quickstart.yaml");
-    s_.strategy.kind = "global";
+    s_.strategy.kind = StrategyKind::kGlobal;
     s_.planner.max_iterations = 20000;
     s_.planner.time_limit_s = 30.0;
     model_ = LoadUrdfFile(Ur5UrdfPath());
@@ -160,7 +160,7 @@ TEST_F(HarvestLoopTest, PicksEachFruitAndReleasesThemAtDifferentSpotsOverTheBin)
   HarvestLoop loop(robot, detector_, estimator_, model_, ik_, s_, setup_);
   loop.Run({});
   ASSERT_EQ(loop.attempts().size(), 2u);
-  for (const PickAttempt& a : loop.attempts()) EXPECT_EQ(a.status, "picked") << a.detail;
+  for (const PickAttempt& a : loop.attempts()) EXPECT_EQ(a.status, PickStatus::kPicked) << a.detail;
   // Nearest first: the lower fruit (key: horizontal distance + 0.3 z).
   EXPECT_NEAR(loop.attempts()[0].estimate.centre_W.z(), kFruit[0].z(), 1e-12);
   ASSERT_EQ(robot.releases.size(), 2u);
@@ -240,7 +240,7 @@ TEST_F(HarvestLoopTest, AnApproachStoppedByTheGuardBacksOutAndComesInFromAnother
   HarvestLoop loop(robot, detector_, estimator_, model_, ik_, s_, setup_);
   loop.Run({});
   ASSERT_EQ(loop.attempts().size(), 2u);
-  for (const PickAttempt& a : loop.attempts()) EXPECT_EQ(a.status, "picked") << a.detail;
+  for (const PickAttempt& a : loop.attempts()) EXPECT_EQ(a.status, PickStatus::kPicked) << a.detail;
   EXPECT_GT(loop.attempts()[0].phase_s.at("back_out"), 0.0);
   EXPECT_EQ(loop.attempts()[1].phase_s.count("back_out"), 0u);
   // Each approach is guarded: the stopped one, the next one of the first fruit, the second's.
@@ -274,7 +274,7 @@ TEST_F(HarvestLoopTest, ApproachesThatTouchWoodEveryTimeAreGivenUpAfterThreeTrie
   loop.Run({});
   ASSERT_EQ(loop.attempts().size(), 2u);
   for (const PickAttempt& a : loop.attempts()) {
-    EXPECT_EQ(a.status, "no_path");
+    EXPECT_EQ(a.status, PickStatus::kNoPath);
     EXPECT_NE(a.detail.find("protective stop"), std::string::npos) << a.detail;
   }
   EXPECT_EQ(robot.guarded.size(), 6u);  // three approaches each
@@ -288,7 +288,7 @@ TEST_F(HarvestLoopTest, AMissedGraspIsNotPickedAndNotTriedAgain) {
   // The pull runs on to the bin; an empty gripper there is not_held, and the fruit, grasped at
   // once, is closed (the loop ends after one attempt each).
   ASSERT_EQ(loop.attempts().size(), 2u);
-  for (const PickAttempt& a : loop.attempts()) EXPECT_EQ(a.status, "not_held");
+  for (const PickAttempt& a : loop.attempts()) EXPECT_EQ(a.status, PickStatus::kNotHeld);
   ASSERT_EQ(robot.releases.size(), 2u);
   // No shaking: nothing touches the open fingers.
   EXPECT_EQ(robot.trajectories.size(), robot.release_at.back() + 0u);
@@ -298,7 +298,7 @@ TEST_F(HarvestLoopTest, ACloseViewThatMissesItsTargetClosesItAsLostOnlyWhereItSe
   // global_to_local, and no close view sees a fruit again: where the depth at a target's place
   // lies beyond it (3 m), it is gone and closed as lost (nothing grasped); where something
   // nearer hides it (0.2 m: a leaf in front of the camera), it is picked from the base view.
-  s_.strategy.kind = "global_to_local";
+  s_.strategy.kind = StrategyKind::kGlobalToLocal;
   detector_.blind_wrist = true;
   for (float depth : {3.0f, 0.2f}) {
     FakeRobot robot(ik_, HomeConfiguration(ik_), 0, false);
@@ -306,7 +306,7 @@ TEST_F(HarvestLoopTest, ACloseViewThatMissesItsTargetClosesItAsLostOnlyWhereItSe
     HarvestLoop loop(robot, detector_, estimator_, model_, ik_, s_, setup_);
     loop.Run({});
     ASSERT_EQ(loop.attempts().size(), 2u) << depth;
-    for (const PickAttempt& a : loop.attempts()) EXPECT_EQ(a.status, depth > 1.0f ? "lost" : "picked") << depth;
+    for (const PickAttempt& a : loop.attempts()) EXPECT_EQ(a.status, depth > 1.0f ? PickStatus::kLost : PickStatus::kPicked) << depth;
     EXPECT_EQ(robot.releases.size(), depth > 1.0f ? 0u : 2u);
   }
 }
@@ -317,7 +317,7 @@ TEST_F(HarvestLoopTest, OnceItsTargetsAreDoneTheBaseCameraLooksAgainForFruitItMi
   // again once the first fruit is picked, and it is picked too. A rescan that finds nothing new
   // ends the episode however many more are allowed. Each rescan's wrist views: the local
   // sweep's middle and bottom rows, four each.
-  s_.strategy.kind = "global_to_local";
+  s_.strategy.kind = StrategyKind::kGlobalToLocal;
   detector_.blind_wrist = true;
   detector_.second_from = 2;
   std::map<int, int> wrist_frames;  // by rescans allowed
@@ -329,7 +329,7 @@ TEST_F(HarvestLoopTest, OnceItsTargetsAreDoneTheBaseCameraLooksAgainForFruitItMi
     HarvestLoop loop(robot, detector_, estimator_, model_, ik_, s_, setup_);
     loop.Run({});
     ASSERT_EQ(loop.attempts().size(), rescans > 0 ? 2u : 1u) << rescans;
-    for (const PickAttempt& a : loop.attempts()) EXPECT_EQ(a.status, "picked") << rescans << " " << a.detail;
+    for (const PickAttempt& a : loop.attempts()) EXPECT_EQ(a.status, PickStatus::kPicked) << rescans << " " << a.detail;
     EXPECT_NEAR(loop.attempts()[0].estimate.centre_W.z(), kFruit[0].z(), 1e-12);
     EXPECT_EQ(detector_.base_frames, std::min(rescans, 2) + 1) << rescans;
     EXPECT_EQ(robot.captures["base"], detector_.base_frames) << rescans;
@@ -386,7 +386,7 @@ TEST_F(HarvestLoopTest, ATargetAWristViewAlreadySawFromNearItsOwnCloseViewGetsNo
   // second was seen from within view_distance_m + 0.2 m and 30 deg: at view_distance_m 0.4 it
   // gets no close view of its own, at 0.25 (limit 0.45 m) it does.
   ViewEstimator estimator;
-  s_.strategy.kind = "global_to_local";
+  s_.strategy.kind = StrategyKind::kGlobalToLocal;
   s_.strategy.rescans = 0;  // its wrist views would count too
   for (double view : {0.4, 0.25}) {
     s_.strategy.view_distance_m = view;
@@ -395,7 +395,7 @@ TEST_F(HarvestLoopTest, ATargetAWristViewAlreadySawFromNearItsOwnCloseViewGetsNo
     HarvestLoop loop(robot, detector_, estimator, model_, ik_, s_, setup_);
     loop.Run({});
     ASSERT_EQ(loop.attempts().size(), 2u) << view;
-    for (const PickAttempt& a : loop.attempts()) EXPECT_EQ(a.status, "picked") << view << " " << a.detail;
+    for (const PickAttempt& a : loop.attempts()) EXPECT_EQ(a.status, PickStatus::kPicked) << view << " " << a.detail;
     const bool skipped = view > 0.3;
     EXPECT_EQ(robot.wrist_views.size(), skipped ? 1u : 2u) << view;
     // First the upper sweep: four views 0.3 m apart along the row, from the scan pose's side.
@@ -411,14 +411,14 @@ TEST_F(HarvestLoopTest, FromACloseViewOnTheApproachLineTheArmGoesStraightOnIntoT
   // pose is straight and runs on into the approach as one motion, the flange on the line from
   // the view to the grasp pose (within 1 mm) and ending at the grasp pose.
   ViewEstimator estimator;
-  s_.strategy.kind = "global_to_local";
+  s_.strategy.kind = StrategyKind::kGlobalToLocal;
   ViewCounter robot(ik_, HomeConfiguration(ik_));
   robot.wrist_depth = 0.45f;
   HarvestLoop loop(robot, detector_, estimator, model_, ik_, s_, setup_);
   loop.Run({});
   ASSERT_FALSE(loop.attempts().empty());
   const PickAttempt& first = loop.attempts()[0];
-  EXPECT_EQ(first.status, "picked") << first.detail;
+  EXPECT_EQ(first.status, PickStatus::kPicked) << first.detail;
   EXPECT_GT(first.phase_s.count("view"), 0u);
   EXPECT_GT(first.phase_s.count("transit"), 0u);
   EXPECT_EQ(first.phase_s.count("approach"), 0u);  // no separate approach motion

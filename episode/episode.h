@@ -3,23 +3,12 @@
 // One seeded harvest episode in the simulator, judged from what the simulation did: a new
 // orchard section (seed derived from the scenario's seed and the episode index), the robot,
 // the cameras with D435 noise, the perception named by perception.kind, the harvest loop
-// (planning/harvest_loop.h), and an outcome for every fruit in the arm's workspace.
+// (harvest/harvest_loop.h), and an outcome for every fruit in the arm's workspace.
 //
 // Fruit counted (fruits_total): every fruit whose centre is within robot.reach_m of the arm's
-// shoulder. Outcomes, one per such fruit:
-//   harvested      detached, in the bin at the end, and no branch, post or wire impulse above
-//                  kCollisionImpulse during its pick;
-//   collision      its pick struck wood above that impulse (whether or not it reached the bin);
-//   slip           the gripper closed on it but it slid out (detached and not delivered, or still
-//                  on the tree though the grip never transmitted what detaches the weakest stems);
-//   detach_failed  still on the tree though the stem carried at least that much;
-//   dropped        detached but not delivered otherwise (knocked off by another pick, or lost
-//                  on the way to the bin);
-//   no_ik / no_path  detected, but its last try failed planning (see PickAttempt);
-//   timeout        detected but never tried before strategy.episode_time_limit_s;
-//   not_detected   no estimate within 5 cm of its centre.
-// Detected fruit carry the centre error of their best estimate and the angle between its
-// approach and the ground-truth approach seen from the same camera position.
+// shoulder, each with one outcome (episode/judge.h says which). Detected fruit carry the centre
+// error of their best estimate and the angle between its approach and the ground-truth approach
+// seen from the same camera position.
 
 #include <functional>
 #include <map>
@@ -28,16 +17,19 @@
 #include <string>
 #include <vector>
 
+#include "common/outcome.h"
 #include "common/scenario.h"
 
 namespace pomona {
 
 class Renderer;
+struct Orchard;
+struct PickLog;
 
 struct FruitRecord {
   int id = 0;
   int episode = 0;
-  std::string outcome;
+  FruitOutcome outcome = FruitOutcome::kNotDetected;
   std::string detail;               // more on a collision, a dropped or a slipped fruit
   // A collision-free IK solution of its true grasp (Reachability): of the pre-grasp pose
   // against the true obstacles as the planner's map would hold them, and of the grasp pose, the
@@ -49,8 +41,12 @@ struct FruitRecord {
   double centre_error_cm = -1.0;    // -1 when not detected
   double orientation_error_deg = -1.0;
   double distance_m = 0.0;          // base camera to fruit centre
-  double occlusion = 1.0;           // hidden fraction in the base camera's view (1: not seen)
+  double hidden_fraction = 1.0;     // of it in the base camera's view (1: not seen); "occlusion" in JSON
   double cycle_time_s = 0.0;        // harvested: simulated time of its cycle
+  // Not in its JSON (the report's schema): whether its stem broke, and what broke it (pull,
+  // twist or bend; "" when attached).
+  bool detached = false;
+  std::string detach_cause;
   nlohmann::json ToJson() const;
 };
 
@@ -72,6 +68,10 @@ struct EpisodeOptions {
   std::string record_dir;  // non-empty: overview video, wrist views, octree of the episode here
   // Called with a short line of what is happening (progress output).
   std::function<void(const std::string&)> status;
+  // The fruit (indices into Orchard::fruits) to pick, and to judge in this order; empty: every
+  // fruit within reach. With a choice the loop still scans as always but picks only the
+  // estimates within kMatchDistance of a chosen fruit.
+  std::vector<int> fruit;
 };
 
 // Runs episode `index` of scenario `s`, every random draw (orchard, sensor noise, perception,
@@ -80,7 +80,29 @@ struct EpisodeOptions {
 EpisodeResult RunEpisode(const Scenario& s, int index, std::unique_ptr<Renderer>& renderer,
                          const EpisodeOptions& options = {});
 
+// The same on a given orchard (episode `index` seeds the rest); `log`, when given, receives what
+// each fruit's picks did (episode/judge.h).
+EpisodeResult RunEpisodeOn(const Scenario& s, int index, Orchard orchard, Renderer& renderer,
+                           const EpisodeOptions& options = {}, PickLog* log = nullptr);
+
 // The orchard seed of episode `index`.
 std::uint64_t EpisodeSeed(std::uint64_t seed, int index);
+
+// A scenario's episodes run one at a time with one renderer (one EGL context) for them all: the
+// simplest way to harvest from code. Each Run(index) gives what RunEpisode gives.
+class EpisodeRunner {
+ public:
+  explicit EpisodeRunner(Scenario scenario);
+  ~EpisodeRunner();
+  EpisodeRunner(const EpisodeRunner&) = delete;
+  EpisodeRunner& operator=(const EpisodeRunner&) = delete;
+
+  EpisodeResult Run(int index, const EpisodeOptions& options = {});
+  const Scenario& scenario() const { return scenario_; }
+
+ private:
+  Scenario scenario_;
+  std::unique_ptr<Renderer> renderer_;
+};
 
 }  // namespace pomona

@@ -41,11 +41,11 @@ int main(int argc, char** argv) {
       const Orchard o = GenerateOrchard(s.orchard, s.seed + 1000 + static_cast<std::uint64_t>(k));
       for (const Fruit& f : o.fruits) {
         if ((f.centre - X_WC.translation()).norm() > 2.0) continue;
-        const Eigen::Vector3d a = GroundTruthGrasp(o, f.centre, f.radius, X_WC).approach_world;
+        const Eigen::Vector3d a = GroundTruthGrasp(o, f.centre, f.radius, X_WC).approach_W;
         const Eigen::Vector3d picks[3] = {
-            CandidateGrasp(o, f.centre, f.radius, X_WC, kApproachSamples, 0.0).approach_world,
-            CandidateGrasp(o, f.centre, f.radius, X_WC, kApproachSamples, 1.3).approach_world,
-            CandidateGrasp(o, f.centre, f.radius, X_WC, 16 * kApproachSamples, 0.7).approach_world};
+            CandidateGrasp(o, f.centre, f.radius, X_WC, kApproachSamples, 0.0).approach_W,
+            CandidateGrasp(o, f.centre, f.radius, X_WC, kApproachSamples, 1.3).approach_W,
+            CandidateGrasp(o, f.centre, f.radius, X_WC, 16 * kApproachSamples, 0.7).approach_W};
         for (int i = 0; i < 3; ++i) refined[i] += deg2(a, picks[i]);
         for (int i = 0; i < 2; ++i) picked[i] += deg2(picks[0], picks[i + 1]);
         sight += deg2(a, (f.centre - X_WC.translation()).normalized());

@@ -1,4 +1,4 @@
-#include "tools/reachability.h"
+#include "episode/reachability.h"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "tools/harvest_report.h"
+#include "episode/report.h"
 
 #include <algorithm>
 #include <cmath>
@@ -10,9 +10,6 @@
 
 namespace pomona {
 namespace {
-
-const char* const kOutcomes[] = {"harvested", "not_detected", "no_ik",   "no_path", "collision",
-                                 "slip",      "detach_failed", "dropped", "timeout"};
 
 double Ratio(int a, int b) { return b > 0 ? static_cast<double>(a) / b : 0.0; }
 
@@ -52,7 +49,7 @@ nlohmann::json HarvestReport(const Scenario& s, const std::vector<EpisodeResult>
   double sim_time = 0.0, sq_centre = 0.0, sq_angle = 0.0;
   std::vector<double> cycles;
   nlohmann::json outcomes = nlohmann::json::object();
-  for (const char* o : kOutcomes) outcomes[o] = 0;
+  for (FruitOutcome o : EnumValues<FruitOutcome>()) outcomes[ToString(o)] = 0;
   nlohmann::json fruits = nlohmann::json::array();
   std::vector<std::pair<int, int>> per_episode;  // harvested, fruit
   for (const EpisodeResult& e : episodes) {
@@ -60,7 +57,7 @@ nlohmann::json HarvestReport(const Scenario& s, const std::vector<EpisodeResult>
     for (const FruitRecord& f : e.fruits) {
       ++total;
       reachable += f.reachable;
-      const bool h = f.outcome == "harvested";
+      const bool h = f.outcome == FruitOutcome::kHarvested;
       harvested += h;
       per_episode.back().first += h;
       harvested_reachable += h && f.reachable;
@@ -73,7 +70,7 @@ nlohmann::json HarvestReport(const Scenario& s, const std::vector<EpisodeResult>
         sq_angle += f.orientation_error_deg * f.orientation_error_deg;
       }
       if (h) cycles.push_back(f.cycle_time_s);
-      outcomes[f.outcome] = outcomes.value(f.outcome, 0) + 1;
+      outcomes[ToString(f.outcome)] = outcomes[ToString(f.outcome)].get<int>() + 1;
       fruits.push_back(f.ToJson());
     }
     false_positives += e.false_positives;
@@ -87,8 +84,8 @@ nlohmann::json HarvestReport(const Scenario& s, const std::vector<EpisodeResult>
   return {{"scenario", s.name},
           {"seed", s.seed},
           {"episodes", episodes.size()},
-          {"strategy", s.strategy.kind},
-          {"perception", s.perception.kind},
+          {"strategy", ToString(s.strategy.kind)},
+          {"perception", ToString(s.perception.kind)},
           {"planner", s.planner.name},
           {"map_resolution_m", s.map.resolution},
           {"fruits_total", total},
@@ -145,7 +142,8 @@ std::string SummaryTable(const nlohmann::json& r) {
                              num(100.0 * r["success_rate_ci95"][1].get<double>(), "%.1f %% of all") +
                              " (the episodes resampled: where another draw of as many could land)");
   std::string outcomes;
-  for (const char* k : kOutcomes) {
+  for (FruitOutcome o : EnumValues<FruitOutcome>()) {
+    const char* k = ToString(o);
     const int n = r["outcomes"].value(k, 0);
     if (n > 0) outcomes += std::string(outcomes.empty() ? "" : ", ") + k + " " + std::to_string(n);
   }

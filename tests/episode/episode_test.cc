@@ -1,4 +1,4 @@
-#include "tools/harvest_episode.h"
+#include "episode/episode.h"
 
 #include <gtest/gtest.h>
 
@@ -12,8 +12,8 @@ namespace {
 // One seeded quickstart episode end to end: oracle perception, global-to-local.
 TEST(HarvestEpisodeTest, AShortEpisodeIsConsistentWithTheWorld) {
   Scenario s = LoadScenario(std::string(POMONA_SOURCE_DIR) + "/scenarios/quickstart.yaml");
-  s.perception.kind = "oracle";
-  s.strategy.kind = "global_to_local";
+  s.perception.kind = PerceptionKind::kOracle;
+  s.strategy.kind = StrategyKind::kGlobalToLocal;
   s.planner.max_iterations = 20000;  // planners stop on iterations, not on the clock
   s.planner.time_limit_s = 30.0;
   std::unique_ptr<Renderer> renderer;
@@ -22,8 +22,8 @@ TEST(HarvestEpisodeTest, AShortEpisodeIsConsistentWithTheWorld) {
   std::map<std::string, int> outcomes;
   int harvested = 0;
   for (const FruitRecord& f : r.fruits) {
-    ++outcomes[f.outcome];
-    if (f.outcome == "harvested") {
+    ++outcomes[ToString(f.outcome)];
+    if (f.outcome == FruitOutcome::kHarvested) {
       ++harvested;
       EXPECT_TRUE(f.in_bin) << f.id;  // what the report says is where the world has it
       EXPECT_TRUE(f.detected) << f.id;
@@ -31,7 +31,7 @@ TEST(HarvestEpisodeTest, AShortEpisodeIsConsistentWithTheWorld) {
       EXPECT_LT(f.centre_error_cm, 1.0);  // oracle: the true centre at the time of the view
     }
     if (!f.detected) {
-      EXPECT_EQ(f.outcome, "not_detected");
+      EXPECT_EQ(f.outcome, FruitOutcome::kNotDetected);
     }
   }
   int total = 0;
@@ -46,7 +46,7 @@ TEST(HarvestEpisodeTest, AShortEpisodeIsConsistentWithTheWorld) {
 // a run's k-th episode can be reproduced on its own with --seed EpisodeSeed(seed, k).
 TEST(HarvestEpisodeTest, AnEpisodeGivesWhatItGivesAloneWhateverRanBefore) {
   Scenario s = LoadScenario(std::string(POMONA_SOURCE_DIR) + "/scenarios/quickstart.yaml");
-  s.perception.kind = "oracle";
+  s.perception.kind = PerceptionKind::kOracle;
   s.planner.max_iterations = 20000;
   s.planner.time_limit_s = 30.0;
   s.orchard.fruit.per_tree = 10;  // a few picks are enough

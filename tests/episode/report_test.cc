@@ -1,4 +1,4 @@
-#include "tools/harvest_report.h"
+#include "episode/report.h"
 
 #include <gtest/gtest.h>
 
@@ -8,7 +8,7 @@ namespace {
 FruitRecord Fruit(const std::string& outcome, bool reachable, bool detected, double err_cm, double err_deg,
                   double cycle) {
   FruitRecord f;
-  f.outcome = outcome;
+  EXPECT_TRUE(ParseEnum(outcome, f.outcome)) << outcome;
   f.reachable = f.pre_grasp_reachable = reachable;
   f.detected = detected;
   f.centre_error_cm = detected ? err_cm : -1.0;

@@ -1,7 +1,7 @@
-#include "tools/reachability.h"
+#include "episode/reachability.h"
 
 #include "planning/pick_geometry.h"
-#include "tools/scene_points.h"
+#include "episode/scene_points.h"
 
 namespace pomona {
 

@@ -1,4 +1,4 @@
-#include "tools/scene_points.h"
+#include "episode/scene_points.h"
 
 #include <cmath>
 

@@ -1,0 +1,226 @@
+#include "episode/episode.h"
+
+#include <chrono>
+#include <cmath>
+#include <memory>
+
+#include "common/grasp_geometry.h"
+#include "common/rng.h"
+#include "episode/judge.h"
+#include "episode/make_perception.h"
+#include "episode/pick_logger.h"
+#include "episode/reachability.h"
+#include "episode/recorder.h"
+#include "episode/scene.h"
+#include "episode/sim_harvest_robot.h"
+#include "harvest/harvest_loop.h"
+#include "planning/motion_planner.h"
+#include "sim/camera_rig.h"
+#include "sim/labels.h"
+#include "sim/orchard_generator.h"
+#include "sim/renderer.h"
+
+namespace pomona {
+namespace {
+
+// The fruit as the episode starts: where each hangs once settled, how the base camera sees it,
+// and (for reporting only) whether its true grasp is reachable.
+struct StartView {
+  std::vector<Eigen::Vector3d> p_WF;              // every fruit's centre, by index
+  std::map<int, double> visible_fraction;         // in the base camera's view, the fruit it shows
+  std::map<int, Reachability::Result> reachable;  // the judged fruit
+};
+
+StartView LookAtStart(Scene& scene, const Scenario& s, const std::vector<int>& judged) {
+  StartView v;
+  for (size_t i = 0; i < scene.orchard.fruits.size(); ++i) v.p_WF.push_back(scene.world.FruitPosition(static_cast<int>(i)));
+  for (const FruitLabel& l : LabelFrame(scene.robot.Capture("base"), scene.orchard, v.p_WF)) {
+    v.visible_fraction[l.id - 1] = l.visible_fraction;
+  }
+  Reachability check(scene.model, scene.orchard, scene.X_WB, scene.base, s.map.resolution, s.planner.padding_m,
+                     s.gripper.open_angle_rad);
+  const Eigen::Isometry3d X_BW = scene.X_WB.inverse();
+  const Vector6d home = HomeConfiguration(scene.ik);
+  for (int i : judged) {
+    const Fruit& f = scene.orchard.fruits[i];
+    const GraspLabel g = GroundTruthGrasp(scene.orchard, v.p_WF[i], f.radius, BaseCameraPose(s));
+    v.reachable[i] = check.Check(X_BW * v.p_WF[i], X_BW.linear() * g.approach_W, f.radius, home);
+  }
+  return v;
+}
+
+// Each estimate to the fruit it was of (the nearest within kMatchDistance at the start); the
+// nearest view's estimate is a fruit's best.
+struct Matches {
+  std::map<int, GraspEstimate> best;
+  int false_positives = 0;
+  std::vector<bool> timed_out;  // by fruit index
+};
+
+Matches MatchEstimates(const HarvestLoop& loop, const std::vector<Eigen::Vector3d>& p_WF) {
+  Matches m;
+  for (const auto& [track, e] : loop.seen()) {
+    int match = -1;
+    double match_d = kMatchDistance;
+    for (size_t i = 0; i < p_WF.size(); ++i) {
+      const double d = (p_WF[i] - e.centre_W).norm();
+      if (d < match_d) match = static_cast<int>(i), match_d = d;
+    }
+    if (match < 0) {
+      ++m.false_positives;
+    } else if (!m.best.count(match) || e.view_distance_m < m.best[match].view_distance_m) {
+      m.best[match] = e;
+    }
+  }
+  m.timed_out.assign(p_WF.size(), false);
+  for (const GraspEstimate& e : loop.timed_out()) {
+    for (size_t i = 0; i < p_WF.size(); ++i) {
+      if ((p_WF[i] - e.centre_W).norm() < kMatchDistance) m.timed_out[i] = true;
+    }
+  }
+  return m;
+}
+
+// Fruit i's record: the judge's outcome and what perception made of it.
+FruitRecord RecordFruit(int i, int episode, const Scene& scene, const Scenario& s, const StartView& start,
+                        const Matches& m, const PickLog& log) {
+  const Fruit& f = scene.orchard.fruits[i];
+  FruitRecord r;
+  r.id = f.id;
+  r.episode = episode;
+  r.reachable = start.reachable.at(i).grasp;
+  r.pre_grasp_reachable = start.reachable.at(i).pre_grasp;
+  r.distance_m = (start.p_WF[i] - BaseCameraPose(s).translation()).norm();
+  if (start.visible_fraction.count(i)) r.hidden_fraction = 1.0 - start.visible_fraction.at(i);
+  const auto best = m.best.find(i);
+  if (best != m.best.end()) {
+    const GraspEstimate& e = best->second;
+    r.detected = true;
+    r.centre_error_cm = 100.0 * (e.centre_W - start.p_WF[i]).norm();
+    Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
+    X_WC.translation() = e.camera_W;
+    r.orientation_error_deg =
+        ApproachAngleDeg(e.approach_W, GroundTruthGrasp(scene.orchard, start.p_WF[i], f.radius, X_WC).approach_W);
+  }
+  FruitEnd end;
+  end.position_W = scene.world.FruitPosition(i);
+  end.in_bin = scene.robot.bin().contains(end.position_W);
+  end.attached = scene.world.IsAttached(i);
+  end.stem_peak = scene.world.stem_peak(i);
+  r.in_bin = end.in_bin;
+  r.detached = !end.attached;
+  for (const Detachment& d : scene.world.detachments()) {
+    if (d.fruit == i) r.detach_cause = d.cause;
+  }
+  std::vector<int> ids;
+  for (const Fruit& g : scene.orchard.fruits) ids.push_back(g.id);
+  const Judgement j = JudgeFruit(i, end, r.detected, m.timed_out[i], log, scene.world.detachments(), ids, s.orchard.stem);
+  r.outcome = j.outcome;
+  r.detail = j.detail;
+  r.cycle_time_s = j.cycle_time_s;
+  return r;
+}
+
+}  // namespace
+
+EpisodeResult RunEpisode(const Scenario& s, int index, std::unique_ptr<Renderer>& renderer,
+                         const EpisodeOptions& options) {
+  // The planners' random numbers from the episode's own seed, not from where the episodes before
+  // it left them: an episode gives what it gives alone (pomona run --seed SEED --episodes 1).
+  const std::uint64_t seed = EpisodeSeed(s.seed, index);
+  MotionPlanner::Seed(seed);
+  Orchard orchard = GenerateOrchard(s.orchard, seed);
+  if (!renderer) renderer = std::make_unique<Renderer>();
+  return RunEpisodeOn(s, index, std::move(orchard), *renderer, options);
+}
+
+EpisodeResult RunEpisodeOn(const Scenario& s, int index, Orchard orchard, Renderer& renderer,
+                           const EpisodeOptions& options, PickLog* log_out) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  EpisodeResult out;
+  out.episode = index;
+  out.seed = EpisodeSeed(s.seed, index);
+  Scene scene(s, std::move(orchard), renderer);
+  std::vector<int> judged = options.fruit;
+  if (judged.empty()) judged = FruitIndicesWithinReach(scene.orchard, s.robot);
+  const StartView start = LookAtStart(scene, s, judged);
+
+  Perception perception = MakePerception(s.perception, Rng(out.seed, "perception").NextU64());
+  SimHarvestRobot port(scene.robot, scene.world, scene.orchard, s, out.seed);
+  HarvestLoop loop(port, *perception.detector, *perception.estimator, scene.model, scene.ik, s,
+                   HarvestSetup{scene.X_WB, scene.base});
+  std::unique_ptr<Recorder> recorder;
+  if (!options.record_dir.empty()) {
+    recorder = std::make_unique<Recorder>(options.record_dir, index, scene.robot, scene.ik, scene.X_WB);
+    const int every = std::max(1, static_cast<int>(std::lround(s.physics.rate_hz / 10.0)));
+    scene.world.SetStepObserver([&recorder, every, n = 0](double) mutable {
+      if (n++ % every == 0) recorder->Frame();
+    });
+  }
+  PickLogger logger(scene, loop, index, options.status, recorder.get());
+  HarvestLoop::Callbacks callbacks = logger.Callbacks();
+  if (!options.fruit.empty()) {
+    callbacks.pick_only = [&](const GraspEstimate& e) {
+      for (int i : options.fruit) {
+        if ((start.p_WF[i] - e.centre_W).norm() < kMatchDistance) return true;
+      }
+      return false;
+    };
+  }
+  if (options.status) options.status("episode " + std::to_string(index) + ": scanning");
+  loop.Run(callbacks);
+  logger.Finish();
+  scene.world.SetStepObserver({});
+
+  const Matches matches = MatchEstimates(loop, start.p_WF);
+  for (int i : judged) out.fruits.push_back(RecordFruit(i, index, scene, s, start, matches, logger.log()));
+  out.false_positives = matches.false_positives;
+  out.branch_collisions = logger.branch_collisions();
+  out.leaf_contacts = logger.leaf_contacts();
+  out.attempts = logger.attempts();
+  out.hit_time_limit = !loop.timed_out().empty();
+  if (recorder) loop.map().Write(recorder->Name("_map", ".bt"));
+  out.sim_time_s = scene.world.time();
+  out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  if (log_out) *log_out = logger.log();
+  return out;
+}
+
+std::uint64_t EpisodeSeed(std::uint64_t seed, int index) {
+  return index == 0 ? seed : Rng(seed, "episode_" + std::to_string(index)).NextU64();
+}
+
+EpisodeRunner::EpisodeRunner(Scenario scenario) : scenario_(std::move(scenario)) {}
+EpisodeRunner::~EpisodeRunner() = default;
+
+EpisodeResult EpisodeRunner::Run(int index, const EpisodeOptions& options) {
+  return RunEpisode(scenario_, index, renderer_, options);
+}
+
+nlohmann::json FruitRecord::ToJson() const {
+  return {{"id", id},
+          {"episode", episode},
+          {"outcome", ToString(outcome)},
+          {"detail", detail},
+          {"reachable", reachable},
+          {"pre_grasp_reachable", pre_grasp_reachable},
+          {"detected", detected},
+          {"in_bin", in_bin},
+          {"centre_error_cm", centre_error_cm},
+          {"orientation_error_deg", orientation_error_deg},
+          {"distance_m", distance_m},
+          {"occlusion", hidden_fraction},
+          {"cycle_time_s", cycle_time_s}};
+}
+
+nlohmann::json EpisodeResult::ToJson() const {
+  nlohmann::json fruit = nlohmann::json::array();
+  for (const FruitRecord& f : fruits) fruit.push_back(f.ToJson());
+  return {{"episode", episode},         {"seed", seed},
+          {"fruits", fruit},            {"false_positives", false_positives},
+          {"branch_collisions", branch_collisions}, {"leaf_contacts", leaf_contacts},
+          {"sim_time_s", sim_time_s},   {"wall_time_s", wall_time_s},
+          {"hit_time_limit", hit_time_limit}, {"attempts", attempts}};
+}
+
+}  // namespace pomona
