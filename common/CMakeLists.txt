@@ -11,4 +11,4 @@ pomona_library(common SOURCES
   rng.cc
   scenario.cc
 )
-target_link_libraries(pomona_common PUBLIC Eigen3::Eigen yaml-cpp PRIVATE spdlog::spdlog ${CMAKE_DL_LIBS})
+target_link_libraries(pomona_common PUBLIC Eigen3::Eigen yaml-cpp PRIVATE ${CMAKE_DL_LIBS})

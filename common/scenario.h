@@ -187,8 +187,7 @@ struct GripperConfig {
   // 40 + 100 sin(-angle) mm from the gripper's axis.
   double open_angle_rad = -0.2;
   // Proximal finger angle at a release: the fingers' full range. At open_angle_rad the largest
-  // fruit (radius 40 mm and more) stayed wedged between two fingers over the bin and were
-  // shaken out of it (3 of 21 in one episode, oracle).
+  // fruit (radius 40 mm and more) stay wedged between two fingers over the bin.
   double release_angle_rad = -0.35;
 
   template <class V>
@@ -360,16 +359,14 @@ struct StrategyConfig {
   int max_attempts = 2;                  // planning tries per target before it is given up
   double episode_time_limit_s = 600.0;   // simulated; targets not tried by then time out
   // A pick: how long the gripper closes on the fruit, and how far the wrist turns during the
-  // pull (30 oracle episodes: 0.5 s and 90 deg harvested 375 fruit with an 8.06 s median cycle,
-  // these 370 with 7.74 s; 9 fruit more stayed on the tree).
+  // pull (the twist breaks the stem that a straight pull would have to tear).
   double grasp_close_s = 0.4;
   double pull_twist_deg = 80.0;
   // With a force > 0 the final approach stops (a protective stop) when wood, a post or a wire
   // pushes on the arm or gripper with more than that, backs out the way it came and tries
   // another approach (at most two more, each over 20 deg from those that touched). Off by
   // default: a fingertip meeting wood at approach speed strikes it over the damage level in
-  // its first steps of contact, before any stop, and 30 N harvested no more than unguarded (30
-  // oracle episodes, two runs each: 388 and 398 against 392 and 393).
+  // its first steps of contact, before any stop can act (docs/harvest.md).
   double guard_force_n = 0.0;
   // global_to_local: once every target is done, look again this many times for fruit no view
   // found (the base camera, then the wrist along the local sweep's lower two rows); a look that
@@ -412,10 +409,8 @@ struct MapConfig {
 
 struct PhysicsConfig {
   double rate_hz = 240.0;
-  // Sequential-impulse iterations per step. At 10 the three fingers' contacts and the stems'
-  // joints came out unconverged: fruit slipped from the grip and stems held that should have
-  // broken (oracle global-to-local, 30 episodes: slips 26 -> 9 and detach_failed 6 -> 0 at 30,
-  // 392 harvested against 379, no slower in wall time).
+  // Sequential-impulse iterations per step. Fewer leave the three fingers' contacts and the
+  // stems' joints unconverged: fruit slip from the grip and stems hold that should break.
   int solver_iterations = 30;
   double gravity_mps2 = 9.81;
   // Let bodies at rest sleep (Bullet deactivation); contacts and applied forces wake them.

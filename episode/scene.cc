@@ -1,5 +1,6 @@
 #include "episode/scene.h"
 
+#include "planning/pick_geometry.h"
 #include "planning/urdf_loader.h"
 #include "sim/camera_rig.h"
 

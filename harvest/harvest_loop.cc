@@ -17,22 +17,19 @@ constexpr double kMapMargin = 0.35;      // m beyond the reach that the map keep
 constexpr double kApproachSpeed = 1.0;   // fraction of the joint limits on the final approach
 constexpr double kOnFruit = 0.01;        // m from a fitted fruit surface: obstacle points there are fruit
 // The robot's own pixels: those whose point lies within kSelfMargin (m) of the robot as a camera
-// sees it (CollisionWorld::OnSeenRobot), and those within kSelfRing px of one, where the depth
-// camera gives a silhouette's edge depths between the arm and what lies behind it. Without the
-// visual shapes and the ring, the base view's arm left about 200 points in the map (the joint
-// housings stand out of the collision cylinders) and then 34 along its edge's rays (10 episodes,
-// A3N: 116 harvested, against 127 with the renderer's labels telling the robot's pixels).
+// sees it (CollisionWorld::OnSeenRobot; its visual shapes, since the joint housings stand out of
+// the collision cylinders), and those within kSelfRing px of one, where the depth camera gives a
+// silhouette's edge depths between the arm and what lies behind it. Either left in the map
+// becomes phantom obstacles round the arm.
 constexpr double kSelfMargin = 0.03;
 constexpr int kSelfRing = 2;
 constexpr double kClusterRadius = 0.15;  // m, fruit this close to the target are its cluster
 // m from the target within which a pick ignores thin wood (WorkspaceMap::Thin): the twigs a fruit
-// hangs among, which the fingers brush aside; the pre-grasp pose's flange is 0.23 m from the
-// fruit's centre (map.line_points 4 and 6, 30 episodes, oracle, global-to-local, of the reachable
-// fruit harvested: none spared 80.4 %, no_ik and no_path 81; 0.15 m 85.3 %; 0.25 m 88.0, 87.7,
-// 89.0 and 86.5 %; 0.4 m 84.1 %; 0.25 m for the arm's links only, not the gripper, 85.0 %).
+// hangs among, which the fingers brush aside; it reaches just past the pre-grasp pose's flange,
+// 0.23 m from the fruit's centre.
 constexpr double kSpareThin = 0.25;
-// m, the flange over the bin's rim at release: the fingertips stay clear of a pile in it (at
-// 0.12 m they struck the pile and flung fruit out: 10 of 108 harvested fruit lost, 10 episodes).
+// m, the flange over the bin's rim at release: the fingertips stay clear of a pile in it (lower,
+// they strike the pile and fling fruit out).
 constexpr double kReleaseHeight = 0.22;
 constexpr size_t kCandidateStride = 8;      // every 8th of ApproachCandidates' 240 (30 tried)
 constexpr double kShakeAngle = 1.0;         // rad the wrist turns to shake a stuck fruit loose
@@ -515,20 +512,18 @@ void HarvestLoop::Run(const Callbacks& cb) {
   cb_ = cb;
   const StrategyKind kind = s_.strategy.kind;
   if (kind == StrategyKind::kLocal) {
-    // A 4 x 3 grid of views facing the row, 5 cm in front of the arm (3 x 3 at 0.2 m: 24
-    // fruit detected in 3 episodes, this: 33); a view the arm cannot take there (the middle row
-    // folds the wrist onto the upper arm, the bottom one meets the platform) is taken 0.15 m,
-    // else 0.3 m in front of it (10 episodes, oracle: 146 fruit detected against 122, 106
-    // harvested against 76; at 0.3 m alone the camera came within its minimum range of the
-    // wood nearest the robot, which stayed out of the map: 91 harvested, 38 collisions).
+    // A 4 x 3 grid of views facing the row, 5 cm in front of the arm, close enough to see
+    // between the leaves; a view the arm cannot take there (the middle row folds the wrist onto
+    // the upper arm, the bottom one meets the platform) is taken 0.15 m, else 0.3 m in front of
+    // it. Farther out throughout, the camera comes within its minimum range of the wood nearest
+    // the robot, which then stays out of the map.
     for (double z : {kBottomRow, kMiddleRow, kUpperRow}) Sweep(z, false);
   } else {
     MoveToNearest({ScanConfiguration()});
     Observe(robot_.Capture("base"), robot_.JointPositions());
     // The base camera sees the canopy up to about 1.8 m; the arm reaches 0.5 m higher, where
-    // thin wood no camera had seen struck its links on the way to and from high fruit. Four
-    // wrist views along the local sweep's top row map it first, from the scan pose's side
-    // (30 episodes, oracle: 389 harvested against 364, collisions 28 against 37).
+    // thin wood no camera had seen strikes its links on the way to and from high fruit. Four
+    // wrist views along the local sweep's top row map it first, from the scan pose's side.
     if (kind == StrategyKind::kGlobalToLocal) Sweep(kUpperRow, true);
   }
 
@@ -539,9 +534,7 @@ void HarvestLoop::Run(const Callbacks& cb) {
     if (open.empty()) {
       // Every target done: look again for fruit no view found, the base camera (the picks have
       // taken away fruit that hid others) and the wrist camera along the local sweep's middle
-      // and bottom rows, below the upper-canopy views (A3N: 131 harvested against 126 in 10
-      // episodes, not_detected 7 -> 2, and 409 against 404 in 30, for about 23 s more an episode;
-      // the base camera alone 127 and 405).
+      // and bottom rows, below the upper-canopy views.
       if (rescans-- <= 0 || out_of_time()) break;
       if (cb_.rescan) cb_.rescan();
       phase_ = "view";
@@ -565,8 +558,7 @@ void HarvestLoop::Run(const Callbacks& cb) {
     int id = next->id;
     // A fruit already seen by the wrist camera from about where its own close view would be
     // (within kSeenCloseDistance of the view distance and 30 deg of its approach: a neighbour's
-    // view) is not looked at again (0.1 m: 74 close views in 10 episodes, 8.2 s median cycle;
-    // 0.2 m: 48, 8.0 s, as many fruit harvested).
+    // view) is not looked at again: another view from there adds time, not fruit.
     const GraspEstimate& b = next->best;
     const bool seen_close = b.camera == "wrist" && b.view_distance_m < s_.strategy.view_distance_m + kSeenCloseDistance &&
                             (b.centre_W - b.camera_W).normalized().dot(b.approach_W) > std::cos(kSeenCloseAngle);

@@ -20,35 +20,32 @@
 // (but not the target and its cluster), and the robot's own parts; during a pick the target,
 // the shell where the pads close and its stem column are allowed (PickPosesFor), and so is thin
 // wood (with map.line_points on; WorkspaceMap::Thin) within 0.25 m of the target: the twigs a
-// fruit hangs among, which the fingers brush aside. Each frame: the
-// detector's fruit; the obstacle pixels less the robot's own at the capture's joint state (by
-// its visual shapes, and 2 px round them: WithoutRobot), as points cut to the arm's reach +
-// 0.35 m, go into the OctoMap from the camera's origin;
-// the grasp estimator gets each fruit's points and the frame's obstacle points within 0.3 m of
-// it that lie in occupied leaves of the map (stray pixels, and whatever another view saw
-// through, left out: 10 episodes, classical, global: orientation RMSE 17.8 deg against 27.5
-// with all of them, 21.2 with the leaves' centres instead), whose depth their neighbouring
-// obstacle pixels share (no flying pixels) and that lie off every fruit the frame's detections
-// fitted (their shaded rims), the estimates made again once those spheres are known (local
-// 18.5 -> 13.3 deg, global 17.8 -> 16.8); then the tracker (nearest view wins).
+// fruit hangs among, which the fingers brush aside.
+// Each frame: the detector's fruit; the obstacle pixels less the robot's own at the capture's
+// joint state (by its visual shapes, and 2 px round them: WithoutRobot), as points cut to the
+// arm's reach + 0.35 m, go into the OctoMap from the camera's origin. The grasp estimator gets
+// each fruit's points and the frame's obstacle points within 0.3 m of it that lie in occupied
+// leaves of the map (stray pixels, and whatever another view saw through, mislead it), whose
+// depth their neighbouring obstacle pixels share (no flying pixels) and that lie off every
+// fruit the frame's detections fitted (their shaded rims); the estimates are made again once
+// those spheres are known. Then the tracker (the nearest view wins).
 // Target order: nearest and lowest first, (horizontal distance to the shoulder) + 0.3 z
-// ascending: the fruit in front are out of the way before the arm reaches deeper (3 episodes,
-// oracle: 35 harvested against 32 lowest first). A pick: the estimated approach, or the nearest
-// one within 45 deg of it whose pre-grasp configuration and straight approach are free (first
-// with wood in the pads' shell counted, then not), the gripper turned about each by up to 30
-// deg to leave the fewest map leaves and neighbours in its open fingers' way (FingerRoll: the
-// planner ignores them there); plan to that configuration, straight
-// approach (guarded when strategy.guard_force_n > 0: after a protective stop the arm backs out
-// along its motion and tries another approach, over 20 deg from those that touched, three in
-// all), close (strategy.grasp_close_s), pull back along the approach turning the wrist by
-// strategy.pull_twist_deg and on without stopping
-// to the next of nine spots over the bin (planned from the pull's end with the fruit attached,
-// the gripper down or tilted up to 50 deg), open wide (GripperCommand::kRelease), and shake a
-// stuck fruit loose (moves plan to
-// the nearest collision-free goal configuration first, then to any). A target whose planning fails is tried again
-// (strategy.max_attempts in all), from the arm's side: the approach turned by up to 45 deg
-// towards the line from the shoulder to the fruit; one that was grasped at, or has run out of
-// tries, is closed in the tracker.
+// ascending, so the fruit in front are out of the way before the arm reaches deeper.
+// A pick: the estimated approach, or the nearest one within 45 deg of it whose pre-grasp
+// configuration and straight approach are free (first with wood in the pads' shell counted,
+// then not), the gripper turned about each by up to 30 deg to leave the fewest map leaves and
+// neighbours in its open fingers' way (FingerRoll: the planner ignores them there); plan to that
+// configuration, straight approach (guarded when strategy.guard_force_n > 0: after a protective
+// stop the arm backs out along its motion and tries another approach, over 20 deg from those
+// that touched, three in all), close (strategy.grasp_close_s), pull back along the approach
+// turning the wrist by strategy.pull_twist_deg and on without stopping to the next of nine spots
+// over the bin (planned from the pull's end with the fruit attached, the gripper down or tilted
+// up to 50 deg), open wide (GripperCommand::kRelease), and shake a stuck fruit loose. Moves plan
+// to the nearest collision-free goal configuration first, then to any. A target whose planning
+// fails is tried again (strategy.max_attempts in all), from the arm's side: the approach turned
+// by up to 45 deg towards the line from the shoulder to the fruit; one that was grasped at, or
+// has run out of tries, is closed in the tracker. docs/harvest.md gives the measurements behind
+// these choices.
 
 #include <functional>
 #include <map>

@@ -39,8 +39,7 @@ class WorkspaceMap {
   // fruit hangs among).
   Points OccupiedCentres(const Eigen::Vector3d& spare = Eigen::Vector3d::Zero(), double spare_radius = 0.0) const;
   // The points (world) that lie in occupied leaves, in their order; not in those Thin() holds
-  // (handed to the classical grasp estimator, their points made its approaches worse: 10
-  // episodes, global, 18.8 deg RMSE against 16.8).
+  // (twigs' points turn the classical grasp estimator's approaches the wrong way).
   Points InOccupied(const Points& points_W) const;
   // Whether any ray or point has reached the leaf holding p (world): false for unseen space.
   bool Observed(const Eigen::Vector3d& p_W) const;

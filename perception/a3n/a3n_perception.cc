@@ -117,8 +117,7 @@ std::vector<Detection> A3nDetector::Detect(const RgbdFrame& frame) const {
     };
     // What a coarse mask spills onto beside the fruit lies at another depth: pixels more than
     // the largest apple's radius from the mask's median depth are left out, those without depth
-    // kept (validation, 150 frames: mask IoU 0.717 -> 0.742 at 5 cm, 0.743 at 4 cm, 0.737 at
-    // 7 cm; F1 0.870 -> 0.868).
+    // kept (the model card has the measurements).
     auto depth_trimmed = [&](std::vector<int> px) {
       const double median = MedianDepth(frame, px);
       if (median > 0.0) {
