@@ -393,8 +393,8 @@ struct MapConfig {
   // Foliage (leaves give way to the arm) is left out of the obstacle map, as fruit are.
   bool ignore_foliage = true;
   // A leaf with fewer than min_points is occupied too where the 3 x 3 x 3 leaves round it hold
-  // this many (0: off): thin wood, whose points run on two or so to a leaf (README: measured at
-  // 4, off by default).
+  // this many (0: off): thin wood, whose points run on two or so to a leaf (docs/benchmarks.md:
+  // measured at 4, off by default).
   int line_points = 0;
 
   template <class V>

@@ -1,6 +1,6 @@
 #pragma once
 
-// report.json of `pomona run`: what every episode did, summed (schema in the README), the
+// report.json of `pomona run`: what every episode did, summed (schema in docs/formats.md), the
 // terminal's summary table, and --expect thresholds on its numeric keys.
 
 #include <nlohmann/json.hpp>

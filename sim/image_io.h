@@ -23,7 +23,7 @@ Image<std::uint16_t> ReadPng16(const std::string& path);
 // For a person: the colour image with every fruit's mask tinted and outlined, beside the depth
 // colourised (near = warm, far = cool, no depth = black), one PNG.
 Image<std::uint8_t> MakeOverlay(const RgbdFrame& frame, const Image<float>& depth_m);
-// Colour, depth and masks side by side, as in the README figure.
+// Colour, depth and masks side by side, as in docs/render_wrist.png.
 Image<std::uint8_t> MakeTriptych(const RgbdFrame& frame, const Image<float>& depth_m);
 
 }  // namespace pomona

@@ -12,7 +12,7 @@
 namespace pomona {
 
 // {"seed", "architecture", "trees", "branches", "posts", "wires", "leaves", "fruits": [...]},
-// world frame, SI units (see README).
+// world frame, SI units (docs/formats.md).
 nlohmann::json OrchardToJson(const Orchard& orchard);
 void WriteOrchardJson(const Orchard& orchard, const std::string& path);
 

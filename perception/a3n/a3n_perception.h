@@ -11,7 +11,7 @@
 
 namespace pomona::a3n {
 
-// The settings that matter for libtorch on a CPU (the README's A3N section), before the first
+// The settings that matter for libtorch on a CPU (docs/a3n.md), before the first
 // network is made: freed tensors' pages kept (no mmap, no trimming), one OpenBLAS thread beside
 // libtorch's own, `threads` libtorch threads (0: as they are).
 void TuneTorchForCpu(int threads);

@@ -1,6 +1,6 @@
 // Speed of the A3N networks on this machine's CPU: region proposal per frame (inference, both
-// backbones, eager and channels-last), one training step, and the grasp net per fruit; see the
-// README for figures.
+// backbones, eager and channels-last), one training step, and the grasp net per fruit; see
+// docs/benchmarks.md for the figures.
 #include <benchmark/benchmark.h>
 #include <malloc.h>
 
