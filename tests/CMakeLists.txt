@@ -95,8 +95,10 @@ add_test(NAME cli.render.no_egl COMMAND ${CMAKE_COMMAND} -E env
          --out ${CMAKE_CURRENT_BINARY_DIR}/cli_no_egl)
 
 
-add_test(NAME cli.pick.json COMMAND ${EXPECT} 0 "\"outcome\":"
+add_test(NAME cli.pick.json COMMAND ${EXPECT} 0 "\"outcome\":.*\"phase_s\":"
          ${POMONA} pick ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml --fruit 1 --oracle --json)
+add_test(NAME cli.pick.all_planned COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/pick_all.sh ${POMONA}
+         ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml 1123 60)
 add_test(NAME cli.pick.bad_fruit COMMAND ${EXPECT} 2 "--fruit 999"
          ${POMONA} pick ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml --fruit 999 --oracle)
 add_test(NAME cli.plan_bench.deterministic
