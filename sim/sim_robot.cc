@@ -46,7 +46,7 @@ struct SimRobot::Impl {
   // One compound collider per Bullet link, shapes placed relative to its COM frame.
   void AddColliders(const std::vector<PendingLink>& pending, World::Impl& w);
   // The arm's joints, a motor on every moving joint, the fingers and their pads' friction.
-  void AddMotorsAndFingers(const std::vector<PendingLink>& pending, const KinematicChain& arm, double dt,
+  void AddMotorsAndFingers(const std::vector<PendingLink>& pending, const KinematicChain& chain, double dt,
                            World::Impl& w);
   // The home pose, gripper open.
   void SetHome(const Eigen::VectorXd& q_home, double dt);
@@ -237,11 +237,11 @@ void SimRobot::Impl::AddColliders(const std::vector<PendingLink>& pending, World
 
 }
 
-void SimRobot::Impl::AddMotorsAndFingers(const std::vector<PendingLink>& pending, const KinematicChain& arm_,
+void SimRobot::Impl::AddMotorsAndFingers(const std::vector<PendingLink>& pending, const KinematicChain& chain,
                                          double dt, World::Impl& w) {
   Impl& m = *this;
   // Arm joints, fingers, motors.
-  for (int i : arm_.moving) m.arm.push_back(m.links[arm_.joints[i]->child].bullet);
+  for (int i : chain.moving) m.arm.push_back(m.links[chain.joints[i]->child].bullet);
   m.motors.resize(pending.size());
   for (size_t i = 0; i < pending.size(); ++i) {
     if (pending[i].joint->type == RobotJoint::Type::kFixed) continue;
