@@ -372,6 +372,9 @@ struct StrategyConfig {
   // found (the base camera, then the wrist along the local sweep's lower two rows); a look that
   // finds none ends the episode.
   int rescans = 1;
+  // global_to_local: after the upper canopy's four wrist views, four more turned up by this much
+  // (0: none), for wood over the arm that level views do not see.
+  double upper_view_tilt_deg = 0.0;
 
   template <class V>
   void Visit(V& v) {
@@ -383,6 +386,7 @@ struct StrategyConfig {
     v.Field("pull_twist_deg", pull_twist_deg, Range{0.0, 180.0});
     v.Field("guard_force_n", guard_force_n, Range{0.0, 1000.0});
     v.Field("rescans", rescans, Range{0, 10});
+    v.Field("upper_view_tilt_deg", upper_view_tilt_deg, Range{0.0, 80.0});
   }
 };
 
@@ -396,6 +400,9 @@ struct MapConfig {
   // this many (0: off): thin wood, whose points run on two or so to a leaf (docs/benchmarks.md:
   // measured at 4, off by default).
   int line_points = 0;
+  // The trellis wires are known obstacles from the start, as a surveyed trellis is: at 1.5 mm
+  // across they are thinner than a depth pixel at working range, so no camera maps them.
+  bool known_wires = true;
 
   template <class V>
   void Visit(V& v) {
@@ -404,6 +411,7 @@ struct MapConfig {
     v.Field("min_points", min_points, Range{1, 1000});
     v.Field("line_points", line_points, Range{0, 1000});
     v.Field("ignore_foliage", ignore_foliage);
+    v.Field("known_wires", known_wires);
   }
 };
 

@@ -147,8 +147,11 @@ EpisodeResult RunEpisodeOn(const Scenario& s, int index, Orchard orchard, Render
 
   Perception perception = MakePerception(s.perception, Rng(out.seed, "perception").NextU64());
   SimHarvestRobot port(scene.robot, scene.world, scene.orchard, s, out.seed);
-  HarvestLoop loop(port, *perception.detector, *perception.estimator, scene.model, scene.ik, s,
-                   HarvestSetup{scene.X_WB, scene.base});
+  HarvestSetup setup{scene.X_WB, scene.base, {}};
+  if (s.map.known_wires) {
+    for (const Segment& w : scene.orchard.wires) setup.known_lines.push_back({w.p0, w.p1});
+  }
+  HarvestLoop loop(port, *perception.detector, *perception.estimator, scene.model, scene.ik, s, setup);
   std::unique_ptr<Recorder> recorder;
   if (!options.record_dir.empty()) {
     recorder = std::make_unique<Recorder>(options.record_dir, index, scene.robot, scene.ik, scene.X_WB);

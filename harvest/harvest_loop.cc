@@ -74,6 +74,16 @@ HarvestLoop::HarvestLoop(Robot& robot, Detector& detector, GraspEstimator& estim
       vmax_(6),
       amax_(6) {
   world_.AddRobotSurroundings(setup_.base, setup_.X_WB.translation().z());
+  // Known lines within the map's reach, as points close enough that their voxels join up.
+  const double step = 0.5 * s.map.resolution;
+  for (const HarvestSetup::Line& l : setup_.known_lines) {
+    const Eigen::Vector3d a = X_BW_ * l.a_W, b = X_BW_ * l.b_W;
+    const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / step)));
+    for (int k = 0; k <= n; ++k) {
+      const Eigen::Vector3d p = a + (b - a) * (static_cast<double>(k) / n);
+      if ((p - shoulder_B_).norm() <= s.robot.reach_m + kMapMargin) known_B_.push_back(p);
+    }
+  }
   const KinematicChain arm = model.Chain(model.root(), "tool0");
   for (int k = 0; k < 6; ++k) {
     vmax_[k] = arm.joints[arm.moving[k]]->velocity;
@@ -88,6 +98,7 @@ bool HarvestLoop::InReach(const Eigen::Vector3d& p_W) const {
 std::vector<Eigen::Vector3d> HarvestLoop::ObstaclesInBase(const Eigen::Vector3d& spare, double spare_radius) const {
   std::vector<Eigen::Vector3d> out = map_.OccupiedCentres(spare, spare_radius);
   for (Eigen::Vector3d& p : out) p = X_BW_ * p;
+  out.insert(out.end(), known_B_.begin(), known_B_.end());
   // Where the robot is now is free, whatever noise or a swinging branch left in the map.
   return world_.RemoveRobotPoints(robot_.JointPositions(), out, VoxelMargin(s_.map.resolution, s_.planner.padding_m));
 }
@@ -495,12 +506,13 @@ std::vector<const TrackedFruit*> HarvestLoop::OpenTargets() const {
   return open;
 }
 
-void HarvestLoop::Sweep(double z, bool from_scan_side) {
+void HarvestLoop::Sweep(double z, bool from_scan_side, double tilt) {
   std::vector<double> xs = {-0.45, -0.15, 0.15, 0.45};  // the sweep's columns, m along the row
   if (from_scan_side) std::reverse(xs.begin(), xs.end());
+  const Eigen::Vector3d look(0.0, std::cos(tilt), std::sin(tilt));
   for (double x : xs) {
     for (double y : {0.05, 0.15, 0.3}) {
-      if (MoveToPose(GraspToolPose(Eigen::Vector3d(x, y, z), Eigen::Vector3d::UnitY())).empty()) {
+      if (MoveToPose(GraspToolPose(Eigen::Vector3d(x, y, z), look)).empty()) {
         Observe(robot_.Capture("wrist"), robot_.JointPositions());
         break;
       }
@@ -524,7 +536,11 @@ void HarvestLoop::Run(const Callbacks& cb) {
     // The base camera sees the canopy up to about 1.8 m; the arm reaches 0.5 m higher, where
     // thin wood no camera had seen strikes its links on the way to and from high fruit. Four
     // wrist views along the local sweep's top row map it first, from the scan pose's side.
-    if (kind == StrategyKind::kGlobalToLocal) Sweep(kUpperRow, true);
+    if (kind == StrategyKind::kGlobalToLocal) {
+      Sweep(kUpperRow, true);
+      const double tilt = s_.strategy.upper_view_tilt_deg * M_PI / 180.0;
+      if (tilt > 0.0) Sweep(kUpperRow, false, tilt);
+    }
   }
 
   auto out_of_time = [&] { return cb_.clock && cb_.clock() > s_.strategy.episode_time_limit_s; };

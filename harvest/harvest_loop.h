@@ -70,6 +70,12 @@ namespace pomona {
 struct HarvestSetup {
   Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();  // the arm base in the world
   RobotBase base;                                           // its static parts, arm base frame
+  // Obstacles known before any frame (map.known_wires: the trellis wires), as straight lines
+  // from a to b in the world; the planner avoids them like the map's leaves.
+  struct Line {
+    Eigen::Vector3d a_W, b_W;
+  };
+  std::vector<Line> known_lines;
 };
 
 struct PickAttempt {
@@ -151,7 +157,8 @@ class HarvestLoop {
   // Wrist views facing the row at height z (arm base frame) at the sweep's four columns in turn
   // (x -0.45 to 0.45 m, or the other way from the scan pose's side, +x), 5 cm in front of the
   // arm, else 15 or 30 cm where the arm cannot take the view there.
-  void Sweep(double z, bool from_scan_side);
+  // `tilt` (rad) turns the views up from the horizontal.
+  void Sweep(double z, bool from_scan_side, double tilt = 0.0);
   bool InReach(const Eigen::Vector3d& p_W) const;
   // The tracker's open targets that cb_.pick_only accepts.
   std::vector<const TrackedFruit*> OpenTargets() const;
@@ -160,6 +167,7 @@ class HarvestLoop {
   std::vector<Eigen::Vector3d> ObstaclesInBase(const Eigen::Vector3d& spare = Eigen::Vector3d::Zero(),
                                                double spare_radius = 0.0) const;
   std::vector<Eigen::Vector3d> FruitInBase(int except = 0) const;
+  std::vector<Eigen::Vector3d> known_B_;  // setup_.known_lines as points every half leaf, in B
 
   Robot& robot_;
   Detector& detector_;

@@ -178,3 +178,10 @@ set_tests_properties(package.install_and_consume PROPERTIES LABELS integration T
 # The layers' include rules.
 add_test(NAME structure.layers COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/layers.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(structure.layers PROPERTIES LABELS unit)
+
+# Awkward placements (robot in the canopy, out of reach, trees leaning over it): a report with an
+# outcome per fruit, no hang or crash.
+add_test(NAME cli.run.awkward_placements
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/run_robustness.sh ${POMONA}
+         ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml ${CMAKE_CURRENT_BINARY_DIR}/cli_run_awkward)
+set_tests_properties(cli.run.awkward_placements PROPERTIES LABELS integration TIMEOUT 1800)
