@@ -1,5 +1,7 @@
 #include "common/scenario.h"
 
+#include <cmath>
+
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -67,6 +69,11 @@ std::string DumpScenario(Scenario scenario) {
   YAML::Emitter out;
   out << ConfigWriter().Write(scenario);
   return out.c_str();
+}
+
+double ArmDistanceFromTrunks(const Scenario& s) {
+  const double lean = s.orchard.architecture == "v_trellis" ? std::tan(s.orchard.trellis.v_angle_deg * M_PI / 180.0) : 0.0;
+  return s.robot.row_distance_m + lean * s.robot.arm_height_m;
 }
 
 }  // namespace pomona

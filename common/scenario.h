@@ -166,7 +166,7 @@ struct OrchardConfig {
 // facing +y.
 struct RobotConfig {
   double x_m = 0.0;                      // position along the row
-  double row_distance_m = 1.0;           // arm base to the trunk line (0.8 - 1.2 m in the paper)
+  double row_distance_m = 1.0;           // arm base to the row's near face (ArmDistanceFromTrunks)
   double arm_height_m = 1.3;             // arm base (shoulder axis foot) above the ground
   double reach_m = 0.85;                 // UR5 reach (FACTS: UR5)
 
@@ -372,9 +372,6 @@ struct StrategyConfig {
   // found (the base camera, then the wrist along the local sweep's lower two rows); a look that
   // finds none ends the episode.
   int rescans = 1;
-  // global_to_local: after the upper canopy's four wrist views, four more turned up by this much
-  // (0: none), for wood over the arm that level views do not see.
-  double upper_view_tilt_deg = 0.0;
 
   template <class V>
   void Visit(V& v) {
@@ -386,7 +383,6 @@ struct StrategyConfig {
     v.Field("pull_twist_deg", pull_twist_deg, Range{0.0, 180.0});
     v.Field("guard_force_n", guard_force_n, Range{0.0, 1000.0});
     v.Field("rescans", rescans, Range{0, 10});
-    v.Field("upper_view_tilt_deg", upper_view_tilt_deg, Range{0.0, 80.0});
   }
 };
 
@@ -476,5 +472,12 @@ Scenario ParseScenario(const std::string& yaml, const std::string& source,
                        const std::vector<std::string>& overrides = {});
 // The effective scenario as YAML text.
 std::string DumpScenario(Scenario scenario);
+
+// Where the arm base stands across the row, m from the trunk line (world y = -this):
+// robot.row_distance_m from the row's near face at the arm's height. That is the trunk line
+// itself for upright trees (0.8 - 1.2 m in the paper); a V-trellis's near wall leans towards the
+// robot by trellis.v_angle_deg, so its face at the arm's height lies tan(v) * arm_height_m
+// nearer and the arm stands that much farther back, clear of the wall that leans over it.
+double ArmDistanceFromTrunks(const Scenario& scenario);
 
 }  // namespace pomona

@@ -142,7 +142,7 @@ EpisodeResult RunEpisodeOn(const Scenario& s, int index, Orchard orchard, Render
   out.seed = EpisodeSeed(s.seed, index);
   Scene scene(s, std::move(orchard), renderer);
   std::vector<int> judged = options.fruit;
-  if (judged.empty()) judged = FruitIndicesWithinReach(scene.orchard, s.robot);
+  if (judged.empty()) judged = FruitIndicesWithinReach(scene.orchard, s);
   const StartView start = LookAtStart(scene, s, judged);
 
   Perception perception = MakePerception(s.perception, Rng(out.seed, "perception").NextU64());

@@ -31,7 +31,7 @@ PickRun PlannedPick(const Scenario& s, Orchard orchard, const std::vector<int>& 
     }
   }
   EpisodeOptions o = options;
-  o.fruit = fruit.empty() ? FruitIndicesWithinReach(orchard, s.robot) : fruit;
+  o.fruit = fruit.empty() ? FruitIndicesWithinReach(orchard, s) : fruit;
   PickLog log;
   PickRun run;
   run.episode = RunEpisodeOn(s, 0, std::move(orchard), renderer, o, &log);

@@ -70,7 +70,7 @@ PlanBenchResult RunPlanBench(const Scenario& s, const PlanBenchOptions& options)
   for (int k = 0; k < 6; ++k) vmax[k] = M_PI;  // UR5: 180 deg/s and 180 deg/s^2 (FACTS)
 
   // Seeded queries: fruit within the arm's reach, pre-grasp along the ground-truth approach.
-  const std::vector<int> candidates = FruitIndicesWithinReach(orchard, s.robot);
+  const std::vector<int> candidates = FruitIndicesWithinReach(orchard, s);
   if (candidates.empty()) throw std::invalid_argument("no fruit within the arm's reach in this scenario");
   Rng rng(s.seed, "plan_bench");
   std::vector<Query> queries;

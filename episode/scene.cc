@@ -7,7 +7,7 @@
 namespace pomona {
 
 Eigen::Isometry3d ArmBasePose(const Scenario& s) {
-  Eigen::Isometry3d X = RobotBasePose(s.robot);
+  Eigen::Isometry3d X = RobotBasePose(s);
   X.translation().z() = s.robot.arm_height_m;
   return X;
 }

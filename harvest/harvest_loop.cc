@@ -506,13 +506,12 @@ std::vector<const TrackedFruit*> HarvestLoop::OpenTargets() const {
   return open;
 }
 
-void HarvestLoop::Sweep(double z, bool from_scan_side, double tilt) {
+void HarvestLoop::Sweep(double z, bool from_scan_side) {
   std::vector<double> xs = {-0.45, -0.15, 0.15, 0.45};  // the sweep's columns, m along the row
   if (from_scan_side) std::reverse(xs.begin(), xs.end());
-  const Eigen::Vector3d look(0.0, std::cos(tilt), std::sin(tilt));
   for (double x : xs) {
     for (double y : {0.05, 0.15, 0.3}) {
-      if (MoveToPose(GraspToolPose(Eigen::Vector3d(x, y, z), look)).empty()) {
+      if (MoveToPose(GraspToolPose(Eigen::Vector3d(x, y, z), Eigen::Vector3d::UnitY())).empty()) {
         Observe(robot_.Capture("wrist"), robot_.JointPositions());
         break;
       }
@@ -536,11 +535,7 @@ void HarvestLoop::Run(const Callbacks& cb) {
     // The base camera sees the canopy up to about 1.8 m; the arm reaches 0.5 m higher, where
     // thin wood no camera had seen strikes its links on the way to and from high fruit. Four
     // wrist views along the local sweep's top row map it first, from the scan pose's side.
-    if (kind == StrategyKind::kGlobalToLocal) {
-      Sweep(kUpperRow, true);
-      const double tilt = s_.strategy.upper_view_tilt_deg * M_PI / 180.0;
-      if (tilt > 0.0) Sweep(kUpperRow, false, tilt);
-    }
+    if (kind == StrategyKind::kGlobalToLocal) Sweep(kUpperRow, true);
   }
 
   auto out_of_time = [&] { return cb_.clock && cb_.clock() > s_.strategy.episode_time_limit_s; };

@@ -157,8 +157,7 @@ class HarvestLoop {
   // Wrist views facing the row at height z (arm base frame) at the sweep's four columns in turn
   // (x -0.45 to 0.45 m, or the other way from the scan pose's side, +x), 5 cm in front of the
   // arm, else 15 or 30 cm where the arm cannot take the view there.
-  // `tilt` (rad) turns the views up from the horizontal.
-  void Sweep(double z, bool from_scan_side, double tilt = 0.0);
+  void Sweep(double z, bool from_scan_side);
   bool InReach(const Eigen::Vector3d& p_W) const;
   // The tracker's open targets that cb_.pick_only accepts.
   std::vector<const TrackedFruit*> OpenTargets() const;

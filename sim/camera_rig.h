@@ -13,7 +13,7 @@ namespace pomona {
 
 CameraIntrinsics IntrinsicsOf(const CameraConfig& camera);
 // Robot base frame B in W: origin on the ground under the arm, x along the row, y towards it.
-Eigen::Isometry3d RobotBasePose(const RobotConfig& robot);
+Eigen::Isometry3d RobotBasePose(const Scenario& scenario);
 // Base camera optical frame in W, from cameras.base.mount_xyz_m and tilt_deg.
 Eigen::Isometry3d BaseCameraPose(const Scenario& scenario);
 // A wrist view `distance` metres from `target`, looking at it from the arm's side.

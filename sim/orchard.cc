@@ -56,22 +56,22 @@ double SegmentDistance(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
   return (p0 + s * d1 - q0 - t * d2).norm();
 }
 
-Eigen::Vector3d ArmShoulder(const RobotConfig& robot) {
+Eigen::Vector3d ArmShoulder(const Scenario& s) {
   constexpr double kUr5D1 = 0.089159;  // FACTS: UR5 CB3 DH
-  return Eigen::Vector3d(robot.x_m, -robot.row_distance_m, robot.arm_height_m + kUr5D1);
+  return Eigen::Vector3d(s.robot.x_m, -ArmDistanceFromTrunks(s), s.robot.arm_height_m + kUr5D1);
 }
 
-std::vector<int> FruitIndicesWithinReach(const Orchard& orchard, const RobotConfig& robot) {
-  const Eigen::Vector3d shoulder = ArmShoulder(robot);
+std::vector<int> FruitIndicesWithinReach(const Orchard& orchard, const Scenario& s) {
+  const Eigen::Vector3d shoulder = ArmShoulder(s);
   std::vector<int> out;
   for (size_t i = 0; i < orchard.fruits.size(); ++i) {
-    if ((orchard.fruits[i].centre - shoulder).norm() <= robot.reach_m) out.push_back(static_cast<int>(i));
+    if ((orchard.fruits[i].centre - shoulder).norm() <= s.robot.reach_m) out.push_back(static_cast<int>(i));
   }
   return out;
 }
 
-int FruitWithinReach(const Orchard& orchard, const RobotConfig& robot) {
-  return static_cast<int>(FruitIndicesWithinReach(orchard, robot).size());
+int FruitWithinReach(const Orchard& orchard, const Scenario& s) {
+  return static_cast<int>(FruitIndicesWithinReach(orchard, s).size());
 }
 
 }  // namespace pomona

@@ -88,10 +88,10 @@ double SegmentDistance(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
 
 // Shoulder of the arm placed as the scenario's robot section says (the UR5 base frame plus its
 // d1 offset), in W.
-Eigen::Vector3d ArmShoulder(const RobotConfig& robot);
+Eigen::Vector3d ArmShoulder(const Scenario& scenario);
 // Fruit whose centre lies within the arm's reach of its shoulder: indices into Orchard::fruits,
 // and their number.
-std::vector<int> FruitIndicesWithinReach(const Orchard& orchard, const RobotConfig& robot);
-int FruitWithinReach(const Orchard& orchard, const RobotConfig& robot);
+std::vector<int> FruitIndicesWithinReach(const Orchard& orchard, const Scenario& scenario);
+int FruitWithinReach(const Orchard& orchard, const Scenario& scenario);
 
 }  // namespace pomona

@@ -40,7 +40,7 @@ void PrintSummary(const Scenario& s, const Orchard& o) {
     std::printf("  %-28s %.0f g\n", "mean fruit mass", 1000.0 * mass / n);
   }
   std::printf("  %-28s %d (reach %.2f m from the shoulder)\n", "fruit within arm reach",
-              FruitWithinReach(o, s.robot), s.robot.reach_m);
+              FruitWithinReach(o, s), s.robot.reach_m);
 }
 
 void Settle(const Scenario& s, const Orchard& o, double seconds) {

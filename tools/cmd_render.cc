@@ -82,7 +82,7 @@ void AddRenderCommand(CLI::App& app, int& code) {
       } else {
         double best = 1e9;
         for (size_t i = 0; i < orchard.fruits.size(); ++i) {
-          const double d = (orchard.fruits[i].centre - ArmShoulder(s.robot)).norm();
+          const double d = (orchard.fruits[i].centre - ArmShoulder(s)).norm();
           if (d < best) best = d, index = static_cast<int>(i);
         }
       }

@@ -111,3 +111,20 @@ TEST(ScenarioTest, MissingFileIsAConfigError) {
 
 }  // namespace
 }  // namespace pomona
+
+namespace pomona {
+namespace {
+
+TEST(ScenarioTest, TheArmStandsRowDistanceFromTheNearFaceOfTheRowAtItsHeight) {
+  // Upright trees: the near face is the trunk line.
+  const Scenario upright = ParseScenario("robot: {row_distance_m: 0.8, arm_height_m: 1.3}", "test");
+  EXPECT_DOUBLE_EQ(ArmDistanceFromTrunks(upright), 0.8);
+  // A 15 deg V-trellis: the near wall at 1.3 m lies 1.3 tan 15 deg = 0.348 m nearer the robot.
+  const Scenario v = ParseScenario(
+      "orchard: {architecture: v_trellis, trellis: {v_angle_deg: 15}}\nrobot: {row_distance_m: 0.8, arm_height_m: 1.3}",
+      "test");
+  EXPECT_NEAR(ArmDistanceFromTrunks(v), 0.8 + 0.34833, 1e-4);
+}
+
+}  // namespace
+}  // namespace pomona

@@ -675,3 +675,50 @@ TEST_F(HarvestLoopTest, TheRobotsOwnPixelsStayOutOfTheMap) {
 
 }  // namespace
 }  // namespace pomona
+
+namespace pomona {
+namespace {
+
+// The least distance of the flange and of a point 12 cm ahead of it on the tool axis (the
+// fingertips) from the line y = -0.5, z = 1.3 (world) over every trajectory, each densely
+// interpolated in joint space.
+double ClosestToLine(const Ur5Ik& ik, const Vector3d& arm_base, const std::vector<JointTrajectory>& trajectories) {
+  double best = 1e9;
+  for (const JointTrajectory& t : trajectories) {
+    for (size_t k = 0; k + 1 < t.positions.size(); ++k) {
+      for (int j = 0; j <= 20; ++j) {
+        const Vector6d q = t.positions[k] + (t.positions[k + 1] - t.positions[k]) * (j / 20.0);
+        const Eigen::Isometry3d X_BT = ik.Forward(q);
+        for (double ahead : {0.0, 0.12}) {
+          const Vector3d p = arm_base + X_BT.translation() + X_BT.linear().col(2) * ahead;
+          best = std::min(best, std::hypot(p.y() + 0.5, p.z() - 1.3));
+        }
+      }
+    }
+  }
+  return best;
+}
+
+TEST_F(HarvestLoopTest, AKnownWireAcrossTheApproachIsAvoidedLikeAMappedObstacle) {
+  // Without it the arm's straight approach to the lower fruit runs through where it will be.
+  {
+    FakeRobot robot(ik_, HomeConfiguration(ik_), 0, false);
+    HarvestLoop loop(robot, detector_, estimator_, model_, ik_, s_, setup_);
+    loop.Run({});
+    ASSERT_LT(ClosestToLine(ik_, kArmBase, robot.trajectories), 0.02);
+  }
+  MotionPlanner::Seed(1);
+  setup_.known_lines.push_back({Vector3d(-1.0, -0.5, 1.3), Vector3d(1.0, -0.5, 1.3)});
+  FakeRobot robot(ik_, HomeConfiguration(ik_), 0, false);
+  HarvestLoop loop(robot, detector_, estimator_, model_, ik_, s_, setup_);
+  loop.Run({});
+  // Every motion keeps its flange and fingertips clear of the wire (planner padding and half a
+  // voxel), and the fruit are still picked, from above or below it.
+  EXPECT_GT(ClosestToLine(ik_, kArmBase, robot.trajectories), 0.01);
+  int picked = 0;
+  for (const PickAttempt& a : loop.attempts()) picked += a.status == PickStatus::kPicked;
+  EXPECT_EQ(picked, 2);
+}
+
+}  // namespace
+}  // namespace pomona

@@ -123,7 +123,7 @@ TEST(OrchardGeneratorTest, TrellisOnlyForWalls) {
 TEST(OrchardGeneratorTest, PaperSectionHasFifteenToTwentyFiveFruitInReach) {
   const Scenario s = Load("paper_fankhauser");
   const Orchard dut = GenerateOrchard(s.orchard, s.seed);
-  const int n = FruitWithinReach(dut, s.robot);
+  const int n = FruitWithinReach(dut, s);
   EXPECT_GE(n, 15);
   EXPECT_LE(n, 25);
   EXPECT_GE(s.robot.row_distance_m, 0.8);

@@ -4,16 +4,16 @@
 # 3 m from it (no fruit in reach), and trees leaning 35 degrees over the arm (a V-trellis).
 set -u
 pomona=$1 scenario=$2 dir=$3
-rm -rf "$dir"
+rm -rf "$dir" && mkdir -p "$dir"
 fail=0
 check() {  # check NAME ARGS...: exit 0 within 600 s, a report whose outcomes sum to fruits_total
   local name=$1
   shift
   timeout 600 "$pomona" run "$scenario" --episodes 1 --set perception.kind=oracle \
-    --set planner.max_iterations=5000 --out "$dir/$name" "$@" > "$dir.$name.log" 2>&1
+    --set planner.max_iterations=5000 --out "$dir/$name" "$@" > "$dir/$name.log" 2>&1
   local rc=$?
   if [ $rc -ne 0 ]; then
-    echo "$name: exit $rc (124: it hung)"; tail -5 "$dir.$name.log"; fail=1; return
+    echo "$name: exit $rc (124: it hung)"; tail -5 "$dir/$name.log"; fail=1; return
   fi
   local r="$dir/$name/report.json"
   local total outcomes
