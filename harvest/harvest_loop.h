@@ -16,8 +16,9 @@
 //                    estimated approach, and that frame refines the estimate and the map (a
 //                    target a neighbour's close view already saw from within 0.2 m of that
 //                    distance and 30 deg of its approach is not looked at again).
-// The planner's obstacles: the OctoMap's occupied leaves, the fruit seen and not yet picked
-// (but not the target and its cluster), and the robot's own parts; during a pick the target,
+// The planner's obstacles: the OctoMap's occupied leaves, the known lines (HarvestSetup: the
+// trellis wires), the fruit seen and not yet picked (but not the target and its cluster), and
+// the robot's own parts; during a pick the target,
 // the shell where the pads close and its stem column are allowed (PickPosesFor), and so is thin
 // wood (with map.line_points on; WorkspaceMap::Thin) within 0.25 m of the target: the twigs a
 // fruit hangs among, which the fingers brush aside.
