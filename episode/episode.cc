@@ -82,8 +82,9 @@ Matches MatchEstimates(const HarvestLoop& loop, const std::vector<Eigen::Vector3
 }
 
 // Fruit i's record: the judge's outcome and what perception made of it.
+// `ids`: the orchard's fruit ids by index.
 FruitRecord RecordFruit(int i, int episode, const Scene& scene, const Scenario& s, const StartView& start,
-                        const Matches& m, const PickLog& log) {
+                        const Matches& m, const PickLog& log, const std::vector<int>& ids) {
   const Fruit& f = scene.orchard.fruits[i];
   FruitRecord r;
   r.id = f.id;
@@ -112,8 +113,6 @@ FruitRecord RecordFruit(int i, int episode, const Scene& scene, const Scenario& 
   for (const Detachment& d : scene.world.detachments()) {
     if (d.fruit == i) r.detach_cause = d.cause;
   }
-  std::vector<int> ids;
-  for (const Fruit& g : scene.orchard.fruits) ids.push_back(g.id);
   const Judgement j = JudgeFruit(i, end, r.detected, m.timed_out[i], log, scene.world.detachments(), ids, s.orchard.stem);
   r.outcome = j.outcome;
   r.detail = j.detail;
@@ -125,11 +124,7 @@ FruitRecord RecordFruit(int i, int episode, const Scene& scene, const Scenario& 
 
 EpisodeResult RunEpisode(const Scenario& s, int index, std::unique_ptr<Renderer>& renderer,
                          const EpisodeOptions& options) {
-  // The planners' random numbers from the episode's own seed, not from where the episodes before
-  // it left them: an episode gives what it gives alone (pomona run --seed SEED --episodes 1).
-  const std::uint64_t seed = EpisodeSeed(s.seed, index);
-  MotionPlanner::Seed(seed);
-  Orchard orchard = GenerateOrchard(s.orchard, seed);
+  Orchard orchard = GenerateOrchard(s.orchard, EpisodeSeed(s.seed, index));
   if (!renderer) renderer = std::make_unique<Renderer>();
   return RunEpisodeOn(s, index, std::move(orchard), *renderer, options);
 }
@@ -140,6 +135,9 @@ EpisodeResult RunEpisodeOn(const Scenario& s, int index, Orchard orchard, Render
   EpisodeResult out;
   out.episode = index;
   out.seed = EpisodeSeed(s.seed, index);
+  // The planners' random numbers from the episode's own seed, not from where the episodes before
+  // it left them: an episode gives what it gives alone (pomona run --seed SEED --episodes 1).
+  MotionPlanner::Seed(out.seed);
   Scene scene(s, std::move(orchard), renderer);
   std::vector<int> judged = options.fruit;
   if (judged.empty()) judged = FruitIndicesWithinReach(scene.orchard, s);
@@ -176,7 +174,9 @@ EpisodeResult RunEpisodeOn(const Scenario& s, int index, Orchard orchard, Render
   scene.world.SetStepObserver({});
 
   const Matches matches = MatchEstimates(loop, start.p_WF);
-  for (int i : judged) out.fruits.push_back(RecordFruit(i, index, scene, s, start, matches, logger.log()));
+  std::vector<int> ids;
+  for (const Fruit& f : scene.orchard.fruits) ids.push_back(f.id);
+  for (int i : judged) out.fruits.push_back(RecordFruit(i, index, scene, s, start, matches, logger.log(), ids));
   out.false_positives = matches.false_positives;
   out.branch_collisions = logger.branch_collisions();
   out.leaf_contacts = logger.leaf_contacts();

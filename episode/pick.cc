@@ -3,7 +3,6 @@
 #include <stdexcept>
 
 #include "episode/judge.h"
-#include "planning/motion_planner.h"
 
 namespace pomona {
 
@@ -23,7 +22,6 @@ nlohmann::json PickResult::ToJson() const {
 
 PickRun PlannedPick(const Scenario& s, Orchard orchard, const std::vector<int>& fruit, Renderer& renderer,
                     const EpisodeOptions& options) {
-  MotionPlanner::Seed(EpisodeSeed(s.seed, 0));
   for (int i : fruit) {
     if (i < 0 || i >= static_cast<int>(orchard.fruits.size())) {
       throw std::invalid_argument("fruit index " + std::to_string(i) + " is out of range (the orchard has " +

@@ -5,6 +5,17 @@
 #include <limits>
 
 namespace pomona {
+namespace {
+
+// What a failed attempt leaves its fruit with, should nothing else happen to it: a close view
+// that found its place empty did not detect it; the others failed planning.
+FruitOutcome FailureOutcome(PickStatus s) {
+  return s == PickStatus::kLost ? FruitOutcome::kNotDetected
+         : s == PickStatus::kNoIk ? FruitOutcome::kNoIk
+                                  : FruitOutcome::kNoPath;
+}
+
+}  // namespace
 
 PickLogger::PickLogger(Scene& scene, const HarvestLoop& loop, int episode,
                        std::function<void(const std::string&)> status, Recorder* recorder)
@@ -116,7 +127,7 @@ void PickLogger::PickEnd(const PickAttempt& a) {
       const bool collided = c.max_wood_impulse > kCollisionImpulse;
       p.max_wood_impulse = std::max(p.max_wood_impulse, c.max_wood_impulse);
       p.executed = p.executed || closed || collided;
-      if (!closed) p.planning_failure = a.status == PickStatus::kNoIk ? FruitOutcome::kNoIk : FruitOutcome::kNoPath;
+      if (!closed) p.planning_failure = FailureOutcome(a.status);
       if (collided && !p.collided) {
         p.collided = true;
         p.collision = CollisionDetail(c, a);
@@ -126,13 +137,8 @@ void PickLogger::PickEnd(const PickAttempt& a) {
     }
     last_end_ = world.time();
     target_ = -1;
-  } else {
-    const int i = NearestAttached(a.estimate.centre_W);
-    if (i >= 0) {
-      log_.fruit[i].planning_failure = a.status == PickStatus::kLost   ? FruitOutcome::kNotDetected
-                                       : a.status == PickStatus::kNoIk ? FruitOutcome::kNoIk
-                                                                       : FruitOutcome::kNoPath;
-    }
+  } else if (aimed >= 0) {
+    log_.fruit[aimed].planning_failure = FailureOutcome(a.status);
   }
 }
 

@@ -26,11 +26,6 @@ struct Query {
   std::vector<AllowedRegion> allowed;  // the fruit, its stem and spur
 };
 
-double Percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[static_cast<size_t>(std::min<double>(v.size() - 1, std::floor(q * (v.size() - 1) + 0.5)))];
-}
 double Mean(const std::vector<double>& v) {
   double s = 0.0;
   for (double x : v) s += x;
@@ -38,6 +33,12 @@ double Mean(const std::vector<double>& v) {
 }
 
 }  // namespace
+
+double Percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[static_cast<size_t>(std::min<double>(v.size() - 1, std::floor(q * (v.size() - 1) + 0.5)))];
+}
 
 PlanBenchResult RunPlanBench(const Scenario& s, const PlanBenchOptions& options) {
   const auto& known = MotionPlanner::PlannerNames();

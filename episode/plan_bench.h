@@ -34,6 +34,9 @@ struct PlanBenchResult {
   std::string table;                          // results.md
 };
 
+// The q-quantile (0 - 1) of v, the nearest sample; 0 for none.
+double Percentile(std::vector<double> v, double q);
+
 // Throws std::invalid_argument for an unknown planner, no fruit in reach, or a home
 // configuration that collides.
 PlanBenchResult RunPlanBench(const Scenario& s, const PlanBenchOptions& options);

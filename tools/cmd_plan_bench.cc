@@ -16,11 +16,6 @@
 namespace pomona {
 namespace {
 
-double Percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[static_cast<size_t>(std::min<double>(v.size() - 1, std::floor(q * (v.size() - 1) + 0.5)))];
-}
 // Planning times per planner on a log axis, one dot per solved query, the median as a bar.
 void PlotTimes(const std::vector<std::string>& names, const std::map<std::string, PlannerStats>& stats,
                const std::string& path) {
