@@ -384,7 +384,7 @@ HarvestLoop::Reach HarvestLoop::TransitAndApproach(PickContext& p, const std::ve
   return Reach::kStopped;
 }
 
-bool HarvestLoop::PullAndCarry(const PickContext& p, const TrackedFruit& target) {
+bool HarvestLoop::PullAndCarry(const PickContext& p, const TrackedFruit& target, std::string& carry_failure) {
   // Pull back along the approach line, the wrist turning by pull_twist_deg on the way, and on to
   // the bin without stopping (the move planned from the pull's end with the fruit as part of the
   // robot; a fruit not held at the bin was not picked).
@@ -401,7 +401,7 @@ bool HarvestLoop::PullAndCarry(const PickContext& p, const TrackedFruit& target)
   const Eigen::AlignedBox3d& bin = setup_.base.bin_inside;
   const Vector6d pulled = motion.back();
   world_.SetObstaclePoints(ObstaclesInBase(p.e.centre_W, kSpareThin), s_.map.resolution, p.poses.allowed, FruitInBase());
-  carry_failure_.clear();
+  carry_failure.clear();
   for (size_t k = 0; k < 9; ++k) {
     const size_t spot = (picked_.size() + 4 * k) % 9;  // 4 is coprime to 9: every spot once
     const Eigen::Vector3d over(bin.center().x() + 0.3 * (static_cast<double>(spot % 3) - 1.0) * bin.sizes().x(),
@@ -410,10 +410,10 @@ bool HarvestLoop::PullAndCarry(const PickContext& p, const TrackedFruit& target)
     const PlanResult carry = PlanToNearest(pulled, ReleaseConfigurations(over, held, pulled));
     if (carry.ok()) {
       motion.insert(motion.end(), carry.path.begin() + 1, carry.path.end());
-      carry_failure_.clear();
+      carry_failure.clear();
       break;
     }
-    carry_failure_ = std::string(ToString(carry.status)) + ": " + carry.detail;
+    carry_failure = std::string(ToString(carry.status)) + ": " + carry.detail;
   }
   phase_ = "pull_carry";
   Execute(motion, 1.0);
@@ -484,13 +484,14 @@ PickAttempt HarvestLoop::Pick(const TrackedFruit& target, int attempt) {
   Grip(GripperCommand::kClose, s_.strategy.grasp_close_s, "close");
   if (cb_.closed) cb_.closed();
   // Pull and carry; release (and shake loose) over the bin, or where the fruit was lost.
-  if (!PullAndCarry(p, target)) {
+  std::string carry_failure;  // why no path to the bin was found, if none was
+  if (!PullAndCarry(p, target, carry_failure)) {
     Grip(GripperCommand::kRelease, 0.3, "release");
     Grip(GripperCommand::kOpen, 0.0, "");
     out.status = PickStatus::kNotHeld;
     return out;
   }
-  if (!carry_failure_.empty()) out.detail = "no path to the bin (" + carry_failure_ + "); released where it was";
+  if (!carry_failure.empty()) out.detail = "no path to the bin (" + carry_failure + "); released where it was";
   Release();
   Grip(GripperCommand::kOpen, 0.0, "");  // back to the width the planner checks
   out.status = PickStatus::kPicked;

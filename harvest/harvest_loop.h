@@ -151,8 +151,8 @@ class HarvestLoop {
   // protective stop and backing out, kFailed (with out's status) when planning failed.
   Reach TransitAndApproach(PickContext& p, const std::vector<Vector6d>& pre_goal, PickAttempt& out);
   // Pulls, twisting, and carries the fruit over the bin; false when the gripper does not hold it
-  // there. carry_failure_ says why no path to the bin was found, if none was.
-  bool PullAndCarry(const PickContext& p, const TrackedFruit& target);
+  // there. `carry_failure` says why no path to the bin was found, if none was.
+  bool PullAndCarry(const PickContext& p, const TrackedFruit& target, std::string& carry_failure);
   // Opens the gripper wide over the bin and shakes a fruit stuck in it loose.
   void Release();
   // Wrist views facing the row at height z (arm base frame) at the sweep's four columns in turn
@@ -188,7 +188,6 @@ class HarvestLoop {
   std::vector<PickAttempt> attempts_;
   std::vector<GraspEstimate> timed_out_;
   std::set<int> picked_;  // tracks taken to the bin
-  std::string carry_failure_;             // of the pick under way
   std::string phase_ = "move";             // what Execute's motions count as
   std::map<std::string, double> phase_s_;  // the attempt under way's phases
 };
