@@ -20,6 +20,10 @@ std::string KnockedOffDetail(int index, const PickLog& log, const std::vector<De
   std::string detail = "fell while the arm moved between picks";
   for (const Detachment& d : detachments) {
     if (d.fruit != index) continue;
+    // Before the first pick the arm was taking the strategy's views.
+    if (log.intervals.empty() || d.time_s < log.intervals.front().start_s) {
+      detail = "fell while the arm took its views, before the first pick";
+    }
     for (const PickInterval& t : log.intervals) {
       if (d.time_s >= t.start_s && d.time_s <= t.end_s) {
         detail = t.fruit >= 0 ? "knocked off during the pick of fruit " + std::to_string(fruit_ids.at(t.fruit))

@@ -38,6 +38,7 @@ constexpr double kSeenCloseDistance = 0.2;  // m beyond view_distance_m that suc
 constexpr double kUpperRow = 0.5;           // m above the arm base: the sweeps' top row of wrist views
 constexpr double kMiddleRow = 0.05;         // and their middle and bottom rows
 constexpr double kBottomRow = -0.4;
+constexpr double kLookDown = 60.0 * M_PI / 180.0;  // below the horizontal: the local sweep's first row
 constexpr double kRunOnAngle = 10.0 * M_PI / 180.0;  // a straight transit this near the approach runs on
 constexpr double kTouchCone = 20.0 * M_PI / 180.0;  // no new approach this near one the guard stopped
 constexpr size_t kMaxTouches = 2;                   // approaches tried after the first one stopped
@@ -507,12 +508,13 @@ std::vector<const TrackedFruit*> HarvestLoop::OpenTargets() const {
   return open;
 }
 
-void HarvestLoop::Sweep(double z, bool from_scan_side) {
+void HarvestLoop::Sweep(double z, bool from_scan_side, double look_down) {
+  const Eigen::Vector3d look(0.0, std::cos(look_down), -std::sin(look_down));
   std::vector<double> xs = {-0.45, -0.15, 0.15, 0.45};  // the sweep's columns, m along the row
   if (from_scan_side) std::reverse(xs.begin(), xs.end());
   for (double x : xs) {
     for (double y : {0.05, 0.15, 0.3}) {
-      if (MoveToPose(GraspToolPose(Eigen::Vector3d(x, y, z), Eigen::Vector3d::UnitY())).empty()) {
+      if (MoveToPose(GraspToolPose(Eigen::Vector3d(x, y, z), look)).empty()) {
         Observe(robot_.Capture("wrist"), robot_.JointPositions());
         break;
       }
@@ -524,12 +526,19 @@ void HarvestLoop::Run(const Callbacks& cb) {
   cb_ = cb;
   const StrategyKind kind = s_.strategy.kind;
   if (kind == StrategyKind::kLocal) {
-    // A 4 x 3 grid of views facing the row, 5 cm in front of the arm, close enough to see
-    // between the leaves; a view the arm cannot take there (the middle row folds the wrist onto
-    // the upper arm, the bottom one meets the platform) is taken 0.15 m, else 0.3 m in front of
-    // it. Farther out throughout, the camera comes within its minimum range of the wood nearest
-    // the robot, which then stays out of the map.
-    for (double z : {kBottomRow, kMiddleRow, kUpperRow}) Sweep(z, false);
+    // First the top row looking down by kLookDown on the space between the arm and the row
+    // that the forearm swings through: the facing views below see it only from within the
+    // camera's minimum range or not at all, and the arm struck wood and knocked off fruit there.
+    // Then, top down so that each move is planned against what the views above it mapped, a
+    // 4 x 3 grid of views facing the row, 5 cm in front of the arm, close enough to see between
+    // the leaves; a view the arm cannot take there (the middle row folds the wrist onto the upper
+    // arm, the bottom one meets the platform) is taken 0.15 m, else 0.3 m in front of it.
+    // Farther out throughout, the camera comes within its minimum range of the wood nearest the
+    // robot, which then stays out of the map.
+    Sweep(kUpperRow, false, kLookDown);
+    Sweep(kUpperRow, true);
+    Sweep(kMiddleRow, false);
+    Sweep(kBottomRow, true);
   } else {
     MoveToNearest({ScanConfiguration()});
     Observe(robot_.Capture("base"), robot_.JointPositions());

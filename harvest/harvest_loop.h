@@ -6,9 +6,10 @@
 //
 // Strategies (strategy.kind):
 //   global           one base-camera frame; every fruit is picked from those estimates.
-//   local            a sweep of twelve wrist-camera views over the workspace (a 4 x 3 grid
-//                    facing the row, 5 cm in front of the arm, or 15 or 30 cm where the arm
-//                    cannot take the view there); picks from their fused estimates.
+//   local            a sweep of sixteen wrist-camera views over the workspace, top down: four
+//                    along the top row looking 60 deg down on the space in front of the arm,
+//                    then a 4 x 3 grid facing the row, 5 cm in front of the arm, or 15 or 30 cm
+//                    where the arm cannot take the view there; picks from their fused estimates.
 //   global_to_local  the base-camera frame gives the targets and the first map, and four wrist
 //                    views along the local sweep's top row add the upper canopy the base camera
 //                    does not see (and any fruit there); before each pick
@@ -157,8 +158,9 @@ class HarvestLoop {
   void Release();
   // Wrist views facing the row at height z (arm base frame) at the sweep's four columns in turn
   // (x -0.45 to 0.45 m, or the other way from the scan pose's side, +x), 5 cm in front of the
-  // arm, else 15 or 30 cm where the arm cannot take the view there.
-  void Sweep(double z, bool from_scan_side);
+  // arm, else 15 or 30 cm where the arm cannot take the view there; looking `look_down` rad
+  // below the horizontal.
+  void Sweep(double z, bool from_scan_side, double look_down = 0.0);
   bool InReach(const Eigen::Vector3d& p_W) const;
   // The tracker's open targets that cb_.pick_only accepts.
   std::vector<const TrackedFruit*> OpenTargets() const;

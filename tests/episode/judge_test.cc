@@ -76,6 +76,8 @@ TEST_F(JudgeTest, AFruitKnockedOffNamesThePickItFellDuringAndTheLoad) {
   EXPECT_EQ(Judge().detail.rfind("knocked off during a pick (", 0), 0u);
   detachments_[0].time_s = 35.0;
   EXPECT_EQ(Judge().detail.rfind("fell while the arm moved between picks", 0), 0u);
+  detachments_[0].time_s = 5.0;  // before the first pick: during the views
+  EXPECT_EQ(Judge().detail.rfind("fell while the arm took its views, before the first pick (", 0), 0u);
 }
 
 TEST_F(JudgeTest, UntouchedFruitAreNotDetectedTimedOutOrThePlanningFailure) {
