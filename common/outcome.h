@@ -49,6 +49,24 @@ struct EnumNames<PickStatus> {
                                                                    {PickStatus::kLost, "lost"}};
 };
 
+// How an episode of a batch ended: judged, or stopped before it could be (its fruit are not
+// counted; episode/batch.h).
+enum class EpisodeStatus {
+  kOk,        // ran to its end and every fruit was judged
+  kCrashed,   // its worker process died (a signal, or exited without a result)
+  kTimedOut,  // still running past the batch's episode timeout; its worker was killed
+  kSimError,  // the physics blew up (a non-finite state)
+};
+
+template <>
+struct EnumNames<EpisodeStatus> {
+  static constexpr std::pair<EpisodeStatus, const char*> kNames[] = {
+      {EpisodeStatus::kOk, "ok"},
+      {EpisodeStatus::kCrashed, "crashed"},
+      {EpisodeStatus::kTimedOut, "timed_out"},
+      {EpisodeStatus::kSimError, "sim_error"}};
+};
+
 // The gripper closed on the fruit (picked or not held): the pick moved the fruit itself.
 inline bool Closed(PickStatus s) { return s == PickStatus::kPicked || s == PickStatus::kNotHeld; }
 inline bool PlanningFailed(PickStatus s) { return s == PickStatus::kNoIk || s == PickStatus::kNoPath; }

@@ -1,7 +1,8 @@
 # One episode in the simulator and what it yields: scene set-up, the sim robot as the harvest
 # loop sees it, the recorder, the outcome judge, reachability, the report, one planned pick and
-# plan-bench's queries.
+# plan-bench's queries; batches of episodes in worker processes.
 pomona_library(episode PRIVATE_HEADERS pick_logger.h recorder.h SOURCES
+  batch.cc
   episode.cc
   judge.cc
   make_perception.cc
@@ -18,3 +19,13 @@ pomona_library(episode PRIVATE_HEADERS pick_logger.h recorder.h SOURCES
 target_link_libraries(pomona_episode
   PUBLIC pomona::sim pomona::harvest nlohmann_json::nlohmann_json
   PRIVATE pomona::a3n ${OpenCV_LIBS})
+
+# The version and revision PomonaVersion() names, regenerated on every build (cmake/version.cmake).
+set(version_header ${CMAKE_BINARY_DIR}/generated/episode/version.h)
+add_custom_target(pomona_version_header
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${version_header}
+          -DVERSION=${PROJECT_VERSION} -P ${PROJECT_SOURCE_DIR}/cmake/version.cmake
+  BYPRODUCTS ${version_header}
+  COMMENT "Pomona version header")
+add_dependencies(pomona_episode pomona_version_header)
+target_include_directories(pomona_episode PRIVATE ${CMAKE_BINARY_DIR}/generated)

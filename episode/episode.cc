@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <memory>
+#include <stdexcept>
 
 #include "common/grasp_geometry.h"
 #include "common/rng.h"
@@ -92,6 +93,7 @@ FruitRecord RecordFruit(int i, int episode, const Scene& scene, const Scenario& 
   r.reachable = start.reachable.at(i).grasp;
   r.pre_grasp_reachable = start.reachable.at(i).pre_grasp;
   r.distance_m = (start.p_WF[i] - BaseCameraPose(s).translation()).norm();
+  r.height_m = start.p_WF[i].z();
   if (start.visible_fraction.count(i)) r.hidden_fraction = 1.0 - start.visible_fraction.at(i);
   const auto best = m.best.find(i);
   if (best != m.best.end()) {
@@ -212,18 +214,82 @@ nlohmann::json FruitRecord::ToJson() const {
           {"centre_error_cm", centre_error_cm},
           {"orientation_error_deg", orientation_error_deg},
           {"distance_m", distance_m},
+          {"height_m", height_m},
           {"occlusion", hidden_fraction},
           {"cycle_time_s", cycle_time_s}};
+}
+
+namespace {
+
+// j[key] as T; std::invalid_argument naming the key when it is missing or of another type.
+template <typename T>
+T Get(const nlohmann::json& j, const char* key) {
+  const auto it = j.find(key);
+  if (it == j.end()) throw std::invalid_argument(std::string("missing key '") + key + "'");
+  try {
+    return it->get<T>();
+  } catch (const nlohmann::json::exception&) {
+    throw std::invalid_argument(std::string("key '") + key + "' has the wrong type: " + it->dump());
+  }
+}
+
+template <typename E>
+E GetEnum(const nlohmann::json& j, const char* key) {
+  const std::string name = Get<std::string>(j, key);
+  E e{};
+  if (!ParseEnum(name, e)) throw std::invalid_argument(std::string("key '") + key + "': unknown value '" + name + "'");
+  return e;
+}
+
+}  // namespace
+
+FruitRecord FruitRecord::FromJson(const nlohmann::json& j) {
+  if (!j.is_object()) throw std::invalid_argument("a fruit is not a JSON object");
+  FruitRecord r;
+  r.id = Get<int>(j, "id");
+  r.episode = Get<int>(j, "episode");
+  r.outcome = GetEnum<FruitOutcome>(j, "outcome");
+  r.detail = Get<std::string>(j, "detail");
+  r.reachable = Get<bool>(j, "reachable");
+  r.pre_grasp_reachable = Get<bool>(j, "pre_grasp_reachable");
+  r.detected = Get<bool>(j, "detected");
+  r.in_bin = Get<bool>(j, "in_bin");
+  r.centre_error_cm = Get<double>(j, "centre_error_cm");
+  r.orientation_error_deg = Get<double>(j, "orientation_error_deg");
+  r.distance_m = Get<double>(j, "distance_m");
+  r.height_m = Get<double>(j, "height_m");
+  r.hidden_fraction = Get<double>(j, "occlusion");
+  r.cycle_time_s = Get<double>(j, "cycle_time_s");
+  return r;
 }
 
 nlohmann::json EpisodeResult::ToJson() const {
   nlohmann::json fruit = nlohmann::json::array();
   for (const FruitRecord& f : fruits) fruit.push_back(f.ToJson());
   return {{"episode", episode},         {"seed", seed},
+          {"status", ToString(status)},   {"reason", reason},
           {"fruits", fruit},            {"false_positives", false_positives},
           {"branch_collisions", branch_collisions}, {"leaf_contacts", leaf_contacts},
           {"sim_time_s", sim_time_s},   {"wall_time_s", wall_time_s},
           {"hit_time_limit", hit_time_limit}, {"attempts", attempts}};
+}
+
+EpisodeResult EpisodeResult::FromJson(const nlohmann::json& j) {
+  if (!j.is_object()) throw std::invalid_argument("an episode is not a JSON object");
+  EpisodeResult r;
+  r.episode = Get<int>(j, "episode");
+  r.seed = Get<std::uint64_t>(j, "seed");
+  r.status = GetEnum<EpisodeStatus>(j, "status");
+  r.reason = Get<std::string>(j, "reason");
+  for (const nlohmann::json& f : Get<nlohmann::json>(j, "fruits")) r.fruits.push_back(FruitRecord::FromJson(f));
+  r.false_positives = Get<int>(j, "false_positives");
+  r.branch_collisions = Get<int>(j, "branch_collisions");
+  r.leaf_contacts = Get<int>(j, "leaf_contacts");
+  r.sim_time_s = Get<double>(j, "sim_time_s");
+  r.wall_time_s = Get<double>(j, "wall_time_s");
+  r.hit_time_limit = Get<bool>(j, "hit_time_limit");
+  r.attempts = Get<nlohmann::json>(j, "attempts");
+  return r;
 }
 
 }  // namespace pomona

@@ -41,6 +41,7 @@ struct FruitRecord {
   double centre_error_cm = -1.0;    // -1 when not detected
   double orientation_error_deg = -1.0;
   double distance_m = 0.0;          // base camera to fruit centre
+  double height_m = 0.0;            // its centre above the ground at the start
   double hidden_fraction = 1.0;     // of it in the base camera's view (1: not seen); "occlusion" in JSON
   double cycle_time_s = 0.0;        // harvested: simulated time of its cycle
   // Not in its JSON (the report's schema): whether its stem broke, and what broke it (pull,
@@ -48,11 +49,15 @@ struct FruitRecord {
   bool detached = false;
   std::string detach_cause;
   nlohmann::json ToJson() const;
+  // Reads ToJson's object back; throws std::invalid_argument naming a missing or mistyped key.
+  static FruitRecord FromJson(const nlohmann::json& j);
 };
 
 struct EpisodeResult {
   int episode = 0;
   std::uint64_t seed = 0;           // the orchard's seed
+  EpisodeStatus status = EpisodeStatus::kOk;
+  std::string reason;               // why it did not end kOk
   std::vector<FruitRecord> fruits;  // the fruit within reach
   int false_positives = 0;          // estimates matching no fruit
   int branch_collisions = 0;        // picks or moves that struck wood above kCollisionImpulse
@@ -62,6 +67,9 @@ struct EpisodeResult {
   bool hit_time_limit = false;
   nlohmann::json attempts = nlohmann::json::array();  // each try: fruit, status, detail, time
   nlohmann::json ToJson() const;
+  // Reads ToJson's object back (an episodes.jsonl row); throws std::invalid_argument naming a
+  // missing or mistyped key.
+  static EpisodeResult FromJson(const nlohmann::json& j);
 };
 
 struct EpisodeOptions {

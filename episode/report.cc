@@ -42,6 +42,15 @@ std::pair<double, double> EpisodeBootstrap95(const std::vector<std::pair<int, in
 
 }  // namespace
 
+std::pair<double, double> Wilson95(int k, int n) {
+  if (n <= 0) return {0.0, 0.0};
+  constexpr double z = 1.959963984540054;
+  const double p = static_cast<double>(k) / n, z2n = z * z / n;
+  const double centre = (p + 0.5 * z2n) / (1.0 + z2n);
+  const double half = z * std::sqrt(p * (1.0 - p) / n + 0.25 * z2n / n) / (1.0 + z2n);
+  return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
+}
+
 nlohmann::json HarvestReport(const Scenario& s, const std::vector<EpisodeResult>& episodes, double wall_time_s) {
   int total = 0, reachable = 0, detected = 0, harvested = 0, harvested_reachable = 0, harvested_detected = 0;
   int pre_grasp = 0, harvested_pre_grasp = 0;
@@ -52,7 +61,16 @@ nlohmann::json HarvestReport(const Scenario& s, const std::vector<EpisodeResult>
   for (FruitOutcome o : EnumValues<FruitOutcome>()) outcomes[ToString(o)] = 0;
   nlohmann::json fruits = nlohmann::json::array();
   std::vector<std::pair<int, int>> per_episode;  // harvested, fruit
+  nlohmann::json failed = nlohmann::json::object(), failed_list = nlohmann::json::array();
+  for (EpisodeStatus st : EnumValues<EpisodeStatus>()) {
+    if (st != EpisodeStatus::kOk) failed[ToString(st)] = 0;
+  }
   for (const EpisodeResult& e : episodes) {
+    if (e.status != EpisodeStatus::kOk) {  // counted apart, never in the harvest figures
+      failed[ToString(e.status)] = failed[ToString(e.status)].get<int>() + 1;
+      failed_list.push_back({{"episode", e.episode}, {"seed", e.seed}, {"status", ToString(e.status)}, {"reason", e.reason}});
+      continue;
+    }
     per_episode.emplace_back(0, static_cast<int>(e.fruits.size()));
     for (const FruitRecord& f : e.fruits) {
       ++total;
@@ -81,9 +99,12 @@ nlohmann::json HarvestReport(const Scenario& s, const std::vector<EpisodeResult>
   double mean_cycle = 0.0;
   for (double c : cycles) mean_cycle += c / cycles.size();
   const auto [ci_lo, ci_hi] = EpisodeBootstrap95(per_episode);
+  const auto [w_lo, w_hi] = Wilson95(harvested, total);
   return {{"scenario", s.name},
           {"seed", s.seed},
-          {"episodes", episodes.size()},
+          {"episodes", per_episode.size()},
+          {"episodes_failed", failed},
+          {"failed_episodes", failed_list},
           {"strategy", ToString(s.strategy.kind)},
           {"perception", ToString(s.perception.kind)},
           {"planner", s.planner.name},
@@ -95,6 +116,7 @@ nlohmann::json HarvestReport(const Scenario& s, const std::vector<EpisodeResult>
           {"fruits_harvested", harvested},
           {"success_rate", Ratio(harvested, total)},
           {"success_rate_ci95", {ci_lo, ci_hi}},
+          {"success_rate_wilson95", {w_lo, w_hi}},
           {"success_rate_reachable", Ratio(harvested_reachable, reachable)},
           {"success_rate_pre_grasp_reachable", Ratio(harvested_pre_grasp, pre_grasp)},
           {"success_rate_detected", Ratio(harvested_detected, detected)},
@@ -127,6 +149,11 @@ std::string SummaryTable(const nlohmann::json& r) {
     std::snprintf(b, sizeof(b), fmt, v);
     return std::string(b);
   };
+  for (const nlohmann::json& f : r["failed_episodes"]) {
+    row("episode failed", "episode " + std::to_string(f["episode"].get<int>()) + " (seed " +
+                              std::to_string(f["seed"].get<std::uint64_t>()) + "): " + f["status"].get<std::string>() +
+                              ", " + f["reason"].get<std::string>() + "; not counted");
+  }
   row("fruit in reach", std::to_string(r["fruits_total"].get<int>()));
   row("reachable (true grasp)", std::to_string(r["fruits_reachable"].get<int>()) + " (pre-grasp pose alone " +
                                     std::to_string(r["fruits_pre_grasp_reachable"].get<int>()) + ", " +

@@ -12,7 +12,11 @@
 
 namespace pomona {
 
-// Every key is present even for no episodes (so --expect keys can be checked up front).
+// The Wilson score 95 % interval of a proportion k / n ({0, 0} for n = 0).
+std::pair<double, double> Wilson95(int k, int n);
+
+// Episodes that did not end kOk are counted apart (episodes_failed, failed_episodes), never in the
+// harvest figures. Every key is present even for no episodes (so --expect keys can be checked up front).
 nlohmann::json HarvestReport(const Scenario& s, const std::vector<EpisodeResult>& episodes, double wall_time_s);
 
 std::string SummaryTable(const nlohmann::json& report);

@@ -145,13 +145,23 @@ void World::Step(int steps) {
     for (SimRobot* r : m.robots) r->PreStep(time_);
     m.world.stepSimulation(dt_, 0, dt_);
     time_ += dt_;
-    for (SimRobot* r : m.robots) r->PostStep(time_);
+    for (SimRobot* r : m.robots) {
+      r->PostStep(time_);
+      if (!r->JointPositions().allFinite()) {
+        throw SimError("physics blew up at t = " + std::to_string(time_) + " s: a robot joint is not finite");
+      }
+    }
     for (size_t i = 0; i < m.fruits.size(); ++i) {
       auto& f = m.fruits[i];
-      if (!f.attached || !f.body->isActive()) continue;  // a sleeping fruit's load is unchanged
+      if (!f.body->isActive()) continue;  // a sleeping fruit has not moved
+      const Eigen::Vector3d com = ToEigen(f.body->getCenterOfMassPosition());
+      if (!com.allFinite()) {
+        throw SimError("physics blew up at t = " + std::to_string(time_) + " s: fruit " + std::to_string(i) +
+                       "'s position is not finite");
+      }
+      if (!f.attached) continue;  // a fallen fruit's stem carries no load
       const Eigen::Vector3d force_now = ToEigen(f.feedback.m_appliedForceBodyB);
       const Eigen::Vector3d torque_com = ToEigen(f.feedback.m_appliedTorqueBodyB);
-      const Eigen::Vector3d com = ToEigen(f.body->getCenterOfMassPosition());
       // The stem's wrench on the fruit, moved from the centre of mass to the abscission point,
       // and low-passed: the layer fails under a load held for some milliseconds, not under the
       // one-step impulse a rigid contact or the stem's stop gives in the solver.

@@ -16,6 +16,7 @@
 #include <Eigen/Geometry>
 #include <functional>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -47,6 +48,11 @@ struct ContactCounts {
   int fruit_ground = 0;
 };
 
+// The physics blew up: a body's state is no longer finite. The episode cannot go on.
+struct SimError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
 class World {
  public:
   // Builds the world; `orchard` must outlive it. Throws std::invalid_argument for a
@@ -56,7 +62,8 @@ class World {
   World(const World&) = delete;
   World& operator=(const World&) = delete;
 
-  // Advances `steps` fixed steps of 1 / rate_hz seconds, breaking stems as loads require.
+  // Advances `steps` fixed steps of 1 / rate_hz seconds, breaking stems as loads require. Throws
+  // SimError when a fruit's or a robot's state is not finite after a step.
   void Step(int steps = 1);
   // Called after every step with the time (recording); an empty function removes it.
   void SetStepObserver(std::function<void(double)> observer) { observer_ = std::move(observer); }

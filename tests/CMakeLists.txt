@@ -128,6 +128,17 @@ add_test(NAME cli.run.expect_unknown_key COMMAND ${EXPECT} 2 "the report has no 
 add_test(NAME cli.run.expect_malformed COMMAND ${EXPECT} 2 "expected KEY>=VALUE or KEY<=VALUE"
          ${POMONA} run ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml --expect success_rate=0.5
          --out ${CMAKE_CURRENT_BINARY_DIR}/cli_run_bad)
+# pomona run's workers: the same episodes whatever --jobs, resume after kill -9, crashes and hangs
+# recorded apart, shards merged into the single run's report.
+foreach(check baseline jobs resume faults merge)
+  add_test(NAME cli.batch.${check} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/run_batch.sh ${POMONA}
+           ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml ${CMAKE_CURRENT_BINARY_DIR}/cli_batch ${check})
+  if(check STREQUAL baseline)
+    set_tests_properties(cli.batch.baseline PROPERTIES FIXTURES_SETUP batch_baseline)
+  else()
+    set_tests_properties(cli.batch.${check} PROPERTIES FIXTURES_REQUIRED batch_baseline)
+  endif()
+endforeach()
 # The A3N harvest bar: paper_fankhauser's ten seeded episodes, A3N and global-to-local (the
 # defaults), at least 80 % of all fruit in reach harvested. About 4 minutes on two cores: slow.
 add_test(NAME acceptance.harvest.a3n_paper_fankhauser

@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   int code = 0;
   pomona::AddRunCommand(app, code);
+  pomona::AddMergeCommand(app, code);
   pomona::AddValidateCommand(app, code);
   pomona::AddOrchardCommand(app, code);
   pomona::AddRenderCommand(app, code);

@@ -4,8 +4,8 @@
 
 namespace pomona {
 
-void ScenarioArgs::AddTo(CLI::App& sub) {
-  sub.add_option("scenario", path, "scenario YAML file")->required();
+void ScenarioArgs::AddTo(CLI::App& sub, bool required) {
+  sub.add_option("scenario", path, "scenario YAML file")->required(required);
   sub.add_option("--seed", seed, "replaces the scenario's seed");
   sub.add_option("--set", sets, "override a scenario key, e.g. --set orchard.trees=3 (repeatable)")
       ->type_name("KEY=VALUE")

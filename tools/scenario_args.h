@@ -15,7 +15,8 @@ struct ScenarioArgs {
   std::optional<std::uint64_t> seed;
   std::vector<std::string> sets;
 
-  void AddTo(CLI::App& sub);
+  // SCENARIO is a required positional unless `required` is false (then `path` may stay empty).
+  void AddTo(CLI::App& sub, bool required = true);
   // Loads and validates; throws ConfigError (exit code 2).
   Scenario Load() const;
 };

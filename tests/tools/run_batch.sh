@@ -1,0 +1,143 @@
+#!/usr/bin/env bash
+# run_batch.sh POMONA SCENARIO DIR CHECK: pomona run's worker processes, against a baseline of the
+# same four episodes run with --jobs 1 (CHECK baseline writes it to DIR/j1; the others need it).
+#   jobs     --jobs 2 gives the baseline's episodes.jsonl rows and report (wall times aside)
+#   resume   a run whose coordinator is killed with SIGKILL after its first episode, resumed,
+#            equals the baseline
+#   faults   a crashing and a hanging episode are recorded as crashed and timed_out, counted
+#            apart, and the other two episodes equal the baseline's
+#   merge    shards 1/2 and 2/2 merged give the baseline's report; shards of another seed, or an
+#            incomplete set, are refused (exit 2, naming why)
+set -u
+pomona=$1 scenario=$2 dir=$3 check=$4
+args=(--episodes 4 --set perception.kind=oracle --set strategy.kind=global --set planner.max_iterations=5000)
+mkdir -p "$dir"
+
+# same A B [EPISODES]: the rows (and, without EPISODES, the reports) of two run folders agree,
+# wall-clock times aside.
+same() {
+  python3 - "$@" <<'EOF'
+import json, sys
+def strip(x):
+    if isinstance(x, dict):
+        return {k: strip(v) for k, v in x.items() if not k.startswith("wall")}
+    if isinstance(x, list):
+        return [strip(v) for v in x]
+    return x
+a, b = sys.argv[1], sys.argv[2]
+only = set(int(e) for e in sys.argv[3].split(",")) if len(sys.argv) > 3 else None
+def rows(d):
+    out = {}
+    for line in open(d + "/episodes.jsonl"):
+        r = json.loads(line)
+        if only is None or r["episode"] in only:
+            out[r["episode"]] = strip(r)
+    return out
+ra, rb = rows(a), rows(b)
+if ra != rb or not ra:
+    print(f"episodes differ between {a} and {b}: {sorted(ra)} against {sorted(rb)}")
+    for e in ra:
+        if ra[e] != rb.get(e):
+            print(f"  episode {e} differs")
+    sys.exit(1)
+if only is None:
+    ja = strip(json.load(open(a + "/report.json")))
+    jb = strip(json.load(open(b + "/report.json")))
+    if ja != jb:
+        print(f"reports differ: {[k for k in ja if ja[k] != jb.get(k)]}")
+        sys.exit(1)
+print(f"{b} equals {a} ({len(ra)} episodes)")
+EOF
+}
+
+# value DIR KEY.PATH: a number from DIR/report.json
+value() {
+  python3 -c 'import json,sys; r=json.load(open(sys.argv[1]+"/report.json"))
+for k in sys.argv[2].split("."): r=r[k]
+print(r)' "$1" "$2"
+}
+
+expect_exit() {  # expect_exit CODE PATTERN CMD...: exit CODE and PATTERN in its output
+  local code=$1 pattern=$2
+  shift 2
+  local out rc
+  out=$("$@" 2>&1)
+  rc=$?
+  if [ $rc -ne "$code" ] || ! grep -qE "$pattern" <<<"$out"; then
+    echo "expected exit $code and /$pattern/ from: $*"; echo "got exit $rc: $out" | tail -5; exit 1
+  fi
+}
+
+case "$check" in
+baseline)
+  rm -rf "$dir/j1"
+  "$pomona" run "$scenario" "${args[@]}" --jobs 1 --out "$dir/j1" > "$dir/j1.log" 2>&1 || {
+    tail -20 "$dir/j1.log"; exit 1; }
+  [ "$(wc -l < "$dir/j1/episodes.jsonl")" -eq 4 ] || { echo "baseline: not 4 episodes"; exit 1; }
+  echo "baseline: 4 episodes" ;;
+jobs)
+  rm -rf "$dir/j2"
+  "$pomona" run "$scenario" "${args[@]}" --jobs 2 --out "$dir/j2" > "$dir/j2.log" 2>&1 || {
+    tail -20 "$dir/j2.log"; exit 1; }
+  same "$dir/j1" "$dir/j2" || exit 1 ;;
+resume)
+  rm -rf "$dir/killed"
+  "$pomona" run "$scenario" "${args[@]}" --jobs 1 --out "$dir/killed" > "$dir/killed.log" 2>&1 &
+  pid=$!
+  for _ in $(seq 600); do  # until the first episode is recorded, at most 300 s
+    [ -s "$dir/killed/episodes.jsonl" ] && break
+    sleep 0.5
+  done
+  kill -9 $pid
+  wait $pid 2>/dev/null
+  pkill -9 -f -- "--worker $dir/killed" || true  # the orphaned worker, as after a power loss
+  n=$(wc -l < "$dir/killed/episodes.jsonl")
+  [ "$n" -ge 1 ] && [ "$n" -lt 4 ] || { echo "resume: $n episodes recorded before the kill"; exit 1; }
+  [ ! -e "$dir/killed/report.json" ] || { echo "resume: a report before all episodes ended"; exit 1; }
+  "$pomona" run --resume "$dir/killed" --jobs 1 > "$dir/resumed.log" 2>&1 || { tail -20 "$dir/resumed.log"; exit 1; }
+  grep -q "$((4 - n)) of 4 episodes to run (resumed)" "$dir/resumed.log" || {
+    echo "resume: did not run exactly the $((4 - n)) missing episodes"; head -3 "$dir/resumed.log"; exit 1; }
+  same "$dir/j1" "$dir/killed" || exit 1
+  expect_exit 2 "give no SCENARIO" "$pomona" run "$scenario" --resume "$dir/killed"
+  expect_exit 2 "is not a run folder" "$pomona" run --resume "$dir/nothing_here" ;;
+faults)
+  rm -rf "$dir/faults"
+  "$pomona" run "$scenario" "${args[@]}" --jobs 2 --episode-timeout 20 --inject-fault crash@1 \
+    --inject-fault hang@2 --out "$dir/faults" > "$dir/faults.log" 2>&1 || { tail -20 "$dir/faults.log"; exit 1; }
+  [ "$(value "$dir/faults" episodes_failed.crashed)" = 1 ] || { echo "faults: crash not recorded"; exit 1; }
+  [ "$(value "$dir/faults" episodes_failed.timed_out)" = 1 ] || { echo "faults: hang not recorded"; exit 1; }
+  [ "$(value "$dir/faults" episodes)" = 2 ] || { echo "faults: not 2 judged episodes"; exit 1; }
+  grep -q "killed by signal 6 (Aborted)" "$dir/faults/episodes.jsonl" || { echo "faults: no signal in the reason"; exit 1; }
+  same "$dir/j1" "$dir/faults" 0,3 || exit 1
+  # The judged figures are those of episodes 0 and 3 alone.
+  total=$(python3 -c 'import json,sys
+print(sum(len(json.loads(l)["fruits"]) for l in open(sys.argv[1]) if json.loads(l)["episode"] in (0,3)))' \
+    "$dir/j1/episodes.jsonl")
+  [ "$(value "$dir/faults" fruits_total)" = "$total" ] || { echo "faults: fruits_total counts failed episodes"; exit 1; }
+  rm -rf "$dir/blowup"
+  "$pomona" run "$scenario" --episodes 2 --inject-fault sim_error@1 --set perception.kind=oracle \
+    --set strategy.kind=global --set orchard.trees=1 --out "$dir/blowup" > "$dir/blowup.log" 2>&1 || exit 1
+  [ "$(value "$dir/blowup" episodes_failed.sim_error)" = 1 ] || { echo "faults: sim_error not recorded"; exit 1; }
+  echo "faults: crashed, timed_out and sim_error recorded apart; the rest equal the baseline" ;;
+merge)
+  rm -rf "$dir/shards" "$dir/merged" "$dir/other"
+  for k in 1 2; do
+    "$pomona" run "$scenario" "${args[@]}" --shard $k/2 --out "$dir/shards" > "$dir/shard$k.log" 2>&1 || {
+      tail -20 "$dir/shard$k.log"; exit 1; }
+  done
+  [ "$(wc -l < "$dir/shards/shard-2-of-2/episodes.jsonl")" -eq 2 ] || { echo "merge: shard 2 not 2 episodes"; exit 1; }
+  "$pomona" merge "$dir/shards/shard-1-of-2" "$dir/shards/shard-2-of-2" --out "$dir/merged" > "$dir/merge.log" 2>&1 || {
+    cat "$dir/merge.log"; exit 1; }
+  same "$dir/j1" "$dir/merged" || exit 1
+  expect_exit 2 "2 of the run's 4 episodes are in none of the folders" \
+    "$pomona" merge "$dir/shards/shard-1-of-2" --out "$dir/other/m"
+  # Another seed's shard (its episodes made to fail at once: only the manifest matters here).
+  "$pomona" run "$scenario" "${args[@]}" --seed 8 --shard 2/2 --inject-fault sim_error@1 \
+    --inject-fault sim_error@3 --out "$dir/other" > /dev/null 2>&1 || exit 1
+  expect_exit 2 "not parts of one run: seed" \
+    "$pomona" merge "$dir/shards/shard-1-of-2" "$dir/other/shard-2-of-2" --out "$dir/other/m"
+  expect_exit 2 "episode 1 is in both" \
+    "$pomona" merge "$dir/shards/shard-2-of-2" "$dir/merged" --out "$dir/other/m2"
+  echo "merge: the shards give the single run's report; mismatched folders refused" ;;
+*) echo "run_batch.sh: unknown check $check"; exit 2 ;;
+esac
