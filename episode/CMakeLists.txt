@@ -3,6 +3,7 @@
 # plan-bench's queries; batches of episodes in worker processes.
 pomona_library(episode PRIVATE_HEADERS pick_logger.h recorder.h SOURCES
   batch.cc
+  compare.cc
   episode.cc
   judge.cc
   make_perception.cc

@@ -45,7 +45,7 @@ pomona_test(pomona_harvest_tests unit
   SOURCES harvest/harvest_loop_test.cc
   LIBS pomona::harvest)
 pomona_test(pomona_episode_unit_tests unit
-  SOURCES episode/judge_test.cc episode/report_test.cc
+  SOURCES episode/compare_test.cc episode/judge_test.cc episode/report_test.cc
   LIBS pomona::episode)
 pomona_test(pomona_episode_tests integration
   SOURCES episode/episode_test.cc episode/reachability_test.cc episode/pick_test.cc
@@ -130,7 +130,7 @@ add_test(NAME cli.run.expect_malformed COMMAND ${EXPECT} 2 "expected KEY>=VALUE 
          --out ${CMAKE_CURRENT_BINARY_DIR}/cli_run_bad)
 # pomona run's workers: the same episodes whatever --jobs, resume after kill -9, crashes and hangs
 # recorded apart, shards merged into the single run's report.
-foreach(check baseline jobs resume faults merge)
+foreach(check baseline jobs resume faults merge compare)
   add_test(NAME cli.batch.${check} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/run_batch.sh ${POMONA}
            ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml ${CMAKE_CURRENT_BINARY_DIR}/cli_batch ${check})
   if(check STREQUAL baseline)

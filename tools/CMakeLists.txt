@@ -1,5 +1,6 @@
 # The pomona CLI: one file per subcommand, each a thin call into the layers.
 add_executable(pomona
+  cmd_compare.cc
   cmd_dataset.cc
   cmd_eval.cc
   cmd_merge.cc

@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   int code = 0;
   pomona::AddRunCommand(app, code);
   pomona::AddMergeCommand(app, code);
+  pomona::AddCompareCommand(app, code);
   pomona::AddValidateCommand(app, code);
   pomona::AddOrchardCommand(app, code);
   pomona::AddRenderCommand(app, code);

@@ -6,6 +6,9 @@
 #            equals the baseline
 #   faults   a crashing and a hanging episode are recorded as crashed and timed_out, counted
 #            apart, and the other two episodes equal the baseline's
+#   compare  the baseline against --jobs 2's run is not distinguishable; against a run whose
+#            planner pads the robot by 10 cm it is better, and that run worse (exit 3 with
+#            --fail-on-regression); runs of other seeds or scenarios are refused (exit 2)
 #   merge    shards 1/2 and 2/2 merged give the baseline's report; shards of another seed, or an
 #            incomplete set, are refused (exit 2, naming why)
 set -u
@@ -139,5 +142,22 @@ merge)
   expect_exit 2 "episode 1 is in both" \
     "$pomona" merge "$dir/shards/shard-2-of-2" "$dir/merged" --out "$dir/other/m2"
   echo "merge: the shards give the single run's report; mismatched folders refused" ;;
+compare)
+  [ -f "$dir/j2/report.json" ] || "$pomona" run "$scenario" "${args[@]}" --jobs 2 --out "$dir/j2" > /dev/null 2>&1
+  expect_exit 0 "is not distinguishable at 95 %" "$pomona" compare "$dir/j1" "$dir/j2" --fail-on-regression
+  rm -rf "$dir/padded" "$dir/cmp"
+  "$pomona" run "$scenario" "${args[@]}" --set planner.padding_m=0.1 --out "$dir/padded" > /dev/null 2>&1 || exit 1
+  expect_exit 3 "padded is worse at 95 %" "$pomona" compare "$dir/j1" "$dir/padded" --fail-on-regression --out "$dir/cmp"
+  python3 -c 'import json,sys; c=json.load(open(sys.argv[1])); assert c["verdict"]=="worse" and c["mcnemar_p"]<0.05 \
+    and c["difference_ci95"][1]<0, c' "$dir/cmp/compare.json" || exit 1
+  expect_exit 0 "j1 is better at 95 %" "$pomona" compare "$dir/padded" "$dir/j1" --fail-on-regression
+  rm -rf "$dir/seed8" "$dir/trellis"
+  "$pomona" run "$scenario" "${args[@]}" --seed 8 --inject-fault sim_error@0 --inject-fault sim_error@1 \
+    --inject-fault sim_error@2 --inject-fault sim_error@3 --out "$dir/seed8" > /dev/null 2>&1 || exit 1
+  expect_exit 2 "different episode seeds" "$pomona" compare "$dir/j1" "$dir/seed8"
+  "$pomona" run "$(dirname "$scenario")/trellis.yaml" --episodes 1 --inject-fault sim_error@0 \
+    --out "$dir/trellis" > /dev/null 2>&1 || exit 1
+  expect_exit 2 "different scenarios" "$pomona" compare "$dir/j1" "$dir/trellis"
+  echo "compare: verdicts and refusals as expected" ;;
 *) echo "run_batch.sh: unknown check $check"; exit 2 ;;
 esac
