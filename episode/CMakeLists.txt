@@ -5,6 +5,7 @@ pomona_library(episode PRIVATE_HEADERS pick_logger.h recorder.h SOURCES
   batch.cc
   compare.cc
   episode.cc
+  html_report.cc
   judge.cc
   make_perception.cc
   pick.cc

@@ -39,7 +39,7 @@ RunManifest RunManifest::For(const Scenario& s, int shard, int shards) {
 
 nlohmann::json RunManifest::ToJson() const {
   return {{"name", name},     {"seed", seed},     {"episodes", episodes}, {"shard", shard},
-          {"shards", shards}, {"version", version}, {"scenario", scenario}};
+          {"shards", shards}, {"version", version}, {"record", record}, {"scenario", scenario}};
 }
 
 RunManifest RunManifest::FromJson(const nlohmann::json& j) {
@@ -52,6 +52,7 @@ RunManifest RunManifest::FromJson(const nlohmann::json& j) {
     m.shards = j.at("shards").get<int>();
     m.version = j.at("version").get<std::string>();
     m.scenario = j.at("scenario").get<std::string>();
+    m.record = j.value("record", "");
   } catch (const nlohmann::json::exception& e) {
     throw std::invalid_argument(std::string("run manifest: ") + e.what());
   }

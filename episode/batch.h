@@ -5,6 +5,7 @@
 // A run folder holds
 //   run.json        the manifest (RunManifest): the scenario as run, its seed, how many episodes
 //                   the whole run has, which shard of it this folder is, and the Pomona version;
+//   scenario.yaml   the scenario as run, to replay an episode from (not read back);
 //   episodes.jsonl  one EpisodeResult per line, by episode index, each written when it ended;
 //   report.json     the report, once every episode of the shard is recorded.
 // Every file is written atomically, so a run stopped at any moment (Ctrl-C, kill -9, power loss
@@ -39,6 +40,7 @@ struct RunManifest {
   int episodes = 0;           // in the whole run, every shard together
   int shard = 1, shards = 1;  // this folder runs shard `shard` of `shards` (ShardEpisodes)
   std::string version;        // PomonaVersion()
+  std::string record;         // the --record folder (absolute), "" when none
 
   static RunManifest For(const Scenario& s, int shard = 1, int shards = 1);
   nlohmann::json ToJson() const;

@@ -109,7 +109,8 @@ void PickLogger::PickEnd(const PickAttempt& a) {
                        {"status", ToString(a.status)},
                        {"detail", a.detail},
                        {"time_s", world.time()},
-                       {"phase_s", a.phase_s}});
+                       {"phase_s", a.phase_s},
+                       {"plan_wall_time_s", a.plan_wall_time_s}});
   if (aimed >= 0) {
     FruitPicks& p = log_.fruit[aimed];
     ++p.attempts;

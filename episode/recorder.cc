@@ -36,7 +36,7 @@ void Recorder::Frame() {
   const cv::Mat bgr = Overview();
   if (!video_.isOpened()) {
     const std::string path = Name("", ".mp4");
-    video_.open(path, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), 10.0, bgr.size());
+    video_.open(path, cv::VideoWriter::fourcc('a', 'v', 'c', '1'), 10.0, bgr.size());
     if (!video_.isOpened()) throw std::runtime_error("--record: cannot write the video " + path);
   }
   video_.write(bgr);

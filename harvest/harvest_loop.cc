@@ -256,7 +256,11 @@ PlanResult HarvestLoop::PlanToNearest(const Vector6d& q0, const std::vector<Vect
     return (a - q0).cwiseAbs().maxCoeff() < (b - q0).cwiseAbs().maxCoeff();
   });
   PlanResult r = planner_.PlanToConfigurations(q0, {free.front()}, options_);
-  if (!r.ok() && free.size() > 1) r = planner_.PlanToConfigurations(q0, free, options_);
+  plan_wall_s_ += r.planning_time_s;
+  if (!r.ok() && free.size() > 1) {
+    r = planner_.PlanToConfigurations(q0, free, options_);
+    plan_wall_s_ += r.planning_time_s;
+  }
   return r;
 }
 
@@ -343,8 +347,14 @@ HarvestLoop::Reach HarvestLoop::TransitAndApproach(PickContext& p, const std::ve
     ready = approach_from(transit = planner_.CartesianSegment(q0, pre));
   }
   const bool straight = ready;
-  if (!ready && !pre_goal.empty()) ready = approach_from(transit = planner_.PlanToConfigurations(q0, pre_goal, options_));
-  if (!ready && !transit.ok()) ready = approach_from(transit = planner_.PlanToPose(q0, pre, options_));
+  if (!ready && !pre_goal.empty()) {
+    ready = approach_from(transit = planner_.PlanToConfigurations(q0, pre_goal, options_));
+    plan_wall_s_ += transit.planning_time_s;
+  }
+  if (!ready && !transit.ok()) {
+    ready = approach_from(transit = planner_.PlanToPose(q0, pre, options_));
+    plan_wall_s_ += transit.planning_time_s;
+  }
   if (!transit.ok()) {
     out.status = transit.status == PlanStatus::kNoIk || transit.status == PlanStatus::kGoalInCollision
                      ? PickStatus::kNoIk
@@ -584,6 +594,7 @@ void HarvestLoop::Run(const Callbacks& cb) {
     const bool seen_close = b.camera == "wrist" && b.view_distance_m < s_.strategy.view_distance_m + kSeenCloseDistance &&
                             (b.centre_W - b.camera_W).normalized().dot(b.approach_W) > std::cos(kSeenCloseAngle);
     phase_s_.clear();
+    plan_wall_s_ = 0.0;
     phase_ = "view";
     if (kind == StrategyKind::kGlobalToLocal && tries[id] == 0 && !seen_close) {
       // A close look along the estimated approach; the view's estimate replaces the global one
@@ -604,6 +615,7 @@ void HarvestLoop::Run(const Callbacks& cb) {
           lost.status = PickStatus::kLost;
           lost.detail = "the close view did not see it again";
           lost.phase_s = phase_s_;
+          lost.plan_wall_time_s = plan_wall_s_;
           attempts_.push_back(lost);
           if (cb_.pick_end) cb_.pick_end(lost);
           tracker_.Close(id);
@@ -614,6 +626,7 @@ void HarvestLoop::Run(const Callbacks& cb) {
     const TrackedFruit target = *tracker_.Find(id);
     PickAttempt attempt = Pick(target, ++tries[id]);
     attempt.phase_s = phase_s_;
+    attempt.plan_wall_time_s = plan_wall_s_;
     phase_ = "move";
     attempts_.push_back(attempt);
     if (cb_.pick_end) cb_.pick_end(attempt);

@@ -91,6 +91,7 @@ struct PickAttempt {
   // the close view), transit, approach, close, pull_carry (the pull running on to the bin),
   // release, shake; only those it had.
   std::map<std::string, double> phase_s;
+  double plan_wall_time_s = 0.0;  // wall-clock seconds its motion planning took
 };
 
 class HarvestLoop {
@@ -192,6 +193,7 @@ class HarvestLoop {
   std::set<int> picked_;  // tracks taken to the bin
   std::string phase_ = "move";             // what Execute's motions count as
   std::map<std::string, double> phase_s_;  // the attempt under way's phases
+  mutable double plan_wall_s_ = 0.0;       // and its planning's wall-clock time
 };
 
 }  // namespace pomona

@@ -8,6 +8,7 @@ add_executable(pomona
   cmd_pick.cc
   cmd_plan_bench.cc
   cmd_render.cc
+  cmd_report.cc
   cmd_run.cc
   cmd_train.cc
   cmd_validate.cc

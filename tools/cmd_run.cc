@@ -226,8 +226,13 @@ void AddRunCommand(CLI::App& app, int& code) {
     MakePerception(s.perception, 0);  // an unavailable kind is bad input, before any work
     PrepareOutputPath((fs::path(out) / "report.json").string());
     if (!o.record.empty()) PrepareOutputPath((fs::path(o.record) / "x").string());
+    if (!o.resume.empty() && !o.record.empty()) {
+      throw std::invalid_argument("--resume " + o.resume + " records where its run did: give no --record");
+    }
     if (o.resume.empty()) {
+      if (!o.record.empty()) folder.manifest.record = fs::absolute(o.record).lexically_normal().string();
       WriteFileAtomic((fs::path(out) / "run.json").string(), folder.manifest.ToJson().dump(2) + "\n");
+      WriteFileAtomic((fs::path(out) / "scenario.yaml").string(), folder.manifest.scenario);
       folder.WriteEpisodes(out);  // a fresh run starts empty
       fs::remove(fs::path(out) / "report.json");
     }
@@ -252,7 +257,7 @@ void AddRunCommand(CLI::App& app, int& code) {
       std::vector<std::string> argv = {self.string(), "run", "--worker", out, "--worker-episode", std::to_string(index),
                                        "--worker-result", result, "--worker-threads",
                                        std::to_string(std::max(1, cores / jobs))};
-      if (!o.record.empty()) argv.insert(argv.end(), {"--record", o.record});
+      if (!folder.manifest.record.empty()) argv.insert(argv.end(), {"--record", folder.manifest.record});
       for (const std::string& f : o.faults) argv.insert(argv.end(), {"--inject-fault", f});
       return argv;
     };

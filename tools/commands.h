@@ -14,6 +14,7 @@ void AddPlanBenchCommand(CLI::App& app, int& code);
 void AddRunCommand(CLI::App& app, int& code);
 void AddMergeCommand(CLI::App& app, int& code);
 void AddCompareCommand(CLI::App& app, int& code);
+void AddReportCommand(CLI::App& app, int& code);
 void AddTrainCommand(CLI::App& app, int& code);
 void AddEvalCommand(CLI::App& app, int& code);
 

@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   pomona::AddRunCommand(app, code);
   pomona::AddMergeCommand(app, code);
   pomona::AddCompareCommand(app, code);
+  pomona::AddReportCommand(app, code);
   pomona::AddValidateCommand(app, code);
   pomona::AddOrchardCommand(app, code);
   pomona::AddRenderCommand(app, code);

@@ -9,6 +9,8 @@
 #   compare  the baseline against --jobs 2's run is not distinguishable; against a run whose
 #            planner pads the robot by 10 cm it is better, and that run worse (exit 3 with
 #            --fail-on-regression); runs of other seeds or scenarios are refused (exit 2)
+#   report   report.html of the baseline and the padded run, opened in a real browser (headless
+#            Chromium): every chart and section parsed, nothing fetched from elsewhere
 #   merge    shards 1/2 and 2/2 merged give the baseline's report; shards of another seed, or an
 #            incomplete set, are refused (exit 2, naming why)
 set -u
@@ -23,7 +25,7 @@ same() {
 import json, sys
 def strip(x):
     if isinstance(x, dict):
-        return {k: strip(v) for k, v in x.items() if not k.startswith("wall")}
+        return {k: strip(v) for k, v in x.items() if "wall" not in k}
     if isinstance(x, list):
         return [strip(v) for v in x]
     return x
@@ -159,5 +161,29 @@ compare)
     --out "$dir/trellis" > /dev/null 2>&1 || exit 1
   expect_exit 2 "different scenarios" "$pomona" compare "$dir/j1" "$dir/trellis"
   echo "compare: verdicts and refusals as expected" ;;
+report)
+  [ -f "$dir/padded/report.json" ] || "$pomona" run "$scenario" "${args[@]}" --set planner.padding_m=0.1 \
+    --out "$dir/padded" > /dev/null 2>&1
+  rm -rf "$dir/html"
+  "$pomona" report "$dir/j1" "$dir/padded" --out "$dir/html" > /dev/null || exit 1
+  page="$dir/html/report.html"
+  if grep -Eo '(src|href)="[a-z]+:' "$page" | grep -v 'href="file:' | head -1 | grep -q .; then
+    echo "report: the page fetches from elsewhere"; exit 1
+  fi
+  dom=$(timeout 120 chromium --headless --no-sandbox --disable-gpu --dump-dom "file://$page" 2>/dev/null)
+  [ -n "$dom" ] || { echo "report: the browser did not load the page"; exit 1; }
+  svgs=$(grep -o '<svg' "$page" | wc -l)
+  [ "$svgs" -eq 10 ] || { echo "report: $svgs charts, expected 10"; exit 1; }
+  [ "$(grep -o '<svg' <<<"$dom" | wc -l)" -eq "$svgs" ] || { echo "report: the browser parsed another number of charts"; exit 1; }
+  for h in "Success rate" "Outcomes" "Distance" "Height" "Occlusion" "Centre error" "Orientation error" \
+           "Cycle time" "Where it goes" "Planning" "Episodes"; do
+    grep -q "<h[23]>$h" <<<"$dom" || { echo "report: no section '$h' in the parsed page"; exit 1; }
+  done
+  # Both runs' episode tables, each row with its seed and replay command.
+  [ "$(grep -o -- '--episodes 1 --record replay' <<<"$dom" | wc -l)" -eq 8 ] || { echo "report: not 8 episode rows"; exit 1; }
+  rate=$(python3 -c 'import json,sys; print("%.1f %%" % (100 * json.load(open(sys.argv[1]))["success_rate"]))' \
+    "$dir/j1/report.json")
+  grep -q "<td>$rate</td>" <<<"$dom" || { echo "report: the baseline's success rate $rate is not on the page"; exit 1; }
+  echo "report: $svgs charts, every section parsed by Chromium" ;;
 *) echo "run_batch.sh: unknown check $check"; exit 2 ;;
 esac

@@ -9,7 +9,7 @@ for run in a b; do
   "$pomona" run "$scenario" --set planner.max_iterations=20000 --set planner.time_limit_s=60 \
     --out "$dir/$run" >/dev/null 2>&1
 done
-strip() { sed -E 's/"wall_time_s": ?[0-9.e+-]+/"wall_time_s":0/g' "$1"; }
+strip() { sed -E 's/"(plan_)?wall_time_s": ?[0-9.e+-]+/"wall_time_s":0/g' "$1"; }
 for f in report.json episodes.jsonl; do
   if ! diff <(strip "$dir/a/$f") <(strip "$dir/b/$f") >/dev/null; then
     echo "$f differs between two runs with the same seed"; exit 1
