@@ -130,7 +130,7 @@ add_test(NAME cli.run.expect_malformed COMMAND ${EXPECT} 2 "expected KEY>=VALUE 
          --out ${CMAKE_CURRENT_BINARY_DIR}/cli_run_bad)
 # pomona run's workers: the same episodes whatever --jobs, resume after kill -9, crashes and hangs
 # recorded apart, shards merged into the single run's report.
-foreach(check baseline jobs resume faults merge compare report)
+foreach(check baseline jobs resume faults merge compare report slurm)
   add_test(NAME cli.batch.${check} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/run_batch.sh ${POMONA}
            ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml ${CMAKE_CURRENT_BINARY_DIR}/cli_batch ${check})
   if(check STREQUAL baseline)

@@ -11,6 +11,10 @@
 #            --fail-on-regression); runs of other seeds or scenarios are refused (exit 2)
 #   report   report.html of the baseline and the padded run, opened in a real browser (headless
 #            Chromium): every chart and section parsed, nothing fetched from elsewhere
+#   slurm    a real single-node Slurm cluster (munged, slurmctld and slurmd from Debian's packages,
+#            configured in DIR/slurm for this host and stopped after): the run's --slurm-script
+#            submitted as a 4-task job array, its merge job waited for; the merged report equals
+#            the baseline
 #   merge    shards 1/2 and 2/2 merged give the baseline's report; shards of another seed, or an
 #            incomplete set, are refused (exit 2, naming why)
 set -u
@@ -185,5 +189,65 @@ report)
     "$dir/j1/report.json")
   grep -q "<td>$rate</td>" <<<"$dom" || { echo "report: the baseline's success rate $rate is not on the page"; exit 1; }
   echo "report: $svgs charts, every section parsed by Chromium" ;;
+slurm)
+  s="$dir/slurm"
+  rm -rf "$s" && mkdir -p "$s/munge" "$s/spool" "$s/state" "$s/log"
+  s=$(cd "$s" && pwd)
+  host=$(hostname -s)
+  stop() {
+    for p in slurmd slurmctld munge/munged; do
+      [ -f "$s/$p.pid" ] && kill "$(cat "$s/$p.pid")" 2>/dev/null
+    done
+  }
+  trap stop EXIT
+  dd if=/dev/urandom of="$s/munge/munge.key" bs=1024 count=1 2>/dev/null && chmod 400 "$s/munge/munge.key"
+  munged --force --key-file="$s/munge/munge.key" --socket="$s/munge/munge.socket" \
+    --pid-file="$s/munge/munged.pid" --log-file="$s/munge/munged.log" --seed-file="$s/munge/munged.seed" || {
+    echo "slurm: munged did not start"; cat "$s/munge/munged.log"; exit 1; }
+  cat > "$s/slurm.conf" <<CONF
+ClusterName=pomona-test
+SlurmctldHost=$host
+SlurmUser=$(id -un)
+AuthType=auth/munge
+AuthInfo=socket=$s/munge/munge.socket
+CredType=cred/munge
+MpiDefault=none
+ProctrackType=proctrack/linuxproc
+TaskPlugin=task/none
+SelectType=select/cons_tres
+SelectTypeParameters=CR_Core
+SlurmctldPort=16817
+SlurmdPort=16818
+StateSaveLocation=$s/state
+SlurmdSpoolDir=$s/spool
+SlurmctldPidFile=$s/slurmctld.pid
+SlurmdPidFile=$s/slurmd.pid
+SlurmctldLogFile=$s/log/slurmctld.log
+SlurmdLogFile=$s/log/slurmd.log
+ReturnToService=2
+JobAcctGatherType=jobacct_gather/none
+AccountingStorageType=accounting_storage/none
+NodeName=$host CPUs=$(nproc) State=UNKNOWN
+PartitionName=test Nodes=$host Default=YES MaxTime=INFINITE State=UP
+CONF
+  export SLURM_CONF="$s/slurm.conf"
+  slurmctld -c || { echo "slurm: slurmctld did not start"; cat "$s/log/slurmctld.log"; exit 1; }
+  slurmd || { echo "slurm: slurmd did not start"; cat "$s/log/slurmd.log"; exit 1; }
+  for _ in $(seq 60); do
+    sinfo -h -o %t 2>/dev/null | grep -q idle && break
+    sleep 1
+  done
+  sinfo -h -o %t | grep -q idle || { echo "slurm: the node did not come up"; tail -5 "$s/log/slurmd.log"; exit 1; }
+  "$pomona" run "$scenario" "${args[@]}" --out "$s/out" --slurm-script --tasks 4 > "$s/job.sbatch" || exit 1
+  (cd "$s" && sbatch --cpus-per-task=1 job.sbatch) || { echo "slurm: sbatch refused the script"; exit 1; }
+  for _ in $(seq 900); do  # the array and the merge it submits, at most 15 min
+    [ -f "$s/out/merged/report.json" ] && [ -z "$(squeue -h 2>/dev/null)" ] && break
+    sleep 1
+  done
+  [ -f "$s/out/merged/report.json" ] || {
+    echo "slurm: no merged report"; squeue; tail -5 "$s"/*.out "$s"/out/*.out 2>/dev/null; exit 1; }
+  ls "$s/out" | grep -c '^shard-[1-4]-of-4$' | grep -qx 4 || { echo "slurm: not 4 shard folders"; ls "$s/out"; exit 1; }
+  same "$dir/j1" "$s/out/merged" || exit 1
+  echo "slurm: a 4-task array on a real Slurm, merged, equals the single run" ;;
 *) echo "run_batch.sh: unknown check $check"; exit 2 ;;
 esac

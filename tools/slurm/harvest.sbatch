@@ -5,7 +5,7 @@
 # (afterany) and merges the shards into OUT/merged. Submit it once:
 #   sbatch tools/slurm/harvest.sbatch
 # after editing the settings below, or print one filled in for a run with
-#   pomona run SCENARIO --episodes N [--set ...] --out DIR --slurm-script --shards K > job.sbatch
+#   pomona run SCENARIO --episodes N [--set ...] --out DIR --slurm-script --tasks K > job.sbatch
 # OUT must be a folder every node sees. A task stopped part-way resumes with
 #   pomona run --resume OUT/shard-I-of-K
 #SBATCH --job-name=pomona-harvest
