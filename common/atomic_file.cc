@@ -1,5 +1,6 @@
 #include "common/atomic_file.h"
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -37,6 +38,12 @@ void WriteFileAtomic(const std::string& path, const std::string& content) {
       fs::remove(tmp, ec);
       throw std::runtime_error("cannot write '" + path + "'");
     }
+  }
+  // On disk before the rename: after a power loss the path holds the old content or the new,
+  // never an empty file.
+  if (const int fd = ::open(tmp.c_str(), O_RDONLY); fd >= 0) {
+    ::fsync(fd);
+    ::close(fd);
   }
   std::error_code ec;
   fs::rename(tmp, target, ec);

@@ -45,7 +45,7 @@ pomona_test(pomona_harvest_tests unit
   SOURCES harvest/harvest_loop_test.cc
   LIBS pomona::harvest)
 pomona_test(pomona_episode_unit_tests unit
-  SOURCES episode/compare_test.cc episode/judge_test.cc episode/report_test.cc
+  SOURCES episode/batch_test.cc episode/compare_test.cc episode/judge_test.cc episode/report_test.cc
   LIBS pomona::episode)
 pomona_test(pomona_episode_tests integration
   SOURCES episode/episode_test.cc episode/reachability_test.cc episode/pick_test.cc

@@ -53,7 +53,8 @@ TEST(HarvestEpisodeTest, AnEpisodeGivesWhatItGivesAloneWhateverRanBefore) {
   auto run = [&](int index) {
     static std::unique_ptr<Renderer> renderer;
     nlohmann::json j = RunEpisode(s, index, renderer).ToJson();
-    j.erase("wall_time_s");
+    j.erase("wall_time_s");  // wall-clock times differ from run to run
+    for (nlohmann::json& a : j["attempts"]) a.erase("plan_wall_time_s");
     return j;
   };
   const nlohmann::json alone = run(1);

@@ -3,7 +3,7 @@
 # same four episodes run with --jobs 1 (CHECK baseline writes it to DIR/j1; the others need it).
 #   jobs     --jobs 2 gives the baseline's episodes.jsonl rows and report (wall times aside)
 #   resume   a run whose coordinator is killed with SIGKILL after its first episode, resumed,
-#            equals the baseline
+#            equals the baseline; so does one stopped with SIGINT (exit 130, no worker left)
 #   faults   a crashing and a hanging episode are recorded as crashed and timed_out, counted
 #            apart, and the other two episodes equal the baseline's
 #   compare  the baseline against --jobs 2's run is not distinguishable; against a run whose
@@ -107,6 +107,22 @@ resume)
   grep -q "$((4 - n)) of 4 episodes to run (resumed)" "$dir/resumed.log" || {
     echo "resume: did not run exactly the $((4 - n)) missing episodes"; head -3 "$dir/resumed.log"; exit 1; }
   same "$dir/j1" "$dir/killed" || exit 1
+  # Ctrl-C (SIGINT): the workers stop, what finished is kept, exit 130; resumed, the same.
+  rm -rf "$dir/interrupted"
+  "$pomona" run "$scenario" "${args[@]}" --jobs 2 --out "$dir/interrupted" > "$dir/interrupted.log" 2>&1 &
+  pid=$!
+  for _ in $(seq 600); do
+    [ -s "$dir/interrupted/episodes.jsonl" ] && break
+    sleep 0.5
+  done
+  kill -INT $pid
+  wait $pid
+  rc=$?
+  [ $rc -eq 130 ] || { echo "interrupt: exit $rc, expected 130"; tail -3 "$dir/interrupted.log"; exit 1; }
+  grep -q "pomona run --resume" "$dir/interrupted.log" || { echo "interrupt: no resume hint"; exit 1; }
+  ! pgrep -f -- "--worker $dir/interrupted" > /dev/null || { echo "interrupt: workers left running"; exit 1; }
+  "$pomona" run --resume "$dir/interrupted" > /dev/null 2>&1 || exit 1
+  same "$dir/j1" "$dir/interrupted" || exit 1
   expect_exit 2 "give no SCENARIO" "$pomona" run "$scenario" --resume "$dir/killed"
   expect_exit 2 "is not a run folder" "$pomona" run --resume "$dir/nothing_here" ;;
 faults)
@@ -188,7 +204,18 @@ report)
   rate=$(python3 -c 'import json,sys; print("%.1f %%" % (100 * json.load(open(sys.argv[1]))["success_rate"]))' \
     "$dir/j1/report.json")
   grep -q "<td>$rate</td>" <<<"$dom" || { echo "report: the baseline's success rate $rate is not on the page"; exit 1; }
-  echo "report: $svgs charts, every section parsed by Chromium" ;;
+  # A recorded run: its row links the episode's video and shows its base view, both found from
+  # the page's folder.
+  rm -rf "$dir/recorded" "$dir/rec" "$dir/html_rec"
+  "$pomona" run "$scenario" --episodes 1 --set perception.kind=oracle --set strategy.kind=global \
+    --record "$dir/rec" --out "$dir/recorded" > /dev/null 2>&1 || exit 1
+  "$pomona" report "$dir/recorded" --out "$dir/html_rec" > /dev/null || exit 1
+  for link in $(grep -o 'href="[^"]*\.mp4"\|src="[^"]*\.png"' "$dir/html_rec/report.html" | sed 's/^[a-z]*="//; s/"$//'); do
+    [ -s "$dir/html_rec/$link" ] || { echo "report: the recording link $link leads nowhere"; exit 1; }
+    n=$((${n:-0} + 1))
+  done
+  [ "${n:-0}" -eq 2 ] || { echo "report: $n recording links, expected the video and the base view"; exit 1; }
+  echo "report: $svgs charts, every section parsed by Chromium; recordings linked" ;;
 slurm)
   s="$dir/slurm"
   rm -rf "$s" && mkdir -p "$s/munge" "$s/spool" "$s/state" "$s/log"
