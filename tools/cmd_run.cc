@@ -196,10 +196,10 @@ void AddRunCommand(CLI::App& app, int& code) {
     std::string out = o.out;
     if (!o.resume.empty()) {
       if (!o.scenario.path.empty() || o.scenario.seed || !o.scenario.sets.empty() || o.episodes > 0 ||
-          !o.shard.empty()) {
+          !o.shard.empty() || !o.record.empty()) {
         throw std::invalid_argument("--resume " + o.resume +
-                                    " takes the scenario, seed, episodes and shard from its run.json: give "
-                                    "no SCENARIO, --seed, --set, --episodes or --shard");
+                                    " takes the scenario, seed, episodes, shard and --record folder from its "
+                                    "run.json: give no SCENARIO, --seed, --set, --episodes, --shard or --record");
       }
       out = o.resume;
       folder = RunFolder::Read(out);
@@ -226,9 +226,6 @@ void AddRunCommand(CLI::App& app, int& code) {
     MakePerception(s.perception, 0);  // an unavailable kind is bad input, before any work
     PrepareOutputPath((fs::path(out) / "report.json").string());
     if (!o.record.empty()) PrepareOutputPath((fs::path(o.record) / "x").string());
-    if (!o.resume.empty() && !o.record.empty()) {
-      throw std::invalid_argument("--resume " + o.resume + " records where its run did: give no --record");
-    }
     if (o.resume.empty()) {
       if (!o.record.empty()) folder.manifest.record = fs::absolute(o.record).lexically_normal().string();
       WriteFileAtomic((fs::path(out) / "run.json").string(), folder.manifest.ToJson().dump(2) + "\n");
