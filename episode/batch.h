@@ -16,8 +16,6 @@
 // others go on. An episode's result depends only on the scenario, its seed and the episode's
 // index, never on how many workers ran or in which order.
 
-#include <sys/types.h>
-
 #include <cstdint>
 #include <functional>
 #include <map>

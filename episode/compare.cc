@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "common/rng.h"
+#include "episode/plan_bench.h"
 
 namespace pomona {
 namespace {
@@ -19,10 +20,7 @@ struct Pair {
   std::vector<double> base_cycle, next_cycle;  // harvested fruit only
 };
 
-std::pair<double, double> Percentiles95(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return {v[static_cast<size_t>(0.025 * (v.size() - 1))], v[static_cast<size_t>(0.975 * (v.size() - 1))]};
-}
+std::pair<double, double> Percentiles95(const std::vector<double>& v) { return {Percentile(v, 0.025), Percentile(v, 0.975)}; }
 
 double Mean(const std::vector<double>& v) {
   double s = 0.0;

@@ -7,6 +7,7 @@
 #include <map>
 #include <sstream>
 
+#include "episode/plan_bench.h"
 #include "episode/report.h"
 
 namespace pomona {
@@ -123,12 +124,6 @@ Bars Binned(const std::vector<HtmlRun>& runs, double lo, double step, int bins, 
     b.values.push_back(v), b.lo.push_back(l), b.hi.push_back(u), b.notes.push_back(notes);
   }
   return b;
-}
-
-double Percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[static_cast<size_t>(p * (v.size() - 1))];
 }
 
 }  // namespace
