@@ -61,6 +61,7 @@ add_subdirectory(planning)
 add_subdirectory(harvest)
 add_subdirectory(episode)
 add_subdirectory(tools)
+add_subdirectory(python)
 
 # The package: libraries, headers, assets, the pomona binary and the CMake config.
 install(DIRECTORY assets/ DESTINATION ${CMAKE_INSTALL_DATADIR}/pomona/assets)

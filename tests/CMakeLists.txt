@@ -196,3 +196,9 @@ add_test(NAME cli.run.awkward_placements
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/run_robustness.sh ${POMONA}
          ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml ${CMAKE_CURRENT_BINARY_DIR}/cli_run_awkward)
 set_tests_properties(cli.run.awkward_placements PROPERTIES LABELS integration TIMEOUT 1800)
+
+# The Python module, with Debian's python3 and pytest, against the CLI of the same build.
+add_test(NAME python.pytest COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${CMAKE_BINARY_DIR}/python
+         POMONA_SOURCE_DIR=${PROJECT_SOURCE_DIR} POMONA_CLI=$<TARGET_FILE:pomona>
+         ${POMONA_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+set_tests_properties(python.pytest PROPERTIES LABELS integration TIMEOUT 900)
