@@ -10,7 +10,7 @@ find_package(pybind11 CONFIG REQUIRED)
 pybind11_add_module(pomona_python pomona_module.cc)
 set_target_properties(pomona_python PROPERTIES OUTPUT_NAME _core
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/pomona)
-target_link_libraries(pomona_python PRIVATE pomona::episode yaml-cpp)
+target_link_libraries(pomona_python PRIVATE pomona::episode yaml-cpp spdlog::spdlog)
 configure_file(pomona/__init__.py ${CMAKE_BINARY_DIR}/python/pomona/__init__.py COPYONLY)
 # Debian's python3 reads <prefix>/lib/python3/dist-packages.
 set(POMONA_PYTHON_DIR lib/python3/dist-packages/pomona CACHE STRING "install folder of the pomona package")

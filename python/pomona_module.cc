@@ -6,6 +6,8 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
 #include <yaml-cpp/yaml.h>
 
 #include <filesystem>
@@ -111,6 +113,9 @@ struct PyOrchard {
 PYBIND11_MODULE(_core, m) {
   using namespace pomona;
   m.doc() = "Pomona: a physics-based orchard harvesting simulator (C++ core)";
+  // Warnings go to stderr, as the CLI's do, so that a script's stdout stays its own.
+  if (!spdlog::get("pomona")) spdlog::set_default_logger(spdlog::stderr_color_mt("pomona"));
+  spdlog::set_pattern("%^%l%$: %v");
 
   py::class_<Scenario>(m, "Scenario", "A validated scenario (docs/scenarios.md)")
       .def_static("load", &Load, py::arg("path"), py::arg("overrides") = py::none(), py::arg("seed") = py::none(),
