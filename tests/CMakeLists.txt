@@ -133,6 +133,8 @@ add_test(NAME cli.run.expect_malformed COMMAND ${EXPECT} 2 "expected KEY>=VALUE 
 foreach(check baseline jobs resume faults merge compare report slurm)
   add_test(NAME cli.batch.${check} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/run_batch.sh ${POMONA}
            ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml ${CMAKE_CURRENT_BINARY_DIR}/cli_batch ${check})
+  # They share DIR (the baseline and the runs some checks reuse): one at a time.
+  set_tests_properties(cli.batch.${check} PROPERTIES RESOURCE_LOCK cli_batch_dir)
   if(check STREQUAL baseline)
     set_tests_properties(cli.batch.baseline PROPERTIES FIXTURES_SETUP batch_baseline)
   else()
