@@ -118,6 +118,11 @@ RunFolder RunFolder::Read(const std::string& dir) {
   return f;
 }
 
+void RunFolder::WriteManifest(const std::string& dir) const {
+  WriteFileAtomic((fs::path(dir) / "run.json").string(), manifest.ToJson().dump(2) + "\n");
+  WriteFileAtomic((fs::path(dir) / "scenario.yaml").string(), manifest.scenario);
+}
+
 void RunFolder::WriteEpisodes(const std::string& dir) const {
   std::string text;
   for (const auto& [index, r] : episodes) text += r.ToJson().dump() + "\n";

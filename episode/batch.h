@@ -62,6 +62,8 @@ struct RunFolder {
   std::map<int, EpisodeResult> episodes;
 
   static RunFolder Read(const std::string& dir);
+  // Writes run.json and scenario.yaml (atomically) from `manifest`.
+  void WriteManifest(const std::string& dir) const;
   // Writes episodes.jsonl (atomically) from `episodes`.
   void WriteEpisodes(const std::string& dir) const;
   std::vector<EpisodeResult> Results() const;  // in index order

@@ -82,8 +82,7 @@ void AddMergeCommand(CLI::App& app, int& code) {
     merged.manifest.shard = merged.manifest.shards = 1;
     const Scenario s = ParseScenario(merged.manifest.scenario, opts->dirs[0] + "/run.json");
     PrepareOutputPath((fs::path(opts->out) / "report.json").string());
-    WriteFileAtomic((fs::path(opts->out) / "run.json").string(), merged.manifest.ToJson().dump(2) + "\n");
-    WriteFileAtomic((fs::path(opts->out) / "scenario.yaml").string(), merged.manifest.scenario);
+    merged.WriteManifest(opts->out);
     merged.WriteEpisodes(opts->out);
     const nlohmann::json report = HarvestReport(s, merged.Results(), wall);
     WriteFileAtomic((fs::path(opts->out) / "report.json").string(), report.dump(2) + "\n");

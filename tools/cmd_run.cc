@@ -228,8 +228,7 @@ void AddRunCommand(CLI::App& app, int& code) {
     if (!o.record.empty()) PrepareOutputPath((fs::path(o.record) / "x").string());
     if (o.resume.empty()) {
       if (!o.record.empty()) folder.manifest.record = fs::absolute(o.record).lexically_normal().string();
-      WriteFileAtomic((fs::path(out) / "run.json").string(), folder.manifest.ToJson().dump(2) + "\n");
-      WriteFileAtomic((fs::path(out) / "scenario.yaml").string(), folder.manifest.scenario);
+      folder.WriteManifest(out);
       folder.WriteEpisodes(out);  // a fresh run starts empty
       fs::remove(fs::path(out) / "report.json");
     }
