@@ -89,4 +89,14 @@ double ApproachAngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)) * 180.0 / M_PI;
 }
 
+Eigen::Vector3d TurnApproach(const Eigen::Vector3d& a, const Eigen::Vector2d& offset) {
+  const double angle = std::min(offset.norm(), kApproachCone);
+  if (angle <= 0.0) return a;
+  Eigen::Vector3d e1 = a.cross(Eigen::Vector3d::UnitZ());
+  e1 = e1.norm() < 1e-9 ? Eigen::Vector3d::UnitX() : e1.normalized();
+  const Eigen::Vector3d e2 = a.cross(e1).normalized();
+  const Eigen::Vector3d axis = (offset[0] * e1 + offset[1] * e2).normalized();
+  return (Eigen::AngleAxisd(angle, axis) * a).normalized();
+}
+
 }  // namespace pomona

@@ -52,4 +52,9 @@ std::array<double, 3> ApproachEuler(const Eigen::Vector3d& a_C);
 // The angle (deg) between two approaches (any length): an estimate's orientation error.
 double ApproachAngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b);
 
+// The unit approach `a` turned by `offset` (rad): offset[0] about e1 = a x z (x where a is
+// vertical), which turns it upwards for offset[0] > 0, and offset[1] about a x e1, which turns it
+// towards e1; as one rotation of angle |offset|, capped at kApproachCone.
+Eigen::Vector3d TurnApproach(const Eigen::Vector3d& a, const Eigen::Vector2d& offset);
+
 }  // namespace pomona

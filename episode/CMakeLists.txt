@@ -17,6 +17,7 @@ pomona_library(episode PRIVATE_HEADERS pick_logger.h recorder.h SOURCES
   scene.cc
   scene_points.cc
   sim_harvest_robot.cc
+  stepped_episode.cc
 )
 target_link_libraries(pomona_episode
   PUBLIC pomona::sim pomona::harvest nlohmann_json::nlohmann_json

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 
 #include "common/grasp_geometry.h"
@@ -170,9 +171,42 @@ EpisodeResult RunEpisodeOn(const Scenario& s, int index, Orchard orchard, Render
       return false;
     };
   }
+  // A policy's decisions: the latest frames kept for it, and the tallies over the section.
+  std::optional<RgbdFrame> last_base, last_wrist;
+  auto decision = [&] {
+    PickDecision d;
+    d.base = last_base ? &*last_base : nullptr;
+    d.wrist = last_wrist ? &*last_wrist : nullptr;
+    d.sim_time_s = scene.world.time();
+    for (int i = 0; i < scene.world.fruit_count(); ++i) {
+      const bool in_bin = scene.robot.bin().contains(scene.world.FruitPosition(i));
+      d.in_bin += in_bin;
+      d.dropped += !in_bin && !scene.world.IsAttached(i);
+    }
+    d.branch_collisions = logger.branch_collisions();
+    d.attempts = &logger.attempts();
+    return d;
+  };
+  if (options.choose) {
+    callbacks.frame = [&, log_frame = callbacks.frame](const RgbdFrame& f) {
+      if (log_frame) log_frame(f);
+      (f.camera == "base" ? last_base : last_wrist) = f;
+    };
+    callbacks.choose = [&](const std::vector<PickCandidate>& open, size_t suggested) {
+      PickDecision d = decision();
+      for (const PickCandidate& c : open) {
+        const GraspEstimate& b = c.fruit->best;
+        d.open.push_back({c.fruit->id, b.centre_W, b.approach_W, b.radius, b.score, c.attempts});
+      }
+      d.suggested = suggested;
+      const PickOrder order = options.choose(d);
+      return PickChoice{order.track, Eigen::Vector2d(order.offset_rad[0], order.offset_rad[1])};
+    };
+  }
   if (options.status) options.status("episode " + std::to_string(index) + ": scanning");
   loop.Run(callbacks);
   logger.Finish();
+  if (options.ended) options.ended(decision());
   scene.world.SetStepObserver({});
 
   const Matches matches = MatchEstimates(loop, start.p_WF);

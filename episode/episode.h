@@ -11,6 +11,7 @@
 // seen from the same camera position.
 
 #include <functional>
+#include <Eigen/Core>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -25,6 +26,7 @@ namespace pomona {
 class Renderer;
 struct Orchard;
 struct PickLog;
+struct RgbdFrame;
 
 struct FruitRecord {
   int id = 0;
@@ -72,6 +74,33 @@ struct EpisodeResult {
   static EpisodeResult FromJson(const nlohmann::json& j);
 };
 
+// Where a policy chooses the next pick in the harvest loop's place (EpisodeOptions::choose): the
+// open targets, the harvest loop's own choice, the latest frames and the tallies so far.
+struct PickDecision {
+  struct Target {
+    int track = 0;  // the tracker's id
+    Eigen::Vector3d centre_W = Eigen::Vector3d::Zero(), approach_W = Eigen::Vector3d::UnitY();
+    double radius = 0.0, score = 0.0;  // m; the detection's confidence
+    int attempts = 0;                  // picks tried on it so far
+  };
+  std::vector<Target> open;  // by track id; empty once the episode has ended
+  size_t suggested = 0;      // the harvest loop's own choice, an index into open
+  // The last frame each camera took, as the loop saw it (null: none yet); valid during the call.
+  const RgbdFrame* base = nullptr;
+  const RgbdFrame* wrist = nullptr;
+  double sim_time_s = 0.0;
+  // So far, over every fruit of the section: in the bin, off their stems and not in the bin, and
+  // the moves that struck wood.
+  int in_bin = 0, dropped = 0, branch_collisions = 0;
+  const nlohmann::json* attempts = nullptr;  // every pick attempt so far, as EpisodeResult::attempts
+};
+
+// The choice: a track of `open` and a turn of its approach (harvest/harvest_loop.h, PickChoice).
+struct PickOrder {
+  int track = 0;
+  double offset_rad[2] = {0.0, 0.0};
+};
+
 struct EpisodeOptions {
   std::string record_dir;  // non-empty: overview video, wrist views, octree of the episode here
   // Called with a short line of what is happening (progress output).
@@ -80,6 +109,11 @@ struct EpisodeOptions {
   // fruit within reach. With a choice the loop still scans as always but picks only the
   // estimates within kMatchDistance of a chosen fruit.
   std::vector<int> fruit;
+  // A policy in the harvest loop's place: called before each pick; its PickOrder is taken (an
+  // exception it throws ends the episode and reaches the caller). `ended` is called once when
+  // the loop has ended, before judging, with no open targets.
+  std::function<PickOrder(const PickDecision&)> choose;
+  std::function<void(const PickDecision&)> ended;
 };
 
 // Runs episode `index` of scenario `s`, every random draw (orchard, sensor noise, perception,

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iterator>
+#include <stdexcept>
 
 #include "common/grasp_geometry.h"
 #include "perception/point_cloud.h"
@@ -179,8 +180,9 @@ void HarvestLoop::Observe(const RgbdFrame& frame, const Vector6d& q) {
   }
   mapped = OutsideSpheres(mapped, centres, radii, kOnFruit);
   for (size_t k = 0; k < inputs.size(); ++k) {
-    const GraspEstimate e = estimate(k);
+    GraspEstimate e = estimate(k);
     if (!e.ok || !InReach(e.centre_W)) continue;
+    e.score = inputs[k].detection->score;
     const int id = tracker_.Update(e);
     seen_[id] = tracker_.Find(id)->best;
   }
@@ -584,9 +586,23 @@ void HarvestLoop::Run(const Callbacks& cb) {
       const Eigen::Vector3d d = t->best.centre_W - shoulder_W_;
       return std::hypot(d.x(), d.y()) + 0.3 * d.z();
     };
-    const TrackedFruit* next = *std::min_element(
+    const auto nearest = std::min_element(
         open.begin(), open.end(), [&](const TrackedFruit* a, const TrackedFruit* b) { return key(a) < key(b); });
-    int id = next->id;
+    PickChoice choice{(*nearest)->id, Eigen::Vector2d::Zero()};
+    if (cb_.choose) {
+      std::vector<PickCandidate> candidates;
+      for (const TrackedFruit* t : open) candidates.push_back({t, tries[t->id]});
+      std::sort(candidates.begin(), candidates.end(),
+                [](const PickCandidate& a, const PickCandidate& b) { return a.fruit->id < b.fruit->id; });
+      const auto suggested = std::find_if(candidates.begin(), candidates.end(),
+                                          [&](const PickCandidate& c) { return c.fruit->id == choice.track; });
+      choice = cb_.choose(candidates, static_cast<size_t>(suggested - candidates.begin()));
+      if (std::none_of(open.begin(), open.end(), [&](const TrackedFruit* t) { return t->id == choice.track; })) {
+        throw std::invalid_argument("pick choice: track " + std::to_string(choice.track) + " is not an open target");
+      }
+    }
+    const TrackedFruit* next = tracker_.Find(choice.track);
+    const int id = next->id;
     // A fruit already seen by the wrist camera from about where its own close view would be
     // (within kSeenCloseDistance of the view distance and 30 deg of its approach: a neighbour's
     // view) is not looked at again: another view from there adds time, not fruit.
@@ -623,7 +639,8 @@ void HarvestLoop::Run(const Callbacks& cb) {
         }
       }
     }
-    const TrackedFruit target = *tracker_.Find(id);
+    TrackedFruit target = *tracker_.Find(id);
+    if (!choice.offset_rad.isZero()) target.best.approach_W = TurnApproach(target.best.approach_W, choice.offset_rad);
     PickAttempt attempt = Pick(target, ++tries[id]);
     attempt.phase_s = phase_s_;
     attempt.plan_wall_time_s = plan_wall_s_;

@@ -94,6 +94,20 @@ struct PickAttempt {
   double plan_wall_time_s = 0.0;  // wall-clock seconds its motion planning took
 };
 
+// A target open for picking, as a policy choosing in the loop's place sees it.
+struct PickCandidate {
+  const TrackedFruit* fruit = nullptr;
+  int attempts = 0;  // picks tried on it so far
+};
+
+// A policy's choice of the next pick: the target's track, and a turn of its estimated approach
+// (TurnApproach: two angles, rad, at most kApproachCone in all); the pick then searches its
+// approaches about the turned one as it does about the estimate.
+struct PickChoice {
+  int track = 0;
+  Eigen::Vector2d offset_rad = Eigen::Vector2d::Zero();
+};
+
 class HarvestLoop {
  public:
   struct Callbacks {
@@ -106,6 +120,10 @@ class HarvestLoop {
     std::function<void()> rescan;                         // looking again once the targets are done
     // Which fruit seen may be picked (all when empty): one chosen pick. The others stay open.
     std::function<bool(const GraspEstimate&)> pick_only;
+    // The next pick in the loop's place (empty: the loop's own order), from the open targets
+    // (never empty), ordered by track id; `suggested` indexes the loop's own choice. Throws
+    // std::invalid_argument for a track that is not open.
+    std::function<PickChoice(const std::vector<PickCandidate>& open, size_t suggested)> choose;
   };
 
   // The robot, model and IK must outlive the loop; the robot starts where it is.

@@ -28,6 +28,7 @@ struct GraspEstimate {
   double view_distance_m = 0.0;         // camera to centre when estimated
   std::string camera;                   // which camera's frame it came from
   Eigen::Vector3d camera_W = Eigen::Vector3d::Zero();  // that camera's position, m
+  double score = 0.0;                   // the detection's confidence, [0, 1]
 };
 
 }  // namespace pomona

@@ -48,7 +48,7 @@ pomona_test(pomona_episode_unit_tests unit
   SOURCES episode/batch_test.cc episode/compare_test.cc episode/judge_test.cc episode/report_test.cc
   LIBS pomona::episode)
 pomona_test(pomona_episode_tests integration
-  SOURCES episode/episode_test.cc episode/reachability_test.cc episode/pick_test.cc
+  SOURCES episode/episode_test.cc episode/reachability_test.cc episode/pick_test.cc episode/stepped_episode_test.cc
   LIBS pomona::episode)
 
 # The CLI's contracts: exit codes and messages.

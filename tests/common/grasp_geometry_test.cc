@@ -83,5 +83,26 @@ TEST(GraspGeometryTest, RefinedApproachFindsTheNearestFreeDirectionBetweenTheCan
   EXPECT_LT(sum_refined, 0.2 * sum_picked);
 }
 
+TEST(GraspGeometryTest, TurnApproachTurnsUpAndSidewaysByTheOffsetCappedAtTheCone) {
+  const Eigen::Vector3d a = Eigen::Vector3d::UnitY();  // into the row
+  EXPECT_EQ(TurnApproach(a, Eigen::Vector2d::Zero()), a);
+  const double d = 20.0 * M_PI / 180.0;
+  const Eigen::Vector3d up = TurnApproach(a, Eigen::Vector2d(d, 0.0));
+  EXPECT_NEAR(ApproachAngleDeg(up, a), 20.0, 1e-9);
+  EXPECT_NEAR(up.z(), std::sin(d), 1e-12);  // upwards
+  EXPECT_NEAR(up.x(), 0.0, 1e-12);
+  const Eigen::Vector3d side = TurnApproach(a, Eigen::Vector2d(0.0, d));
+  EXPECT_NEAR(side.x(), std::sin(d), 1e-12);  // towards a x z = +x
+  EXPECT_NEAR(side.z(), 0.0, 1e-12);
+  // 60 deg asked, the cone's 45 given, in the asked direction.
+  const Eigen::Vector3d far = TurnApproach(a, Eigen::Vector2d(-M_PI / 3.0, 0.0));
+  EXPECT_NEAR(ApproachAngleDeg(far, a), 45.0, 1e-9);
+  EXPECT_LT(far.z(), 0.0);
+  // A vertical approach turns about x.
+  const Eigen::Vector3d v = TurnApproach(-Eigen::Vector3d::UnitZ(), Eigen::Vector2d(d, 0.0));
+  EXPECT_NEAR(v.x(), 0.0, 1e-12);
+  EXPECT_NEAR(ApproachAngleDeg(v, -Eigen::Vector3d::UnitZ()), 20.0, 1e-9);
+}
+
 }  // namespace
 }  // namespace pomona
