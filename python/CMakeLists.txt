@@ -11,9 +11,18 @@ pybind11_add_module(pomona_python pomona_module.cc)
 set_target_properties(pomona_python PROPERTIES OUTPUT_NAME _core
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/pomona)
 target_link_libraries(pomona_python PRIVATE pomona::episode yaml-cpp spdlog::spdlog)
-configure_file(pomona/__init__.py ${CMAKE_BINARY_DIR}/python/pomona/__init__.py COPYONLY)
-# Debian's python3 reads <prefix>/lib/python3/dist-packages.
-set(POMONA_PYTHON_DIR lib/python3/dist-packages/pomona CACHE STRING "install folder of the pomona package")
+set(pomona_py __init__.py env.py env_checker.py spaces.py)
+foreach(f ${pomona_py})
+  configure_file(pomona/${f} ${CMAKE_BINARY_DIR}/python/pomona/${f} COPYONLY)
+  list(APPEND pomona_py_files pomona/${f})
+endforeach()
+# Debian's python3 reads <prefix>/lib/python3.X/dist-packages for the prefixes /usr/local (the
+# default) and /usr alike, and site.getsitepackages([prefix]) lists it for any prefix.
+set(POMONA_PYTHON_DIR lib/python3.${Python3_VERSION_MINOR}/dist-packages/pomona CACHE STRING
+    "install folder of the pomona package")
+# The installed module finds Pomona's libraries from where it lies: <prefix>/lib.
+file(RELATIVE_PATH module_to_lib /${POMONA_PYTHON_DIR} /${CMAKE_INSTALL_LIBDIR})
+set_target_properties(pomona_python PROPERTIES INSTALL_RPATH "$ORIGIN/${module_to_lib}")
 install(TARGETS pomona_python LIBRARY DESTINATION ${POMONA_PYTHON_DIR})
-install(FILES pomona/__init__.py DESTINATION ${POMONA_PYTHON_DIR})
+install(FILES ${pomona_py_files} DESTINATION ${POMONA_PYTHON_DIR})
 set(POMONA_PYTHON ${Python3_EXECUTABLE} CACHE INTERNAL "the python3 the module is built for")

@@ -17,7 +17,9 @@
 #include "common/scenario.h"
 #include "episode/episode.h"
 #include "episode/report.h"
+#include "episode/stepped_episode.h"
 #include "sim/camera_rig.h"
+#include "sim/dataset_writer.h"
 #include "sim/d435_noise.h"
 #include "sim/labels.h"
 #include "sim/orchard_generator.h"
@@ -107,6 +109,49 @@ struct PyOrchard {
   Orchard orchard;
 };
 
+py::dict FrameDict(const RgbdFrame* f) {
+  py::dict d;
+  if (!f) return d;
+  d["rgb"] = ImageArray(f->rgb);
+  d["depth"] = ImageArray(f->depth);
+  d["X_WC"] = Matrix(f->X_WC);
+  return d;
+}
+
+// A pick decision as arrays: one row a target, by track id.
+py::dict DecisionDict(const PickDecision& d) {
+  const auto n = static_cast<py::ssize_t>(d.open.size());
+  py::array_t<int> track(n), attempts(n);
+  py::array_t<double> centre({n, py::ssize_t{3}}), approach({n, py::ssize_t{3}}), radius(n), score(n);
+  for (py::ssize_t k = 0; k < n; ++k) {
+    const PickDecision::Target& t = d.open[k];
+    track.mutable_at(k) = t.track;
+    attempts.mutable_at(k) = t.attempts;
+    radius.mutable_at(k) = t.radius;
+    score.mutable_at(k) = t.score;
+    for (py::ssize_t j = 0; j < 3; ++j) {
+      centre.mutable_at(k, j) = t.centre_W[j];
+      approach.mutable_at(k, j) = t.approach_W[j];
+    }
+  }
+  py::dict out;
+  out["track"] = track;
+  out["centre"] = centre;
+  out["approach"] = approach;
+  out["radius"] = radius;
+  out["score"] = score;
+  out["attempts"] = attempts;
+  out["suggested"] = d.suggested;
+  out["base"] = FrameDict(d.base);
+  out["wrist"] = FrameDict(d.wrist);
+  out["sim_time_s"] = d.sim_time_s;
+  out["in_bin"] = d.in_bin;
+  out["dropped"] = d.dropped;
+  out["branch_collisions"] = d.branch_collisions;
+  out["pick_attempts"] = d.attempts ? FromJson(*d.attempts) : py::list();
+  return out;
+}
+
 }  // namespace
 }  // namespace pomona
 
@@ -132,6 +177,18 @@ PYBIND11_MODULE(_core, m) {
           "A scenario from a dict with the YAML file's keys (missing keys take their defaults)")
       .def("to_dict", [](const Scenario& s) { return FromYaml(YAML::Load(DumpScenario(s))); },
            "The effective scenario, every default filled in")
+      .def(py::pickle([](const Scenario& s) { return py::make_tuple(DumpScenario(s)); },
+                      [](const py::tuple& t) { return ParseScenario(t[0].cast<std::string>(), "<pickle>"); }))
+      .def("with_seed", [](Scenario s, std::uint64_t seed) { s.seed = seed; return s; }, py::arg("seed"),
+           "A copy with another seed")
+      .def_property_readonly("camera_sizes", [](const Scenario& s) {
+        const CameraIntrinsics b = IntrinsicsOf(s.cameras.base), w = IntrinsicsOf(s.cameras.wrist);
+        py::dict d;
+        d["base"] = py::make_tuple(b.height, b.width);
+        d["wrist"] = py::make_tuple(w.height, w.width);
+        return d;
+      }, "Each camera's (height, width) in px")
+      .def_property_readonly("max_range_m", [](const Scenario& s) { return s.sensor.max_range_m; })
       .def_readonly("name", &Scenario::name)
       .def_readonly("seed", &Scenario::seed)
       .def_readonly("episodes", &Scenario::episodes)
@@ -226,6 +283,71 @@ PYBIND11_MODULE(_core, m) {
       "One RGB-D frame as `pomona render` makes it: {'rgb': HxWx3 uint8, 'depth': HxW float32 (m, 0 = "
       "none), 'instances': HxW uint16, 'X_WC': 4x4, 'camera': intrinsics, 'fruits': labels}. X_WC (the "
       "optical frame in the world) defaults to the base camera's pose.");
+
+  m.def(
+      "write_dataset",
+      [](const Scenario& s, const std::string& out, int frames, const std::string& split, bool resume, bool randomise,
+         int frames_per_scene, const py::object& progress) {
+        DatasetOptions o;
+        o.out = out;
+        o.frames = frames;
+        o.split = ParseSplit(split);
+        o.resume = resume;
+        o.randomise = randomise;
+        o.frames_per_scene = frames_per_scene;
+        if (frames < 1) throw std::invalid_argument("frames " + std::to_string(frames) + ": at least 1");
+        if (frames_per_scene < 1) throw std::invalid_argument("frames_per_scene: at least 1");
+        std::function<void(int, int)> report;
+        if (!progress.is_none()) {
+          report = [&progress](int done, int total) {
+            py::gil_scoped_acquire gil;
+            progress(done, total);
+          };
+        }
+        DatasetResult r;
+        {
+          py::gil_scoped_release release;
+          r = WriteDataset(s, o, report);
+        }
+        py::dict d;
+        d["frames_written"] = r.frames_written;
+        d["frames_skipped"] = r.frames_skipped;
+        d["annotations"] = r.annotations;
+        d["seconds"] = r.seconds;
+        return d;
+      },
+      py::arg("scenario"), py::arg("out"), py::arg("frames"), py::arg("split") = "train:0.8,val:0.2",
+      py::arg("resume") = false, py::arg("randomise") = true, py::arg("frames_per_scene") = 8,
+      py::arg("progress") = py::none(),
+      "Writes a labelled dataset as `pomona dataset` does (docs/formats.md); progress(done, total) is called "
+      "after each frame. Returns frames_written, frames_skipped, annotations and seconds.");
+
+  py::class_<SteppedEpisode>(m, "SteppedEpisode",
+                             "A harvest episode stepped one pick decision at a time (HarvestEnv's engine)")
+      .def(py::init<Scenario>(), py::arg("scenario"))
+      .def("reset", &SteppedEpisode::Reset, py::arg("seed"), py::arg("index"),
+           py::call_guard<py::gil_scoped_release>(),
+           "Starts episode `index` with the scenario's seed replaced; returns at its first decision or its end")
+      .def(
+          "act",
+          [](SteppedEpisode& e, int track, double offset_up, double offset_side) {
+            PickOrder o;
+            o.track = track;
+            o.offset_rad[0] = offset_up;
+            o.offset_rad[1] = offset_side;
+            py::gil_scoped_release release;
+            e.Act(o);
+          },
+          py::arg("track"), py::arg("offset_up") = 0.0, py::arg("offset_side") = 0.0,
+          "Picks the open target `track`, its approach turned by the offsets (rad); returns at the next "
+          "decision or the end")
+      .def_property_readonly("done", &SteppedEpisode::done)
+      .def("decision", [](const SteppedEpisode& e) { return DecisionDict(e.decision()); },
+           "The pending decision (or the final tallies): targets as arrays, frames, tallies")
+      .def("result", [](const SteppedEpisode& e) {
+        if (!e.done()) throw std::logic_error("the episode has not ended");
+        return FromJson(e.result().ToJson());
+      }, "The judged episode, as an episodes.jsonl row");
 
   m.def(
       "run",

@@ -10,6 +10,9 @@
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
+#include <string>
+
+#include <unistd.h>
 
 #include <assimp/Importer.hpp>
 #include <assimp/scene.h>
@@ -312,7 +315,18 @@ struct Renderer::Impl {
   }
 };
 
+// The process that first made an EGL display. Mesa's EGL (its rasteriser threads, its driver
+// state) does not survive fork(): a child forked after its parent rendered would wait forever
+// for threads that exist only in the parent, so it is refused up front instead.
+pid_t egl_process = 0;
+
 void Renderer::Impl::CreateContext() {
+  if (egl_process != 0 && egl_process != getpid()) {
+    throw std::runtime_error("renderer: this process was forked from process " + std::to_string(egl_process) +
+                             " after it had rendered, and EGL does not survive fork(): render only in the "
+                             "children, or start them with multiprocessing's 'spawn' or 'forkserver' context");
+  }
+  egl_process = getpid();
   auto get_display = reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(
       eglGetProcAddress("eglGetPlatformDisplayEXT"));
   auto query_devices =

@@ -204,3 +204,23 @@ add_test(NAME python.pytest COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${CMAKE_B
          POMONA_SOURCE_DIR=${PROJECT_SOURCE_DIR} POMONA_CLI=$<TARGET_FILE:pomona>
          ${POMONA_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
 set_tests_properties(python.pytest PROPERTIES LABELS integration TIMEOUT 900)
+
+# The Python examples, each on a small quickstart (oracle perception, ten fruit a tree).
+set(py_env ${CMAKE_COMMAND} -E env PYTHONPATH=${CMAKE_BINARY_DIR}/python MPLBACKEND=Agg ${POMONA_PYTHON})
+set(py_examples ${PROJECT_SOURCE_DIR}/examples/python)
+set(py_quickstart ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml)
+set(py_small --set perception.kind=oracle --set orchard.fruit.per_tree=10)
+add_test(NAME python.examples.render_frames
+         COMMAND ${py_env} ${py_examples}/render_frames.py ${py_quickstart} --seed 3
+                 --out ${CMAKE_CURRENT_BINARY_DIR}/python_examples/frames.png)
+set_tests_properties(python.examples.render_frames PROPERTIES LABELS integration TIMEOUT 300
+  PASS_REGULAR_EXPRESSION "wrist +rgb \\(480, 640, 3\\) uint8.*wrote .*frames.png")
+add_test(NAME python.examples.random_policy
+         COMMAND ${py_env} ${py_examples}/random_policy.py ${py_quickstart} --seed 2 ${py_small})
+set_tests_properties(python.examples.random_policy PROPERTIES LABELS integration TIMEOUT 600
+  PASS_REGULAR_EXPRESSION "random +-?[0-9.]+ +[0-9]+ of [1-9].*harvest loop +-?[0-9.]+ +[1-9][0-9]* of")
+add_test(NAME python.examples.planner_sweep
+         COMMAND ${py_env} ${py_examples}/planner_sweep.py ${py_quickstart} --planners RRTConnect,RRT
+                 --episodes 1 --seed 2 ${py_small})
+set_tests_properties(python.examples.planner_sweep PROPERTIES LABELS integration TIMEOUT 600
+  PASS_REGULAR_EXPRESSION "RRTConnect +[0-9]+ of [1-9].*RRT +[0-9]+ of [1-9]")

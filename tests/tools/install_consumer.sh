@@ -22,3 +22,19 @@ unset POMONA_ASSET_DIR
 "$work/consumer/harvest_one" "$prefix/share/pomona/scenarios/quickstart.yaml"
 # The installed CLI finds the same assets.
 "$prefix/bin/pomona" validate "$prefix/share/pomona/scenarios/quickstart.yaml"
+# The Python package, where Debian's python3 looks under the prefix (site.getsitepackages), with
+# nothing from the build on its path.
+env -u PYTHONPATH /usr/bin/python3 - "$prefix" <<'PY'
+import site, sys
+prefix = sys.argv[1]
+sys.path[:0] = site.getsitepackages([prefix])
+import pomona
+assert pomona.__file__.startswith(prefix), pomona.__file__
+s = pomona.Scenario.load(prefix + "/share/pomona/scenarios/quickstart.yaml", seed=3)
+f = pomona.render(s)
+assert f["rgb"].shape == (480, 640, 3) and len(f["fruits"]) > 0
+print("python: pomona imported from", pomona.__file__)
+PY
+# And for the default prefix, /usr/local, the same relative folder is on its path as it stands.
+rel=$(cd "$prefix" && ls -d lib/python3*/dist-packages)
+/usr/bin/python3 -c "import sys; assert '/usr/local/$rel' in sys.path, sys.path"
