@@ -113,6 +113,23 @@ def test_the_same_actions_give_the_same_trajectory_and_others_another():
     env.close()
 
 
+def test_the_time_limit_truncates():
+    env = pomona.HarvestEnv(pomona.Scenario.load(QUICKSTART, overrides={**SMALL, "strategy.episode_time_limit_s": 20}))
+    obs, info = env.reset(seed=5)
+    steps = 0
+    while True:
+        obs, reward, terminated, truncated, info = env.step(info["default_action"])
+        steps += 1
+        if terminated or truncated:
+            break
+    assert truncated and not terminated and info["episode"]["hit_time_limit"]
+    assert info["sim_time_s"] > 20 and steps < 5  # the untimed run picks for over 40 s
+    assert any(f["outcome"] == "timeout" for f in info["episode"]["fruits"])
+    with pytest.raises(RuntimeError, match="reset"):
+        env.step(0)
+    env.close()
+
+
 def first_step(env_bytes, seed):
     env = pickle.loads(env_bytes)
     obs, info = env.reset(seed=seed)
