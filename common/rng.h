@@ -24,6 +24,10 @@ class Rng {
   int UniformInt(int lo, int hi);
   // Normal with mean mu and standard deviation sigma (Box-Muller, no cached second value).
   double Normal(double mu = 0.0, double sigma = 1.0);
+  // The same distribution by the ziggurat method (128 layers; one 64-bit draw for about 99 % of
+  // samples, no transcendental functions on that path): several times faster than Normal, for
+  // per-pixel noise. Its own sequence, not Normal's.
+  double NormalZiggurat(double mu = 0.0, double sigma = 1.0);
   bool Bernoulli(double p) { return Uniform() < p; }
   // A child stream: deterministic in this stream's state, independent in practice.
   Rng Fork(std::string_view name);

@@ -23,6 +23,35 @@ std::vector<std::uint32_t> RleRuns(const std::vector<std::uint8_t>& mask, int wi
   return runs;
 }
 
+std::vector<std::uint32_t> RleRunsOf(const std::vector<std::uint16_t>& labels, int width, int height, std::uint16_t id,
+                                     int x0, int y0, int x1, int y1) {
+  std::vector<std::uint32_t> runs;
+  std::uint8_t current = 0;
+  std::uint32_t run = 0;
+  auto zeros = [&](std::uint32_t n) {  // n pixels outside the mask
+    if (n == 0) return;
+    if (current != 0) runs.push_back(run), run = 0, current = 0;
+    run += n;
+  };
+  zeros(static_cast<std::uint32_t>(x0) * height);
+  for (int x = x0; x <= x1; ++x) {
+    zeros(static_cast<std::uint32_t>(y0));
+    for (int y = y0; y <= y1; ++y) {
+      const std::uint8_t v = labels[static_cast<size_t>(y) * width + x] == id ? 1 : 0;
+      if (v != current) {
+        runs.push_back(run);
+        run = 0;
+        current = v;
+      }
+      ++run;
+    }
+    zeros(static_cast<std::uint32_t>(height - 1 - y1));
+  }
+  zeros(static_cast<std::uint32_t>(width - 1 - x1) * height);
+  runs.push_back(run);
+  return runs;
+}
+
 std::string RleToString(const std::vector<std::uint32_t>& runs) {
   std::string s;
   for (size_t i = 0; i < runs.size(); ++i) {

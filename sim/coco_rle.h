@@ -13,6 +13,10 @@ namespace pomona {
 
 // Runs of `mask` (row-major, width x height, nonzero = inside).
 std::vector<std::uint32_t> RleRuns(const std::vector<std::uint8_t>& mask, int width, int height);
+// The same runs for the pixels of `labels` (row-major, width x height) equal to `id`, all of
+// which lie in the box x0..x1, y0..y1: only the box is read.
+std::vector<std::uint32_t> RleRunsOf(const std::vector<std::uint16_t>& labels, int width, int height, std::uint16_t id,
+                                     int x0, int y0, int x1, int y1);
 std::string RleToString(const std::vector<std::uint32_t>& runs);
 // Throws std::invalid_argument on a malformed string.
 std::vector<std::uint32_t> RleFromString(const std::string& counts);

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <vector>
 
 namespace pomona {
 namespace {
@@ -20,16 +22,28 @@ Image<float> ApplyD435Noise(const RgbdFrame& frame, const SensorConfig& c, Rng& 
   const Image<std::uint16_t>& ids = frame.instances;
   const bool have_ids = ids.width == w && ids.height == h;
 
-  // 1. Lateral jitter.
-  Image<float> z(w, h);
-  for (int y = 0; y < h; ++y) {
-    for (int x = 0; x < w; ++x) {
-      int sx = x, sy = y;
-      if (c.lateral_px > 0.0) {
-        sx = std::clamp(x + static_cast<int>(std::lround(rng.Normal(0.0, c.lateral_px))), 0, w - 1);
-        sy = std::clamp(y + static_cast<int>(std::lround(rng.Normal(0.0, c.lateral_px))), 0, h - 1);
+  // 1. Lateral jitter: each pixel reads the ideal depth round(N(0, lateral_px)) px away in x and
+  // in y, both offsets from one 64-bit draw through the rounded normal's cumulative table.
+  Image<float> z = ideal;
+  if (c.lateral_px > 0.0) {
+    const int reach = static_cast<int>(std::ceil(0.5 + 6.0 * c.lateral_px));
+    std::vector<std::uint64_t> cdf;  // 2^32 P(round(N) <= k), k = -reach .. reach - 1
+    for (int k = -reach; k < reach; ++k) {
+      const double p = 0.5 * std::erfc(-(k + 0.5) / (c.lateral_px * std::sqrt(2.0)));
+      cdf.push_back(static_cast<std::uint64_t>(std::ldexp(p, 32)));
+    }
+    const std::uint64_t zero_lo = cdf[reach - 1], zero_hi = cdf[reach];  // offset 0: most draws
+    auto offset = [&](std::uint64_t u32) {
+      if (u32 >= zero_lo && u32 < zero_hi) return 0;
+      return static_cast<int>(std::upper_bound(cdf.begin(), cdf.end(), u32) - cdf.begin()) - reach;
+    };
+    for (int y = 0; y < h; ++y) {
+      for (int x = 0; x < w; ++x) {
+        const std::uint64_t bits = rng.NextU64();
+        const int sx = std::clamp(x + offset(bits & 0xffffffffu), 0, w - 1);
+        const int sy = std::clamp(y + offset(bits >> 32), 0, h - 1);
+        z.at(x, y) = ideal.at(sx, sy);
       }
-      z.at(x, y) = ideal.at(sx, sy);
     }
   }
   Image<float> out = z;
@@ -89,9 +103,11 @@ Image<float> ApplyD435Noise(const RgbdFrame& frame, const SensorConfig& c, Rng& 
   const double min_z = fb / c.disparity_search_px;
   for (float& zz : out.data) {
     if (zz <= 0.0f) continue;
-    const double d = fb / zz + (c.subpixel > 0.0 ? rng.Normal(0.0, c.subpixel) : 0.0);
+    const double d = fb / zz + (c.subpixel > 0.0 ? rng.NormalZiggurat(0.0, c.subpixel) : 0.0);
     const double noisy = d > 0.0 ? fb / d : 0.0;
     zz = (noisy < min_z || noisy > c.max_range_m) ? 0.0f : static_cast<float>(noisy);
+    // 8. Quantisation, here rather than last: the steps between only set pixels to 0.
+    if (zz > 0.0f && c.quantisation_m > 0.0) zz = static_cast<float>(std::round(zz / c.quantisation_m) * c.quantisation_m);
   }
 
   // 7. Dropout patches (Poisson count by inversion) and sunlit pixels.
@@ -123,12 +139,6 @@ Image<float> ApplyD435Noise(const RgbdFrame& frame, const SensorConfig& c, Rng& 
     }
   }
 
-  // 8. Quantisation.
-  if (c.quantisation_m > 0.0) {
-    for (float& zz : out.data) {
-      if (zz > 0.0f) zz = static_cast<float>(std::round(zz / c.quantisation_m) * c.quantisation_m);
-    }
-  }
   return out;
 }
 

@@ -1,5 +1,6 @@
 #include "sim/dataset_writer.h"
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -171,20 +172,29 @@ DatasetResult WriteDataset(const Scenario& s, const DatasetOptions& opt,
 
     json fruits = json::array();
     const int w = frame.intrinsics.width, h = frame.intrinsics.height;
-    std::vector<std::uint8_t> mask(static_cast<size_t>(w) * h);
+    // Each labelled fruit's mask box (x0, y0, x1, y1), from one pass over the instance ids.
+    std::vector<std::array<int, 4>> boxes;
+    std::vector<int> slot(instance::kMaxFruit + 1, -1);  // fruit id -> its box
     for (const FruitLabel& l : labels) {
       if (l.visible_pixels < opt.min_visible_pixels) continue;
-      int x0 = w, y0 = h, x1 = -1, y1 = -1;
-      for (int y = 0; y < h; ++y) {
-        for (int x = 0; x < w; ++x) {
-          const bool in = frame.instances.at(x, y) == l.id;
-          mask[static_cast<size_t>(y) * w + x] = in;
-          if (in) x0 = std::min(x0, x), y0 = std::min(y0, y), x1 = std::max(x1, x), y1 = std::max(y1, y);
-        }
+      slot[l.id] = static_cast<int>(boxes.size());
+      boxes.push_back({w, h, -1, -1});
+    }
+    for (int y = 0; y < h; ++y) {
+      for (int x = 0; x < w; ++x) {
+        const std::uint16_t id = frame.instances.at(x, y);
+        if (id > instance::kMaxFruit || slot[id] < 0) continue;
+        std::array<int, 4>& box = boxes[slot[id]];
+        box = {std::min(box[0], x), std::min(box[1], y), std::max(box[2], x), std::max(box[3], y)};
       }
+    }
+    for (const FruitLabel& l : labels) {
+      if (l.id > instance::kMaxFruit || slot[l.id] < 0) continue;
+      const auto [x0, y0, x1, y1] = boxes[slot[l.id]];
       json j = ToJson(l);
       j["mask_bbox"] = {x0, y0, x1 - x0 + 1, y1 - y0 + 1};
-      j["rle"] = {{"size", {h, w}}, {"counts", RleToString(RleRuns(mask, w, h))}};
+      const auto id = static_cast<std::uint16_t>(l.id);
+      j["rle"] = {{"size", {h, w}}, {"counts", RleToString(RleRunsOf(frame.instances.data, w, h, id, x0, y0, x1, y1))}};
       fruits.push_back(j);
     }
     WriteRgbPng((dir / "rgb" / (name + ".png")).string(), frame.rgb);

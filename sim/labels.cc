@@ -15,27 +15,55 @@ namespace {
 // kSafeClearance.
 constexpr double kClearanceCap = 0.1;
 
+// A lower bound on the distance from a point x to the sector {p - d s: angle(d, sight) <= the
+// cone, s0 <= s <= s1}, given w = p - x and the unit `sight`: the distance to the cone's surface
+// outside it, to the shell inside it.
+double SectorDistance(const Eigen::Vector3d& w, const Eigen::Vector3d& sight, double s0, double s1) {
+  const double rho = w.norm();
+  if (rho < 1e-12) return s0;
+  const double outside = std::acos(std::clamp(w.dot(sight) / rho, -1.0, 1.0)) - kApproachCone;
+  if (outside <= 0.0) return std::max({0.0, s0 - rho, rho - s1});
+  return outside >= 0.5 * M_PI ? rho : rho * std::sin(outside);
+}
+
 // The clearance (m) of the gripper cylinder along approach d to a fruit at p_WF, radius r, from
 // the branches, posts and wires (negative: blocked), capped at kClearanceCap.
 class Clearance {
  public:
-  Clearance(const Orchard& o, const Eigen::Vector3d& p_WF, double radius) : p_(p_WF), radius_(radius) {
-    // Obstacles that a gripper cylinder from this fruit could come within kClearanceCap of.
+  // For approaches within kApproachCone of `sight` only.
+  Clearance(const Orchard& o, const Eigen::Vector3d& p_WF, double radius, const Eigen::Vector3d& sight)
+      : p_(p_WF), radius_(radius) {
+    // Obstacles that a gripper cylinder from this fruit could come within kClearanceCap of: the
+    // axes p - d s (s from radius + kGripperNear to kGripperFar) of every approach d in the cone
+    // fill a sector of a spherical shell, and a segment whose bounding sphere stays farther than
+    // that from it cannot lower the clearance below the cap.
     const double reach = kGripperFar + kGripperRadius + kClearanceCap;
+    const double s0 = radius + kGripperNear, s1 = kGripperFar;
     for (const auto* list : {&o.branches, &o.posts, &o.wires}) {
       for (const Segment& s : *list) {
         const double gap = DistanceToAxis(s, p_WF) - s.max_radius();
-        if (gap < reach) near_.emplace_back(gap, &s);
+        if (gap >= reach) continue;
+        const Eigen::Vector3d mid = 0.5 * (s.p0 + s.p1);
+        const double grown = 0.5 * (s.p1 - s.p0).norm() + s.max_radius() + kGripperRadius;
+        if (SectorDistance(p_WF - mid, sight, s0, s1) >= grown + kClearanceCap + 1e-9) continue;
+        near_.push_back({gap, &s, mid, grown});
       }
     }
-    std::sort(near_.begin(), near_.end());  // the nearest first: they block soonest
+    std::sort(near_.begin(), near_.end(),
+              [](const Near& a, const Near& b) { return a.gap < b.gap || (a.gap == b.gap && a.s < b.s); });
   }
-  // Stops under `below` as soon as one segment brings it there.
+  // Stops under `below` as soon as one segment brings it there. A segment whose bounding sphere
+  // keeps it farther from the cylinder's axis than the clearance so far (by 1 nm, past any
+  // rounding) cannot lower it and is not measured: the answer is the same.
   double operator()(const Eigen::Vector3d& d, double below = -1e9) const {
     const Eigen::Vector3d q0 = p_ - d * (radius_ + kGripperNear), q1 = p_ - d * kGripperFar;
+    const Eigen::Vector3d mid = 0.5 * (q0 + q1);
+    const double half = 0.5 * (kGripperFar - radius_ - kGripperNear);
     double c = kClearanceCap;
-    for (const auto& [gap, s] : near_) {
-      c = std::min(c, SegmentDistance(q0, q1, s->p0, s->p1) - s->max_radius() - kGripperRadius);
+    for (const Near& n : near_) {
+      const double bound = c + 1e-9 + n.reach + half;  // squared distances: no root for most
+      if (bound < 0.0 || (n.mid - mid).squaredNorm() >= bound * bound) continue;
+      c = std::min(c, SegmentDistance(q0, q1, n.s->p0, n.s->p1) - n.s->max_radius() - kGripperRadius);
       if (c < below) break;
     }
     return c;
@@ -44,7 +72,13 @@ class Clearance {
  private:
   Eigen::Vector3d p_;
   double radius_;
-  std::vector<std::pair<double, const Segment*>> near_;  // gap to the fruit centre, segment
+  struct Near {
+    double gap;  // to the fruit centre
+    const Segment* s;
+    Eigen::Vector3d mid;  // its bounding sphere's centre
+    double reach;         // and radius, grown by the gripper's
+  };
+  std::vector<Near> near_;
 };
 
 // The grasp label of an approach (world frame) and its clearance.
@@ -61,17 +95,18 @@ GraspLabel Label(const Eigen::Vector3d& approach_W, double clearance, const Eige
 
 GraspLabel GroundTruthGrasp(const Orchard& o, const Eigen::Vector3d& p_WF, double radius,
                             const Eigen::Isometry3d& X_WC) {
-  const Clearance clearance(o, p_WF, radius);
+  const Eigen::Vector3d sight = (p_WF - X_WC.translation()).normalized();
+  const Clearance clearance(o, p_WF, radius, sight);
   double c = 0.0;
-  const Eigen::Vector3d a = RefinedApproach((p_WF - X_WC.translation()).normalized(), clearance, &c);
+  const Eigen::Vector3d a = RefinedApproach(sight, clearance, &c);
   return Label(a, c, X_WC);
 }
 
 GraspLabel CandidateGrasp(const Orchard& o, const Eigen::Vector3d& p_WF, double radius,
                           const Eigen::Isometry3d& X_WC, int samples, double phase) {
-  const Clearance clearance(o, p_WF, radius);
-  const std::vector<Eigen::Vector3d> dirs =
-      ApproachCandidates((p_WF - X_WC.translation()).normalized(), samples, phase);
+  const Eigen::Vector3d sight = (p_WF - X_WC.translation()).normalized();
+  const Clearance clearance(o, p_WF, radius, sight);
+  const std::vector<Eigen::Vector3d> dirs = ApproachCandidates(sight, samples, phase);
   std::vector<double> c(dirs.size());
   for (size_t i = 0; i < dirs.size(); ++i) c[i] = clearance(dirs[i]);
   const size_t pick = ChooseApproach(c);

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "common/rng.h"
 
 namespace pomona {
@@ -33,6 +35,29 @@ TEST(CocoRleTest, RoundTripsRandomMasksWithLongAndShortRuns) {
     const auto runs = RleRuns(mask, w, h);
     EXPECT_EQ(RleFromString(RleToString(runs)), runs);
     EXPECT_EQ(RleDecode(runs, w, h), mask);
+  }
+}
+
+// RleRunsOf reads only an id's box and gives RleRuns' runs of its mask, boxes at the image's
+// edges and masks touching them included.
+TEST(CocoRleTest, RunsOfAnIdWithinItsBoxEqualTheWholeMasks) {
+  Rng rng(13);
+  for (int trial = 0; trial < 200; ++trial) {
+    const int w = rng.UniformInt(1, 60), h = rng.UniformInt(1, 60);
+    std::vector<std::uint16_t> labels(static_cast<size_t>(w) * h);
+    for (auto& v : labels) v = static_cast<std::uint16_t>(rng.Bernoulli(0.3) ? rng.UniformInt(1, 3) : 0);
+    for (std::uint16_t id = 1; id <= 3; ++id) {
+      std::vector<std::uint8_t> mask(labels.size());
+      int x0 = w, y0 = h, x1 = -1, y1 = -1;
+      for (int y = 0; y < h; ++y) {
+        for (int x = 0; x < w; ++x) {
+          mask[y * w + x] = labels[y * w + x] == id;
+          if (mask[y * w + x]) x0 = std::min(x0, x), y0 = std::min(y0, y), x1 = std::max(x1, x), y1 = std::max(y1, y);
+        }
+      }
+      if (x1 < 0) continue;
+      EXPECT_EQ(RleRunsOf(labels, w, h, id, x0, y0, x1, y1), RleRuns(mask, w, h)) << trial << " id " << id;
+    }
   }
 }
 

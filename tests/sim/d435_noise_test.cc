@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
 
 namespace pomona {
 namespace {
@@ -39,6 +40,41 @@ TEST(D435NoiseTest, AxialSigmaMatchesTheStereoFormula) {
     const double expected = z * z * c.subpixel / (f.intrinsics.fx * c.baseline_m);
     EXPECT_NEAR(sigma, expected, 0.2 * expected) << "z = " << z;
     EXPECT_NEAR(mean, z, 0.002);
+  }
+}
+
+// Lateral jitter: on a frame whose ideal depth codes each pixel's column and row, the column and
+// row a noisy pixel shows are off by round(N(0, lateral_px)): 0 with P(|Z| < 0.5 / 0.4) = 0.789,
+// +-1 with 0.105 each, +-2 with 8.8e-5 each (in x and y alike).
+TEST(D435NoiseTest, LateralJitterShiftsByTheRoundedNormal) {
+  SensorConfig c;
+  c.noise = true;
+  c.subpixel = 0.0;
+  c.stereo_occlusion = false;
+  c.edge_holes = c.flying_pixels = c.thin_dropout = c.dropout_patches = 0.0;
+  c.quantisation_m = 0.0;
+  c.edge_threshold = 1.0;
+  RgbdFrame f = Plane(1.0);
+  for (int y = 0; y < f.depth.height; ++y) {
+    for (int x = 0; x < f.depth.width; ++x) f.depth.at(x, y) = static_cast<float>(1.0 + 1e-3 * x + 1e-6 * y);
+  }
+  Rng rng(3, "test");
+  const Image<float> dut = ApplyD435Noise(f, c, rng);
+  std::map<int, int> dx, dy;
+  int n = 0;
+  for (int y = 10; y < f.depth.height - 10; ++y) {
+    for (int x = 10; x < f.depth.width - 10; ++x) {
+      const double v = dut.at(x, y) - 1.0;
+      const int col = static_cast<int>(std::floor(v / 1e-3 + 0.01));  // v = 1e-3 col + 1e-6 row
+      const int row = static_cast<int>(std::lround((v - 1e-3 * col) / 1e-6));
+      ++dx[col - x], ++dy[row - y], ++n;
+    }
+  }
+  for (auto* h : {&dx, &dy}) {
+    EXPECT_NEAR((*h)[0] / double(n), 0.789, 0.005);
+    EXPECT_NEAR((*h)[1] / double(n), 0.105, 0.004);
+    EXPECT_NEAR((*h)[-1] / double(n), 0.105, 0.004);
+    EXPECT_NEAR(((*h)[2] + (*h)[-2]) / double(n), 1.77e-4, 0.8e-4);  // about 51 of 290000
   }
 }
 
