@@ -32,7 +32,8 @@
 // fruit the frame's detections fitted (their shaded rims); the estimates are made again once
 // those spheres are known. Then the tracker (the nearest view wins).
 // Target order: nearest and lowest first, (horizontal distance to the shoulder) + 0.3 z
-// ascending, so the fruit in front are out of the way before the arm reaches deeper.
+// ascending, so the fruit in front are out of the way before the arm reaches deeper; or a
+// policy's, through Callbacks::choose (the Python HarvestEnv).
 // A pick: the estimated approach, or the nearest one within 45 deg of it whose pre-grasp
 // configuration and straight approach are free (first with wood in the pads' shell counted,
 // then not), the gripper turned about each by up to 30 deg to leave the fewest map leaves and
