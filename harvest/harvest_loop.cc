@@ -601,8 +601,8 @@ void HarvestLoop::Run(const Callbacks& cb) {
         throw std::invalid_argument("pick choice: track " + std::to_string(choice.track) + " is not an open target");
       }
     }
-    const TrackedFruit* next = tracker_.Find(choice.track);
-    const int id = next->id;
+    const int id = choice.track;
+    const TrackedFruit* next = tracker_.Find(id);
     // A fruit already seen by the wrist camera from about where its own close view would be
     // (within kSeenCloseDistance of the view distance and 30 deg of its approach: a neighbour's
     // view) is not looked at again: another view from there adds time, not fruit.

@@ -188,7 +188,6 @@ PYBIND11_MODULE(_core, m) {
         d["wrist"] = py::make_tuple(w.height, w.width);
         return d;
       }, "Each camera's (height, width) in px")
-      .def_property_readonly("max_range_m", [](const Scenario& s) { return s.sensor.max_range_m; })
       .def_readonly("name", &Scenario::name)
       .def_readonly("seed", &Scenario::seed)
       .def_readonly("episodes", &Scenario::episodes)
@@ -295,8 +294,6 @@ PYBIND11_MODULE(_core, m) {
         o.resume = resume;
         o.randomise = randomise;
         o.frames_per_scene = frames_per_scene;
-        if (frames < 1) throw std::invalid_argument("frames " + std::to_string(frames) + ": at least 1");
-        if (frames_per_scene < 1) throw std::invalid_argument("frames_per_scene: at least 1");
         std::function<void(int, int)> report;
         if (!progress.is_none()) {
           report = [&progress](int done, int total) {

@@ -24,7 +24,7 @@ Image<float> ApplyD435Noise(const RgbdFrame& frame, const SensorConfig& c, Rng& 
 
   // 1. Lateral jitter: each pixel reads the ideal depth round(N(0, lateral_px)) px away in x and
   // in y, both offsets from one 64-bit draw through the rounded normal's cumulative table.
-  Image<float> z = ideal;
+  Image<float> z = c.lateral_px > 0.0 ? Image<float>(w, h) : ideal;
   if (c.lateral_px > 0.0) {
     const int reach = static_cast<int>(std::ceil(0.5 + 6.0 * c.lateral_px));
     std::vector<std::uint64_t> cdf;  // 2^32 P(round(N) <= k), k = -reach .. reach - 1

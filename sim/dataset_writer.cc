@@ -109,6 +109,7 @@ Orchard DatasetOrchard(const Scenario& s, int scene) {
 DatasetResult WriteDataset(const Scenario& s, const DatasetOptions& opt,
                            const std::function<void(int, int)>& progress) {
   if (opt.frames < 1) throw std::invalid_argument("--frames must be at least 1");
+  if (opt.frames_per_scene < 1) throw std::invalid_argument("--frames-per-scene must be at least 1");
   const fs::path dir(opt.out);
   json manifest = {{"scenario", s.name},
                    {"seed", s.seed},

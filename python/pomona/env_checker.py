@@ -27,15 +27,15 @@ def _check_obs(env, obs, where):
         assert sub.contains(value), f"{where}: observation[{key!r}] (shape {value.shape}) is outside {sub}"
 
 
-def _rollout(env, seed, actions):
-    """reset(seed) and the given actions (None: sample them); returns what happened."""
+def _rollout(env, seed, actions, steps=3):
+    """reset(seed) and the given actions (None: sample `steps` of them); returns what happened."""
     obs, info = env.reset(seed=seed)
     _check_obs(env, obs, "reset")
     assert isinstance(info, dict), "reset: info is not a dict"
     trace = [("reset", obs)]
     taken = []
     sampler = env.action_space
-    for k in range(len(actions) if actions is not None else 3):
+    for k in range(len(actions) if actions is not None else steps):
         if actions is not None:
             action = actions[k]
         else:
@@ -75,10 +75,10 @@ def check_env(env, seed=0, steps=3):
     for field in ("metadata", "render_mode", "np_random", "unwrapped", "close", "render"):
         assert hasattr(env, field), f"the env has no {field}"
     env.action_space.seed(seed)
-    first, actions = _rollout(env, seed, None)
+    first, actions = _rollout(env, seed, None, steps)
     obs_again, _ = env.reset(seed=seed)
     assert _equal(first[0][1], obs_again), "reset(seed) twice gave different observations"
-    again, _ = _rollout(env, seed, actions[:steps])
+    again, _ = _rollout(env, seed, actions)
     assert _equal(first, again), "the same seed and actions gave different trajectories"
     obs, _ = env.reset(seed=seed)
     invalid = {"target": int(np.argmin(obs["target_mask"])), "offset": np.zeros(2, np.float32)}

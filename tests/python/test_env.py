@@ -183,6 +183,8 @@ def test_write_dataset_reports_progress_and_equals_the_clis(tmp_path):
         assert (tmp_path / "py" / sub).read_bytes() == (tmp_path / "cli" / sub).read_bytes(), sub
     with pytest.raises(ValueError, match="split"):
         pomona.write_dataset(s, str(tmp_path / "bad"), frames=2, split="train:0.5")
+    with pytest.raises(ValueError, match="frames-per-scene"):
+        pomona.write_dataset(s, str(tmp_path / "bad"), frames=2, frames_per_scene=0)
 
     def stop(done, total):
         raise KeyboardInterrupt
