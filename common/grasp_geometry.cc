@@ -2,7 +2,9 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <vector>
 
 namespace pomona {
 
@@ -46,7 +48,7 @@ size_t ChooseApproach(const std::vector<double>& clearance) {
 }
 
 Eigen::Vector3d RefinedApproach(const Eigen::Vector3d& sight, const ClearanceFn& clearance,
-                                double* chosen_clearance) {
+                                double* chosen_clearance, double lipschitz) {
   const std::vector<Eigen::Vector3d> dirs = ApproachCandidates(sight);
   std::vector<double> c(dirs.size());
   for (size_t i = 0; i < dirs.size(); ++i) c[i] = clearance(dirs[i], -1e9);
@@ -58,13 +60,21 @@ Eigen::Vector3d RefinedApproach(const Eigen::Vector3d& sight, const ClearanceFn&
     double best_t = std::acos(std::clamp(best.dot(sight), -1.0, 1.0));
     Eigen::Vector3d e1, e2;
     Across(sight, e1, e2);
+    // Every azimuth walks out through the same angles: their cosines and sines once.
+    std::vector<std::array<double, 3>> walk;  // t, cos t, sin t
+    for (double t = kRefineStep; t - kRefineStep < best_t; t += kRefineStep) walk.push_back({t, std::cos(t), std::sin(t)});
     for (int k = 0; k < kRefineAzimuths; ++k) {
       const double phi = 2.0 * M_PI * k / kRefineAzimuths;
       const Eigen::Vector3d across = std::cos(phi) * e1 + std::sin(phi) * e2;
       auto ray = [&](double t) -> Eigen::Vector3d { return std::cos(t) * sight + std::sin(t) * across; };
-      for (double t = kRefineStep; t - kRefineStep < best_t; t += kRefineStep) {
-        double ct = clearance(ray(t), wanted);
-        if (ct < wanted) continue;
+      for (size_t j = 0; j < walk.size() && walk[j][0] - kRefineStep < best_t; ++j) {
+        const double t = walk[j][0];
+        double ct = clearance(walk[j][1] * sight + walk[j][2] * across, wanted);
+        if (ct < wanted) {
+          // ct is no less than the clearance here, which can grow by at most lipschitz per rad.
+          while (lipschitz > 0.0 && j + 1 < walk.size() && ct + lipschitz * (walk[j + 1][0] - t) < wanted - 1e-9) ++j;
+          continue;
+        }
         double lo = t - kRefineStep, hi = t;  // lo short of the wanted clearance, hi not
         while (hi - lo > 1e-4) {
           const double mid = 0.5 * (lo + hi), cm = clearance(ray(mid), wanted);

@@ -38,12 +38,15 @@ size_t ChooseApproach(const std::vector<double>& clearance);
 // obstacles instead of in the candidates' 5 - 6 deg steps. `clearance(d, below)` (m) of a
 // direction d; it may stop at any value under `below` once the clearance is known to be under
 // it (most rays are blocked near the line of sight). `chosen_clearance`, if given, gets the
-// answer's.
+// answer's. `lipschitz` (m/rad), when positive, bounds how fast the clearance can change as the
+// direction turns (the gripper's far end: kGripperFar for a clearance measured from the
+// cylinder's axis): a blocked ray's clearance then proves the next steps blocked too, and they
+// are not measured; the answer is the same.
 constexpr int kRefineAzimuths = 90;
 constexpr double kRefineStep = M_PI / 180.0;
 using ClearanceFn = std::function<double(const Eigen::Vector3d& d, double below)>;
 Eigen::Vector3d RefinedApproach(const Eigen::Vector3d& sight, const ClearanceFn& clearance,
-                                double* chosen_clearance = nullptr);
+                                double* chosen_clearance = nullptr, double lipschitz = 0.0);
 
 // The paper's Euler angles of an approach a_C in the camera frame: a_C = Rx(alpha) Ry(beta) z,
 // beta = asin(a_x), alpha = atan2(-a_y, a_z), gamma = 0, each clamped to [-pi/4, pi/4]. Rad.

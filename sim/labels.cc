@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
 #include <utility>
 
 #include "common/grasp_geometry.h"
@@ -46,25 +45,38 @@ class Clearance {
         const Eigen::Vector3d mid = 0.5 * (s.p0 + s.p1);
         const double grown = 0.5 * (s.p1 - s.p0).norm() + s.max_radius() + kGripperRadius;
         if (SectorDistance(p_WF - mid, sight, s0, s1) >= grown + kClearanceCap + 1e-9) continue;
-        near_.push_back({gap, &s, mid, grown});
+        const Eigen::Vector3d d2 = s.p1 - s.p0;
+        near_.push_back({gap, &s, mid, grown, d2, d2.squaredNorm(), s.max_radius()});
       }
     }
     std::sort(near_.begin(), near_.end(),
               [](const Near& a, const Near& b) { return a.gap < b.gap || (a.gap == b.gap && a.s < b.s); });
   }
-  // Stops under `below` as soon as one segment brings it there. A segment whose bounding sphere
+  // Stops under `below` as soon as one segment brings it there. It tries first the segment that
+  // was nearest last time (neighbouring rays meet the same twig), so that a blocked ray stops at
+  // once and a free one's clearance drops early, which lets it skip more of the rest. Where it
+  // stops only changes a value under `below`, which callers read as "under below" alone; a full
+  // answer is the minimum over every segment, in any order. A segment whose bounding sphere
   // keeps it farther from the cylinder's axis than the clearance so far (by 1 nm, past any
   // rounding) cannot lower it and is not measured: the answer is the same.
   double operator()(const Eigen::Vector3d& d, double below = -1e9) const {
     const Eigen::Vector3d q0 = p_ - d * (radius_ + kGripperNear), q1 = p_ - d * kGripperFar;
-    const Eigen::Vector3d mid = 0.5 * (q0 + q1);
+    const Eigen::Vector3d mid = 0.5 * (q0 + q1), d1 = q1 - q0;
+    const double a = d1.squaredNorm();
     const double half = 0.5 * (kGripperFar - radius_ - kGripperNear);
     double c = kClearanceCap;
-    for (const Near& n : near_) {
+    const size_t first = nearest_;
+    auto blocked = [&](size_t k) {  // measures segment k; true once under `below`
+      const Near& n = near_[k];
       const double bound = c + 1e-9 + n.reach + half;  // squared distances: no root for most
-      if (bound < 0.0 || (n.mid - mid).squaredNorm() >= bound * bound) continue;
-      c = std::min(c, SegmentDistance(q0, q1, n.s->p0, n.s->p1) - n.s->max_radius() - kGripperRadius);
-      if (c < below) break;
+      if (bound < 0.0 || (n.mid - mid).squaredNorm() >= bound * bound) return false;
+      const double ck = SegmentDistance(q0, d1, a, n.s->p0, n.d2, n.e) - n.radius - kGripperRadius;
+      if (ck < c) c = ck, nearest_ = k;
+      return c < below;
+    };
+    if (first < near_.size() && blocked(first)) return c;
+    for (size_t k = 0; k < near_.size(); ++k) {
+      if (k != first && blocked(k)) return c;
     }
     return c;
   }
@@ -77,8 +89,11 @@ class Clearance {
     const Segment* s;
     Eigen::Vector3d mid;  // its bounding sphere's centre
     double reach;         // and radius, grown by the gripper's
+    Eigen::Vector3d d2;   // p1 - p0, its squared length, its largest radius
+    double e, radius;
   };
   std::vector<Near> near_;
+  mutable size_t nearest_ = 0;  // index into near_ of the last call's nearest segment
 };
 
 // The grasp label of an approach (world frame) and its clearance.
@@ -98,7 +113,7 @@ GraspLabel GroundTruthGrasp(const Orchard& o, const Eigen::Vector3d& p_WF, doubl
   const Eigen::Vector3d sight = (p_WF - X_WC.translation()).normalized();
   const Clearance clearance(o, p_WF, radius, sight);
   double c = 0.0;
-  const Eigen::Vector3d a = RefinedApproach(sight, clearance, &c);
+  const Eigen::Vector3d a = RefinedApproach(sight, clearance, &c, kGripperFar);
   return Label(a, c, X_WC);
 }
 
@@ -116,13 +131,19 @@ GraspLabel CandidateGrasp(const Orchard& o, const Eigen::Vector3d& p_WF, double 
 std::vector<FruitLabel> LabelFrame(const RgbdFrame& frame, const Orchard& orchard,
                                    const std::vector<Eigen::Vector3d>& centres_W) {
   const CameraIntrinsics& k = frame.intrinsics;
-  std::map<int, int> visible;  // fruit id -> pixels
+  std::vector<int> count(instance::kMaxFruit + 1, 0);  // fruit id -> pixels
   for (std::uint16_t id : frame.instances.data) {
-    if (id >= 1 && id <= instance::kMaxFruit) ++visible[id];
+    if (id <= instance::kMaxFruit) ++count[id];
   }
   const Eigen::Isometry3d X_CW = frame.X_WC.inverse();
+  // Each column's and row's ray coordinate, for the sphere test below.
+  std::vector<double> ray_x(k.width), ray_y(k.height);
+  for (int x = 0; x < k.width; ++x) ray_x[x] = (x - k.cx) / k.fx;
+  for (int y = 0; y < k.height; ++y) ray_y[y] = (y - k.cy) / k.fy;
   std::vector<FruitLabel> out;
-  for (const auto& [id, pixels] : visible) {
+  for (int id = 1; id <= instance::kMaxFruit; ++id) {
+    const int pixels = count[id];
+    if (pixels == 0) continue;
     const int index = id - 1;
     if (index < 0 || index >= static_cast<int>(orchard.fruits.size())) continue;
     const Fruit& f = orchard.fruits[index];
@@ -154,7 +175,7 @@ std::vector<FruitLabel> LabelFrame(const RgbdFrame& frame, const Orchard& orchar
     int unoccluded = 0;
     for (int y = y0; y <= y1; ++y) {
       for (int x = x0; x <= x1; ++x) {
-        const Eigen::Vector3d ray = Eigen::Vector3d((x - k.cx) / k.fx, (y - k.cy) / k.fy, 1.0).normalized();
+        const Eigen::Vector3d ray = Eigen::Vector3d(ray_x[x], ray_y[y], 1.0).normalized();
         unoccluded += c.cross(ray).norm() <= f.radius;
       }
     }

@@ -5,6 +5,7 @@
 // All lengths in metres, masses in kilograms, forces in newtons, torques in newton metres.
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -85,6 +86,36 @@ double SphereCapsuleGap(const Eigen::Vector3d& c, double r, const Segment& s);
 // Shortest distance between segments [p0, p1] and [q0, q1].
 double SegmentDistance(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
                        const Eigen::Vector3d& q0, const Eigen::Vector3d& q1);
+// The same from p0, d1 = p1 - p0, a = |d1|^2, q0, d2 = q1 - q0 and e = |d2|^2, for loops that
+// keep a segment's own terms from call to call; SegmentDistance is this.
+inline double SegmentDistance(const Eigen::Vector3d& p0, const Eigen::Vector3d& d1, double a, const Eigen::Vector3d& q0,
+                              const Eigen::Vector3d& d2, double e) {
+  // Closest points minimise |p0 + s d1 - q0 - t d2| over s, t in [0, 1].
+  const Eigen::Vector3d r = p0 - q0;
+  const double f = d2.dot(r);
+  double s = 0.0, t = 0.0;
+  if (a <= 1e-18 && e <= 1e-18) return r.norm();
+  if (a <= 1e-18) {
+    t = std::clamp(f / e, 0.0, 1.0);
+  } else {
+    const double c = d1.dot(r);
+    if (e <= 1e-18) {
+      s = std::clamp(-c / a, 0.0, 1.0);
+    } else {
+      const double b = d1.dot(d2), denom = a * e - b * b;
+      s = denom > 1e-18 ? std::clamp((b * f - c * e) / denom, 0.0, 1.0) : 0.0;
+      t = (b * s + f) / e;
+      if (t < 0.0) {
+        t = 0.0;
+        s = std::clamp(-c / a, 0.0, 1.0);
+      } else if (t > 1.0) {
+        t = 1.0;
+        s = std::clamp((b - c) / a, 0.0, 1.0);
+      }
+    }
+  }
+  return (p0 + s * d1 - q0 - t * d2).norm();
+}
 
 // Shoulder of the arm placed as the scenario's robot section says (the UR5 base frame plus its
 // d1 offset), in W.
