@@ -1,8 +1,10 @@
 #include "common/atomic_file.h"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -18,7 +20,8 @@ fs::path ParentOf(const fs::path& path) {
   return parent.empty() ? fs::path(".") : parent;
 }
 
-std::string UniqueSuffix() { return ".tmp." + std::to_string(::getpid()); }
+constexpr const char* kTmp = ".tmp.";
+std::string UniqueSuffix() { return kTmp + std::to_string(::getpid()); }
 
 }  // namespace
 
@@ -79,6 +82,21 @@ void WriteFilesAtomic(const std::string& path,
     throw;
   }
   fs::remove_all(tmp_dir, ec);
+}
+
+int RemoveStaleTemporaries(const std::string& dir) {
+  int removed = 0;
+  std::error_code ec;
+  for (const fs::directory_entry& e : fs::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    const size_t at = name.rfind(kTmp);
+    if (at == std::string::npos || !e.is_regular_file()) continue;
+    const std::string pid = name.substr(at + std::string(kTmp).size());
+    if (pid.empty() || pid.find_first_not_of("0123456789") != std::string::npos) continue;
+    if (::kill(static_cast<pid_t>(std::stol(pid)), 0) == 0 || errno != ESRCH) continue;  // its writer lives
+    removed += fs::remove(e.path(), ec) ? 1 : 0;
+  }
+  return removed;
 }
 
 }  // namespace pomona

@@ -17,4 +17,9 @@ void WriteFilesAtomic(const std::string& path,
                       const std::function<void(const std::string& tmp_dir,
                                                const std::string& name)>& write);
 
+// Removes from `dir` (not its subfolders) the temporary files WriteFileAtomic left behind when
+// its process was killed mid-write: those whose writing process no longer exists. Returns how
+// many it removed.
+int RemoveStaleTemporaries(const std::string& dir);
+
 }  // namespace pomona

@@ -144,28 +144,6 @@ struct Worker {
   std::chrono::steady_clock::time_point start;
 };
 
-pid_t Spawn(const std::vector<std::string>& argv, const std::string& log) {
-  posix_spawn_file_actions_t files;
-  posix_spawn_file_actions_init(&files);
-  posix_spawn_file_actions_addopen(&files, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&files, STDOUT_FILENO, STDERR_FILENO);
-  posix_spawnattr_t attr;
-  posix_spawnattr_init(&attr);
-  // A process group of its own: a timeout or a stop kills whatever the worker started, and a
-  // terminal's Ctrl-C reaches the coordinator alone, which stops the workers itself.
-  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP);
-  posix_spawnattr_setpgroup(&attr, 0);
-  std::vector<char*> args;
-  for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-  args.push_back(nullptr);
-  pid_t pid = 0;
-  const int err = posix_spawn(&pid, args[0], &files, &attr, args.data(), environ);
-  posix_spawn_file_actions_destroy(&files);
-  posix_spawnattr_destroy(&attr);
-  if (err != 0) throw std::runtime_error("cannot start worker '" + argv[0] + "': " + std::strerror(err));
-  return pid;
-}
-
 // The last non-empty line of a worker's log, for the reason of a crash.
 std::string LastLine(const std::string& path) {
   std::ifstream in(path);
@@ -215,6 +193,28 @@ EpisodeResult Collect(const Worker& w, int wait_status, std::uint64_t seed) {
 
 }  // namespace
 
+pid_t SpawnWorker(const std::vector<std::string>& argv, const std::string& log) {
+  posix_spawn_file_actions_t files;
+  posix_spawn_file_actions_init(&files);
+  posix_spawn_file_actions_addopen(&files, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&files, STDOUT_FILENO, STDERR_FILENO);
+  posix_spawnattr_t attr;
+  posix_spawnattr_init(&attr);
+  // A process group of its own: a timeout or a stop kills whatever the worker started, and a
+  // terminal's Ctrl-C reaches the coordinator alone, which stops the workers itself.
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP);
+  posix_spawnattr_setpgroup(&attr, 0);
+  std::vector<char*> args;
+  for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  pid_t pid = 0;
+  const int err = posix_spawn(&pid, args[0], &files, &attr, args.data(), environ);
+  posix_spawn_file_actions_destroy(&files);
+  posix_spawnattr_destroy(&attr);
+  if (err != 0) throw std::runtime_error("cannot start worker '" + argv[0] + "': " + std::strerror(err));
+  return pid;
+}
+
 bool WorkerPool::Run(const std::vector<int>& indices, const Options& o) {
   fs::create_directories(o.scratch_dir);
   std::vector<Worker> running;
@@ -237,7 +237,7 @@ bool WorkerPool::Run(const std::vector<int>& indices, const Options& o) {
       w.log = stem + ".log";
       fs::remove(w.result);
       try {
-        w.pid = Spawn(o.worker(w.index, w.result), w.log);
+        w.pid = SpawnWorker(o.worker(w.index, w.result), w.log);
       } catch (...) {
         stop_all();
         throw;

@@ -23,6 +23,8 @@
 #include <string>
 #include <vector>
 
+#include <sys/types.h>
+
 #include "common/scenario.h"
 #include "episode/episode.h"
 
@@ -68,6 +70,10 @@ struct RunFolder {
   void WriteEpisodes(const std::string& dir) const;
   std::vector<EpisodeResult> Results() const;  // in index order
 };
+
+// Starts argv (argv[0] a path) in a process group of its own, its stdout and stderr into `log`;
+// throws std::runtime_error when it cannot.
+pid_t SpawnWorker(const std::vector<std::string>& argv, const std::string& log);
 
 // Runs episodes in up to `jobs` worker processes at once. Worker(index, result_path) gives the
 // command line of the process that runs episode `index` and writes its EpisodeResult JSON to

@@ -106,8 +106,7 @@ Orchard DatasetOrchard(const Scenario& s, int scene) {
   return GenerateOrchard(s.orchard, MixSeed(s.seed, static_cast<std::uint64_t>(scene)));
 }
 
-DatasetResult WriteDataset(const Scenario& s, const DatasetOptions& opt,
-                           const std::function<void(int, int)>& progress) {
+void PrepareDataset(const Scenario& s, const DatasetOptions& opt) {
   if (opt.frames < 1) throw std::invalid_argument("--frames must be at least 1");
   if (opt.frames_per_scene < 1) throw std::invalid_argument("--frames-per-scene must be at least 1");
   const fs::path dir(opt.out);
@@ -137,20 +136,35 @@ DatasetResult WriteDataset(const Scenario& s, const DatasetOptions& opt,
   } else if (fs::exists(dir) && !fs::is_empty(dir)) {
     throw std::invalid_argument("'" + opt.out + "' is not empty and holds no Pomona dataset");
   }
-  for (const char* sub : {"rgb", "depth", "masks", "labels"}) fs::create_directories(dir / sub);
+  for (const char* sub : {"rgb", "depth", "masks", "labels"}) {
+    fs::create_directories(dir / sub);
+    RemoveStaleTemporaries((dir / sub).string());  // a killed run's half-written frames
+  }
   WriteFileAtomic(manifest_path.string(), manifest.dump(1) + "\n");
+}
 
+DatasetResult WriteDatasetFrames(const Scenario& s, const DatasetOptions& opt, int part, int parts,
+                                 const std::function<void(int, int)>& progress) {
+  if (parts < 1 || part < 0 || part >= parts) {
+    throw std::invalid_argument("dataset part " + std::to_string(part) + " of " + std::to_string(parts));
+  }
+  const fs::path dir(opt.out);
   DatasetResult result;
   const auto t0 = std::chrono::steady_clock::now();
   Renderer renderer;
   int loaded_scene = -1;
   Orchard orchard;
+  std::vector<int> mine;  // this part's frames
   for (int i = 0; i < opt.frames; ++i) {
+    if ((i / opt.frames_per_scene) % parts == part) mine.push_back(i);
+  }
+  int done = 0;
+  for (int i : mine) {
     const std::string name = FrameName(i);
     const fs::path label_path = dir / "labels" / (name + ".json");
     if (fs::exists(label_path)) {
       ++result.frames_skipped;
-      if (progress) progress(i + 1, opt.frames);
+      if (progress) progress(++done, static_cast<int>(mine.size()));
       continue;
     }
     const int scene = i / opt.frames_per_scene;
@@ -209,8 +223,20 @@ DatasetResult WriteDataset(const Scenario& s, const DatasetOptions& opt,
                              {"fruits", fruits}};
     WriteFileAtomic(label_path.string(), frame_json.dump() + "\n");
     ++result.frames_written;
-    if (progress) progress(i + 1, opt.frames);
+    if (progress) progress(++done, static_cast<int>(mine.size()));
   }
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return result;
+}
+
+int DatasetFramesDone(const DatasetOptions& opt) {
+  int n = 0;
+  for (int i = 0; i < opt.frames; ++i) n += fs::exists(fs::path(opt.out) / "labels" / (FrameName(i) + ".json"));
+  return n;
+}
+
+int AssembleDataset(const Scenario& s, const DatasetOptions& opt) {
+  const fs::path dir(opt.out);
 
   // Assemble the COCO file and the grasp table from every frame's labels.
   json images = json::array(), annotations = json::array(), grasps = json::array();
@@ -256,7 +282,15 @@ DatasetResult WriteDataset(const Scenario& s, const DatasetOptions& opt,
                      {"categories", {{{"id", 1}, {"name", "apple"}, {"supercategory", "fruit"}}}}};
   WriteFileAtomic((dir / "annotations.json").string(), coco.dump() + "\n");
   WriteFileAtomic((dir / "grasps.json").string(), json{{"grasps", grasps}}.dump() + "\n");
-  result.annotations = static_cast<int>(annotations.size());
+  return static_cast<int>(annotations.size());
+}
+
+DatasetResult WriteDataset(const Scenario& s, const DatasetOptions& opt,
+                           const std::function<void(int, int)>& progress) {
+  const auto t0 = std::chrono::steady_clock::now();
+  PrepareDataset(s, opt);
+  DatasetResult result = WriteDatasetFrames(s, opt, 0, 1, progress);
+  result.annotations = AssembleDataset(s, opt);
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return result;
 }

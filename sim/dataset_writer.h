@@ -55,4 +55,15 @@ Orchard DatasetOrchard(const Scenario& scenario, int scene);
 DatasetResult WriteDataset(const Scenario& scenario, const DatasetOptions& options,
                            const std::function<void(int, int)>& progress = {});
 
+// WriteDataset's three steps, for worker processes (pomona dataset --jobs): DIR checked and its
+// manifest written; the frames of the scenes s with s % parts == part (progress counts this
+// part's frames); the COCO file and the grasp table from every frame's labels (returns the
+// annotations; std::invalid_argument naming a frame that is missing or unreadable).
+void PrepareDataset(const Scenario& scenario, const DatasetOptions& options);
+DatasetResult WriteDatasetFrames(const Scenario& scenario, const DatasetOptions& options, int part, int parts,
+                                 const std::function<void(int, int)>& progress = {});
+int AssembleDataset(const Scenario& scenario, const DatasetOptions& options);
+// How many frames of DIR are done (their labels written).
+int DatasetFramesDone(const DatasetOptions& options);
+
 }  // namespace pomona

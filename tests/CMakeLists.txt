@@ -86,6 +86,11 @@ add_test(NAME cli.render.bad_camera COMMAND ${EXPECT} 2 "--camera"
 add_test(NAME cli.render.bad_pose COMMAND ${EXPECT} 2 "--pose 1,2: expected x,y,z"
          ${POMONA} render ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml --pose 1,2
          --out ${CMAKE_CURRENT_BINARY_DIR}/cli_bad_pose)
+# pomona dataset --jobs: the same files for any J, after SIGKILL and resume, after SIGINT.
+add_test(NAME cli.dataset.jobs
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/dataset_jobs.sh ${POMONA}
+         ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml ${CMAKE_CURRENT_BINARY_DIR}/cli_dataset_jobs)
+set_tests_properties(cli.dataset.jobs PROPERTIES LABELS integration TIMEOUT 600)
 add_test(NAME cli.dataset.bad_split COMMAND ${EXPECT} 2 "fractions must add up to 1"
          ${POMONA} dataset ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml --frames 2
          --split train:0.5 --out ${CMAKE_CURRENT_BINARY_DIR}/cli_bad_split)

@@ -1,4 +1,6 @@
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -65,6 +67,23 @@ TEST_F(AtomicFileTest, MultiFileWriteMovesSideFiles) {
   EXPECT_EQ(Read(p), "main");
   EXPECT_EQ(Read(dir_ / "m.mtl"), "side");
   EXPECT_EQ(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()), 2);
+}
+
+// A killed writer's temporary is removed, a live one's (this process's) and other files are kept.
+TEST_F(AtomicFileTest, StaleTemporariesOfDeadWritersAreRemoved) {
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(0);
+  ::waitpid(child, nullptr, 0);  // a pid no process has now
+  const std::string dead = "frame.png.tmp." + std::to_string(child), live = "frame.png.tmp." + std::to_string(::getpid());
+  for (const std::string& name : {dead, live, std::string("frame.png"), std::string("notes.tmp.x")}) {
+    std::ofstream(dir_ / name) << "x";
+  }
+  EXPECT_EQ(RemoveStaleTemporaries(dir_.string()), 1);
+  EXPECT_FALSE(fs::exists(dir_ / dead));
+  for (const std::string& name : {live, std::string("frame.png"), std::string("notes.tmp.x")}) {
+    EXPECT_TRUE(fs::exists(dir_ / name)) << name;
+  }
+  EXPECT_EQ(RemoveStaleTemporaries((dir_ / "missing").string()), 0);
 }
 
 }  // namespace
