@@ -1,10 +1,8 @@
 #include "common/atomic_file.h"
 
 #include <fcntl.h>
-#include <signal.h>
 #include <unistd.h>
 
-#include <cerrno>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -84,7 +82,7 @@ void WriteFilesAtomic(const std::string& path,
   fs::remove_all(tmp_dir, ec);
 }
 
-int RemoveStaleTemporaries(const std::string& dir) {
+int RemoveTemporaries(const std::string& dir) {
   int removed = 0;
   std::error_code ec;
   for (const fs::directory_entry& e : fs::directory_iterator(dir, ec)) {
@@ -93,7 +91,6 @@ int RemoveStaleTemporaries(const std::string& dir) {
     if (at == std::string::npos || !e.is_regular_file()) continue;
     const std::string pid = name.substr(at + std::string(kTmp).size());
     if (pid.empty() || pid.find_first_not_of("0123456789") != std::string::npos) continue;
-    if (::kill(static_cast<pid_t>(std::stol(pid)), 0) == 0 || errno != ESRCH) continue;  // its writer lives
     removed += fs::remove(e.path(), ec) ? 1 : 0;
   }
   return removed;

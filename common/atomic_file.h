@@ -17,9 +17,9 @@ void WriteFilesAtomic(const std::string& path,
                       const std::function<void(const std::string& tmp_dir,
                                                const std::string& name)>& write);
 
-// Removes from `dir` (not its subfolders) the temporary files WriteFileAtomic left behind when
-// its process was killed mid-write: those whose writing process no longer exists. Returns how
-// many it removed.
-int RemoveStaleTemporaries(const std::string& dir);
+// Removes from `dir` (not its subfolders) the temporary files WriteFileAtomic leaves when its
+// process is killed mid-write, for a writer that owns the folder (no other process writes there
+// now). Returns how many it removed.
+int RemoveTemporaries(const std::string& dir);
 
 }  // namespace pomona

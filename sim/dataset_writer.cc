@@ -138,7 +138,7 @@ void PrepareDataset(const Scenario& s, const DatasetOptions& opt) {
   }
   for (const char* sub : {"rgb", "depth", "masks", "labels"}) {
     fs::create_directories(dir / sub);
-    RemoveStaleTemporaries((dir / sub).string());  // a killed run's half-written frames
+    RemoveTemporaries((dir / sub).string());  // a killed run's half-written frames
   }
   WriteFileAtomic(manifest_path.string(), manifest.dump(1) + "\n");
 }

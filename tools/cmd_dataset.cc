@@ -8,7 +8,6 @@
 #include <unistd.h>
 
 #include <chrono>
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -21,14 +20,12 @@
 #include "tools/commands.h"
 #include "tools/progress.h"
 #include "tools/scenario_args.h"
+#include "tools/stop_signals.h"
 
 namespace pomona {
 namespace {
 
 namespace fs = std::filesystem;
-
-volatile std::sig_atomic_t g_stop = 0;
-void OnStop(int) { g_stop = 1; }
 
 // A worker's log as it grows: the frames it has reported done ("frame N" lines), read from where
 // the last look stopped.
@@ -89,7 +86,7 @@ bool RunWorkers(const Scenario& s, const DatasetOptions& d, const std::string& s
   }
   int running = jobs;
   while (running > 0) {
-    if (g_stop) {
+    if (StopSignals::Requested()) {
       stop_all();
       return false;
     }
@@ -173,21 +170,11 @@ void AddDatasetCommand(CLI::App& app, int& code) {
     } else {
       PrepareDataset(s, d);
       r.frames_skipped = DatasetFramesDone(d);
-      g_stop = 0;
-      struct sigaction act {}, old_int {}, old_term {};
-      act.sa_handler = OnStop;
-      sigaction(SIGINT, &act, &old_int);
-      sigaction(SIGTERM, &act, &old_term);
       bool finished = false;
-      try {
+      {
+        const StopSignals signals;
         finished = RunWorkers(s, d, opts->split, opts->jobs, bar);
-      } catch (...) {
-        sigaction(SIGINT, &old_int, nullptr);
-        sigaction(SIGTERM, &old_term, nullptr);
-        throw;
       }
-      sigaction(SIGINT, &old_int, nullptr);
-      sigaction(SIGTERM, &old_term, nullptr);
       if (!finished) {
         std::fprintf(stderr, "\nstopped: %d of %d frames done in %s; `pomona dataset ... --resume` writes the rest\n",
                      DatasetFramesDone(d), d.frames, d.out.c_str());

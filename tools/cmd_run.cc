@@ -1,10 +1,8 @@
 // pomona run: seeded harvest episodes in worker processes, report.json, episodes.jsonl and a
 // summary table; resumable, shardable (Slurm job arrays), each episode isolated in its worker.
-#include <signal.h>
 #include <unistd.h>
 
 #include <chrono>
-#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -22,14 +20,12 @@
 #include "tools/commands.h"
 #include "tools/harvest_sbatch.h"
 #include "tools/scenario_args.h"
+#include "tools/stop_signals.h"
 
 namespace pomona {
 namespace fs = std::filesystem;
 
 namespace {
-
-volatile std::sig_atomic_t g_stop = 0;
-void OnStop(int) { g_stop = 1; }
 
 struct Options {
   ScenarioArgs scenario;
@@ -283,15 +279,12 @@ void AddRunCommand(CLI::App& app, int& code) {
       std::fprintf(stderr, "%s%s%s", tty ? "\r" : "", line, tty ? "" : "\n");
       std::fflush(stderr);
     };
-    g_stop = 0;
-    struct sigaction act {}, old_int {}, old_term {};
-    act.sa_handler = OnStop;
-    sigaction(SIGINT, &act, &old_int);
-    sigaction(SIGTERM, &act, &old_term);
-    pool.stop = [] { return g_stop != 0; };
-    const bool finished = WorkerPool::Run(pending, pool);
-    sigaction(SIGINT, &old_int, nullptr);
-    sigaction(SIGTERM, &old_term, nullptr);
+    bool finished = false;
+    {
+      const StopSignals signals;
+      pool.stop = [] { return StopSignals::Requested(); };
+      finished = WorkerPool::Run(pending, pool);
+    }
     if (tty) std::fprintf(stderr, "\n");
     if (!finished) {
       std::fprintf(stderr, "stopped: %zu of %zu episodes recorded in %s; `pomona run --resume %s` runs the rest\n",

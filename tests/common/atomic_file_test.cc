@@ -1,10 +1,9 @@
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include "common/atomic_file.h"
 
@@ -69,21 +68,18 @@ TEST_F(AtomicFileTest, MultiFileWriteMovesSideFiles) {
   EXPECT_EQ(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()), 2);
 }
 
-// A killed writer's temporary is removed, a live one's (this process's) and other files are kept.
-TEST_F(AtomicFileTest, StaleTemporariesOfDeadWritersAreRemoved) {
-  const pid_t child = ::fork();
-  if (child == 0) ::_exit(0);
-  ::waitpid(child, nullptr, 0);  // a pid no process has now
-  const std::string dead = "frame.png.tmp." + std::to_string(child), live = "frame.png.tmp." + std::to_string(::getpid());
-  for (const std::string& name : {dead, live, std::string("frame.png"), std::string("notes.tmp.x")}) {
-    std::ofstream(dir_ / name) << "x";
+// A killed writer's temporaries go; the folder's other files, ".tmp." in a name without a pid
+// after it included, stay.
+TEST_F(AtomicFileTest, TemporariesOfAKilledWriterAreRemoved) {
+  const std::vector<std::string> temporaries = {"frame.png.tmp.4242", "labels.json.tmp.17"};
+  const std::vector<std::string> kept = {"frame.png", "notes.tmp.x", "a.tmp."};
+  for (const auto* names : {&temporaries, &kept}) {
+    for (const std::string& name : *names) std::ofstream(dir_ / name) << "x";
   }
-  EXPECT_EQ(RemoveStaleTemporaries(dir_.string()), 1);
-  EXPECT_FALSE(fs::exists(dir_ / dead));
-  for (const std::string& name : {live, std::string("frame.png"), std::string("notes.tmp.x")}) {
-    EXPECT_TRUE(fs::exists(dir_ / name)) << name;
-  }
-  EXPECT_EQ(RemoveStaleTemporaries((dir_ / "missing").string()), 0);
+  EXPECT_EQ(RemoveTemporaries(dir_.string()), 2);
+  for (const std::string& name : temporaries) EXPECT_FALSE(fs::exists(dir_ / name)) << name;
+  for (const std::string& name : kept) EXPECT_TRUE(fs::exists(dir_ / name)) << name;
+  EXPECT_EQ(RemoveTemporaries((dir_ / "missing").string()), 0);
 }
 
 }  // namespace
