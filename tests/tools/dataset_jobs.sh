@@ -7,6 +7,13 @@ set -euo pipefail
 pomona="$1" scenario="$2" work="$3"
 rm -rf "$work" && mkdir -p "$work"
 args=(dataset "$scenario" --frames 12 --frames-per-scene 2)
+# Waits (up to a minute) until DIR holds N finished frames.
+wait_for_frames() {
+  for _ in $(seq 1 600); do
+    [ "$(ls "$1/labels" 2>/dev/null | wc -l)" -ge "$2" ] && return
+    sleep 0.1
+  done
+}
 "$pomona" "${args[@]}" --out "$work/one" > /dev/null
 "$pomona" "${args[@]}" --out "$work/three" --jobs 3 > /dev/null
 diff -r "$work/one" "$work/three"
@@ -15,10 +22,7 @@ diff -r "$work/one" "$work/three"
 # Killed part-way: SIGKILL to the coordinator once some frames are done; its workers end with it.
 "$pomona" "${args[@]}" --out "$work/killed" --jobs 2 > /dev/null 2>&1 &
 coordinator=$!
-for _ in $(seq 1 600); do
-  [ "$(ls "$work/killed/labels" 2>/dev/null | wc -l)" -ge 3 ] && break
-  sleep 0.1
-done
+wait_for_frames "$work/killed" 3
 kill -KILL "$coordinator"
 wait "$coordinator" 2> /dev/null || true
 sleep 0.5
@@ -33,10 +37,7 @@ diff -r "$work/one" "$work/killed"
 # SIGINT: exit 130, no worker left, and a resume finishes it.
 "$pomona" "${args[@]}" --out "$work/stopped" --jobs 2 > "$work/stopped.txt" 2>&1 &
 coordinator=$!
-for _ in $(seq 1 600); do
-  [ "$(ls "$work/stopped/labels" 2>/dev/null | wc -l)" -ge 2 ] && break
-  sleep 0.1
-done
+wait_for_frames "$work/stopped" 2
 kill -INT "$coordinator"
 status=0
 wait "$coordinator" || status=$?
