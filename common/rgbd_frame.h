@@ -19,6 +19,7 @@ constexpr std::uint16_t kLeaf = 60002;
 constexpr std::uint16_t kTrellis = 60003;  // posts and wires
 constexpr std::uint16_t kGround = 60004;
 constexpr std::uint16_t kRobot = 60005;
+constexpr std::uint16_t kBackdrop = 60006;  // drawn around the section, never simulated (sim/backdrop.h)
 }  // namespace instance
 
 // The simulator's ground truth of one fruit seen in a frame (oracle perception only).

@@ -220,14 +220,61 @@ struct CameraConfig {
   }
 };
 
+// The colour sensor after the D435's RGB camera (sim/colour_camera.h), applied to the render's
+// linear light. Off: the render's own sRGB image at render.exposure, as a fixed-exposure camera
+// would give. On: the camera meters the whole frame, so a bright sky or sunlit leaves darken the
+// canopy as in the field (FACTS: field photographs). Figures marked unconfirmed are defaults only.
+struct ColourSensorConfig {
+  bool enabled = false;
+  // Auto-exposure: exposure time then analogue gain bring the frame's mean linear luminance to
+  // ae_target; past max_exposure_s x max_gain the frame stays dark (dusk).
+  // Set so that field-condition frames of paper_fankhauser (seed 2024) have the luminance of the
+  // field photographs in FACTS (a figure for the D435's own set point is not known: unconfirmed).
+  double ae_target = 0.1;
+  double min_exposure_s = 0.0001;
+  double max_exposure_s = 0.0333;        // one frame at 30 fps
+  double max_gain = 8.0;                 // unconfirmed
+  double base_exposure_s = 0.004;        // exposure time at which the render's light is 1x
+  double awb_strength = 0.8;             // grey-world white balance, 0 = none, 1 = full
+  double full_well_e = 4000.0;           // electrons at a linear value of 1 at base gain (unconfirmed)
+  double read_noise_e = 4.0;             // unconfirmed
+  bool noise = true;                     // shot and read noise
+  double vignetting = 0.3;               // relative fall-off at the image corners
+  double focus_m = 0.8;                  // fixed focus distance
+  double defocus_px = 1.5;               // blur radius, px, per dioptre from the focus (unconfirmed)
+  bool motion_blur = true;               // from the camera's speed during the exposure
+  int jpeg_quality = 90;                 // 0 = no compression
+
+  template <class V>
+  void Visit(V& v) {
+    v.Field("enabled", enabled);
+    v.Field("ae_target", ae_target, Range{0.005, 1.0});
+    v.Field("min_exposure_s", min_exposure_s, Range{1e-6, 1.0});
+    v.Field("max_exposure_s", max_exposure_s, Range{1e-6, 1.0});
+    v.Field("max_gain", max_gain, Range{1.0, 256.0});
+    v.Field("base_exposure_s", base_exposure_s, Range{1e-6, 1.0});
+    v.Field("awb_strength", awb_strength, Range{0.0, 1.0});
+    v.Field("full_well_e", full_well_e, Range{10.0, 1e6});
+    v.Field("read_noise_e", read_noise_e, Range{0.0, 1000.0});
+    v.Field("noise", noise);
+    v.Field("vignetting", vignetting, Range{0.0, 1.0});
+    v.Field("focus_m", focus_m, Range{0.05, 100.0});
+    v.Field("defocus_px", defocus_px, Range{0.0, 50.0});
+    v.Field("motion_blur", motion_blur);
+    v.Field("jpeg_quality", jpeg_quality, Range{0, 100});
+  }
+};
+
 struct CamerasConfig {
   CameraConfig base;
   CameraConfig wrist;
+  ColourSensorConfig colour;
 
   template <class V>
   void Visit(V& v) {
     v.Section("base", base);
     v.Section("wrist", wrist);
+    v.Section("colour", colour);
   }
 };
 
@@ -268,7 +315,15 @@ struct SensorConfig {
 };
 
 // Lighting and per-frame domain randomisation of the renderer.
+//
+// `preset` picks the light of a field condition (sim/renderer.h, MakeLighting): "nominal" is the
+// sun_* and ambient keys below under a flat sky; "front_lit" (sun behind the robot), "backlit"
+// (sun behind the row, in the camera's view), "overcast", "low_sun" and "dusk" replace them with
+// the condition's own, under a CIE standard sky. `field_scene` adds what a field photograph has
+// around the row (sim/backdrop.h): neighbouring rows, a tree line beyond, ground cover, ambient
+// occlusion inside the canopies, apples of varied shape and skin.
 struct RenderConfig {
+  std::string preset = "nominal";
   double sun_elevation_deg = 50.0;
   double sun_azimuth_deg = -70.0;        // from +x towards +y; -90 = behind the robot
   double sun_intensity = 0.85;
@@ -278,9 +333,17 @@ struct RenderConfig {
   bool randomise = false;                // jitter sun, light, exposure and colour per frame
   double exposure_jitter = 0.25;         // relative, when randomising
   double colour_jitter = 0.06;           // per-channel gain std dev, when randomising
+  bool field_scene = false;
+  double row_spacing_m = 3.5;            // rows 3.4 - 3.7 m apart (FACTS: orchards)
+  int neighbour_rows = 1;                // field_scene: rows drawn on each side
+  bool ambient_occlusion = true;         // field_scene: the canopies shade the sky light
+  // field_scene ground cover: grass, soil, mulch (reflective), mown (grass strips on soil), or
+  // random (one of them per frame when randomising, else grass).
+  std::string ground = "random";
 
   template <class V>
   void Visit(V& v) {
+    v.Field("preset", preset, {"nominal", "front_lit", "backlit", "overcast", "low_sun", "dusk"});
     v.Field("sun_elevation_deg", sun_elevation_deg, Range{5.0, 90.0});
     v.Field("sun_azimuth_deg", sun_azimuth_deg, Range{-360.0, 360.0});
     v.Field("sun_intensity", sun_intensity, Range{0.0, 5.0});
@@ -290,6 +353,11 @@ struct RenderConfig {
     v.Field("randomise", randomise);
     v.Field("exposure_jitter", exposure_jitter, Range{0.0, 1.0});
     v.Field("colour_jitter", colour_jitter, Range{0.0, 0.5});
+    v.Field("field_scene", field_scene);
+    v.Field("row_spacing_m", row_spacing_m, Range{1.5, 10.0});
+    v.Field("neighbour_rows", neighbour_rows, Range{0, 3});
+    v.Field("ambient_occlusion", ambient_occlusion);
+    v.Field("ground", ground, {"random", "grass", "soil", "mulch", "mown"});
   }
 };
 

@@ -19,7 +19,7 @@ Eigen::Vector3d MastMount(const Scenario& s) {
 
 void SetScenarioCameras(SimRobot& robot, Renderer& renderer, const Orchard& orchard, const Scenario& s) {
   renderer.SetScene(orchard);
-  renderer.SetLighting(MakeLighting(s.render));
+  SetScenarioLook(renderer, s, orchard);
   robot.SetCameras(&renderer, IntrinsicsOf(s.cameras.base), BaseCameraPose(s), IntrinsicsOf(s.cameras.wrist));
 }
 

@@ -259,7 +259,7 @@ PYBIND11_MODULE(_core, m) {
           py::gil_scoped_release release;
           Renderer renderer;
           renderer.SetScene(orchard);
-          renderer.SetLighting(MakeLighting(s.render));
+          SetScenarioLook(renderer, s, orchard);
           frame = renderer.Render(k, X_WC, camera);
           SensorConfig sensor = s.sensor;
           sensor.noise = noise;

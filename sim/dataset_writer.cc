@@ -1,5 +1,6 @@
 #include "sim/dataset_writer.h"
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -11,6 +12,7 @@
 
 #include "common/atomic_file.h"
 #include "common/rng.h"
+#include "sim/backdrop.h"
 #include "sim/camera_rig.h"
 #include "sim/coco_rle.h"
 #include "sim/d435_noise.h"
@@ -79,7 +81,33 @@ std::string PickSplit(const std::vector<std::pair<std::string, double>>& split, 
   return split.back().first;
 }
 
+// Frame i's condition: drawn from its own stream, so that the frames' other draws (view, light,
+// noise) are those of a nominal dataset.
+std::string FrameCondition(const DatasetOptions& opt, std::uint64_t seed, int i) {
+  // "each": the conditions in turn, a base and a wrist frame each (held-out condition tables).
+  if (opt.conditions == "each") return FieldMix()[static_cast<size_t>(i / 2) % FieldMix().size()].first;
+  if (opt.conditions != "field") return opt.conditions;
+  Rng rng(MixSeed(seed, 2000003ULL + i), "dataset.condition");
+  return PickSplit(FieldMix(), rng.Uniform());
+}
+
 }  // namespace
+
+const std::vector<std::pair<std::string, double>>& FieldMix() {
+  // Daylight under a clear sky most of the time, sun in front and behind alike; the nominal
+  // frames keep what the networks already see in the harvest loop.
+  static const std::vector<std::pair<std::string, double>> mix{
+      {"nominal", 0.15}, {"front_lit", 0.2}, {"backlit", 0.2}, {"overcast", 0.2}, {"low_sun", 0.15}, {"dusk", 0.1}};
+  return mix;
+}
+
+std::vector<std::string> DatasetConditions() {
+  std::vector<std::string> out;
+  for (const auto& [name, share] : FieldMix()) out.push_back(name);
+  out.push_back("field");
+  out.push_back("each");
+  return out;
+}
 
 std::vector<std::pair<std::string, double>> ParseSplit(const std::string& text) {
   std::vector<std::pair<std::string, double>> out;
@@ -109,6 +137,11 @@ Orchard DatasetOrchard(const Scenario& s, int scene) {
 void PrepareDataset(const Scenario& s, const DatasetOptions& opt) {
   if (opt.frames < 1) throw std::invalid_argument("--frames must be at least 1");
   if (opt.frames_per_scene < 1) throw std::invalid_argument("--frames-per-scene must be at least 1");
+  const std::vector<std::string> conditions = DatasetConditions();
+  if (std::find(conditions.begin(), conditions.end(), opt.conditions) == conditions.end()) {
+    throw std::invalid_argument("--conditions " + opt.conditions + ": expected nominal, front_lit, backlit, "
+                                "overcast, low_sun, dusk, field or each");
+  }
   const fs::path dir(opt.out);
   json manifest = {{"scenario", s.name},
                    {"seed", s.seed},
@@ -118,6 +151,7 @@ void PrepareDataset(const Scenario& s, const DatasetOptions& opt) {
                    {"split", json::array()},
                    {"format", "pomona-dataset-1"}};
   for (const auto& [name, f] : opt.split) manifest["split"].push_back({name, f});
+  if (opt.conditions != "nominal") manifest["conditions"] = opt.conditions;
   const fs::path manifest_path = dir / "dataset.json";
   if (fs::exists(manifest_path)) {
     json old = ReadJson(manifest_path);
@@ -152,7 +186,7 @@ DatasetResult WriteDatasetFrames(const Scenario& s, const DatasetOptions& opt, i
   DatasetResult result;
   const auto t0 = std::chrono::steady_clock::now();
   Renderer renderer;
-  int loaded_scene = -1;
+  int loaded_scene = -1, backdrop_scene = -1;
   Orchard orchard;
   std::vector<int> mine;  // this part's frames
   for (int i = 0; i < opt.frames; ++i) {
@@ -172,14 +206,38 @@ DatasetResult WriteDatasetFrames(const Scenario& s, const DatasetOptions& opt, i
       orchard = DatasetOrchard(s, scene);
       renderer.SetScene(orchard);
       loaded_scene = scene;
+      backdrop_scene = -1;
     }
     Rng rng(MixSeed(s.seed, 1000003ULL + i), "dataset.frame");
     const bool base = i % 2 == 0;
     const CameraConfig& cam = base ? s.cameras.base : s.cameras.wrist;
     const Eigen::Isometry3d X_WC = SampleView(s, orchard, base, rng);
+    const std::string condition = FrameCondition(opt, s.seed, i);
     RenderConfig render = s.render;
     render.randomise = opt.randomise;
+    ColourSensorConfig sensor = s.cameras.colour;
+    CameraMotion motion;
+    Rng field_rng(MixSeed(s.seed, 3000017ULL + i), "dataset.field");
+    if (condition != "nominal") {
+      render.preset = condition;
+      render.field_scene = true;
+      sensor.enabled = true;
+      if (opt.randomise) {
+        // Metering that aims higher or lower (a scene-dependent auto-exposure), and the arm
+        // moving at up to 0.3 m/s and 0.5 rad/s while the frame is exposed.
+        sensor.ae_target *= std::exp(field_rng.Uniform(std::log(0.5), std::log(1.5)));
+        for (int k = 0; k < 3; ++k) {
+          motion.linear[k] = field_rng.Uniform(-0.17, 0.17);
+          motion.angular[k] = field_rng.Uniform(-0.29, 0.29);
+        }
+      }
+    }
+    if (render.field_scene && backdrop_scene != scene) {
+      renderer.SetBackdrop(BuildBackdrop(s, orchard, MixSeed(s.seed, 4000037ULL + scene)));
+      backdrop_scene = scene;
+    }
     renderer.SetLighting(MakeLighting(render, &rng));
+    renderer.SetColourSensor(sensor, field_rng.NextU64(), motion);
     const RgbdFrame frame = renderer.Render(IntrinsicsOf(cam), X_WC, base ? "base" : "wrist");
     Rng noise_rng = rng.Fork("sensor_noise");
     const Image<float> depth = ApplyD435Noise(frame, s.sensor, noise_rng);
@@ -219,6 +277,7 @@ DatasetResult WriteDatasetFrames(const Scenario& s, const DatasetOptions& opt, i
                              {"file_name", name + ".png"},
                              {"scene", scene},
                              {"split", PickSplit(opt.split, rng.Uniform())},
+                             {"condition", condition},
                              {"camera", CameraToJson(frame)},
                              {"fruits", fruits}};
     WriteFileAtomic(label_path.string(), frame_json.dump() + "\n");
@@ -250,6 +309,7 @@ int AssembleDataset(const Scenario& s, const DatasetOptions& opt) {
                       {"height", f["camera"]["height"]},
                       {"split", f["split"]},
                       {"scene", f["scene"]},
+                      {"condition", f.value("condition", "nominal")},
                       {"camera", f["camera"]}});
     for (const json& l : f["fruits"]) {
       const int id = next_annotation++;

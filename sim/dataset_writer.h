@@ -8,7 +8,7 @@
 //
 // Layout of DIR:
 //   rgb/NNNNNN.png, depth/NNNNNN.png (16-bit mm, 0 = none), masks/NNNNNN.png (16-bit instance ids)
-//   labels/NNNNNN.json     per frame: camera, split, fruit labels with COCO RLE masks; written
+//   labels/NNNNNN.json     per frame: camera, split, condition, fruit labels with COCO RLE masks; written
 //                          last, so a frame counts as done once it exists
 //   annotations.json       COCO instance segmentation ("apple"), images carry their camera
 //   grasps.json            per annotation: centre, approach, Euler angles, distance, visible fraction
@@ -30,6 +30,11 @@ struct DatasetOptions {
   std::vector<std::pair<std::string, double>> split{{"train", 0.8}, {"val", 0.2}};
   bool resume = false;
   bool randomise = true;     // domain randomisation of lighting and colour per frame
+  // The light and camera of each frame: "nominal" (the scenario's render section as it is), one
+  // of the field conditions (render.preset values other than nominal: each frame under it, with
+  // the field scene and the colour sensor on), "field", a mix of all of them (FieldMix), or
+  // "each", all of them in turn (two frames each: a base and a wrist view).
+  std::string conditions = "nominal";
   int frames_per_scene = 8;
   int min_visible_pixels = 20;  // smaller fragments get no annotation
 };
@@ -40,6 +45,11 @@ struct DatasetResult {
   int annotations = 0;
   double seconds = 0.0;
 };
+
+// The field mix: each condition's share of a "field" dataset's frames.
+const std::vector<std::pair<std::string, double>>& FieldMix();
+// The condition names --conditions takes: nominal, the field conditions, field, each.
+std::vector<std::string> DatasetConditions();
 
 // Parses "train:0.8,val:0.2"; throws std::invalid_argument (fractions must be positive and sum
 // to 1 within 1e-6).

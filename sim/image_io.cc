@@ -130,6 +130,12 @@ Image<std::uint16_t> ReadPng16(const std::string& path) {
   return out;
 }
 
+Image<std::uint8_t> ReadRgbPng(const std::string& path) {
+  const cv::Mat m = cv::imread(path, cv::IMREAD_COLOR);
+  if (m.empty()) throw std::runtime_error("cannot read colour PNG '" + path + "'");
+  return FromBgr(m);
+}
+
 Image<std::uint8_t> MakeOverlay(const RgbdFrame& f, const Image<float>& depth) {
   cv::Mat out;
   cv::hconcat(MaskOverlay(f), ColouriseDepth(depth), out);

@@ -19,6 +19,8 @@ void WriteDepthPng(const std::string& path, const Image<float>& depth_m);
 void WritePng16(const std::string& path, const Image<std::uint16_t>& image);
 // Reads a 16-bit PNG (depth in mm or instance ids); throws std::runtime_error naming the path.
 Image<std::uint16_t> ReadPng16(const std::string& path);
+// Reads an 8-bit colour PNG as RGB; throws std::runtime_error naming the path.
+Image<std::uint8_t> ReadRgbPng(const std::string& path);
 
 // For a person: the colour image with every fruit's mask tinted and outlined, beside the depth
 // colourised (near = warm, far = cool, no depth = black), one PNG.

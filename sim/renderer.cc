@@ -34,9 +34,10 @@ constexpr float kStemRadius = 0.0013f;
   "uniform mat4 u_view;\n"                                                                  \
   "uniform mat4 u_proj;\n"                                                                  \
   "uniform mat4 u_light_vp;\n"                                                              \
+  "uniform int u_field;\n"                                                                  \
   "out vec3 v_world;\nout vec3 v_normal;\nout vec3 v_albedo;\nout vec3 v_local_normal;\n"     \
   "out float v_zcam;\nout vec4 v_light;\nflat out uint v_id;\nflat out float v_blush;\n"      \
-  "flat out vec3 v_blush_colour;\n"
+  "flat out vec3 v_blush_colour;\nflat out vec2 v_skin;\n"
 
 const char* kStaticVs = "#version 330 core\n" POMONA_VS_COMMON R"(
 layout(location = 0) in vec3 a_pos;
@@ -57,10 +58,14 @@ void main() {
   v_id = uint(a_id + 0.5);
   v_blush = 0.0;
   v_blush_colour = a_colour;
+  v_skin = vec2(0.0);
 }
 )";
 
-// Fruit are instances of a unit sphere plus a stem; part 1 vertices form the stem.
+// Fruit are instances of a unit sphere plus a stem; part 1 vertices form the stem. In the field
+// scene the sphere takes the fruit's shape (i_shape): height over width, a stem cavity and a
+// calyx basin (radial dimples at the poles), a conic taper; it stays inside the unit sphere, the
+// collider's.
 const char* kFruitVs = "#version 330 core\n" POMONA_VS_COMMON R"(
 layout(location = 0) in vec3 a_pos;
 layout(location = 1) in vec3 a_normal;
@@ -71,17 +76,36 @@ layout(location = 5) in vec2 i_size;      // radius, centre-to-anchor distance
 layout(location = 6) in vec3 i_colour;
 layout(location = 7) in vec4 i_blush;     // blush colour, amount
 layout(location = 8) in float i_id;
+layout(location = 9) in vec4 i_shape;     // height / width, cavity depth, calyx depth, taper
+layout(location = 10) in vec2 i_skin;     // colour class (0 red, 1 bicolour, 2 green), russet
 uniform float u_stem_radius;
 vec3 rotate(vec4 q, vec3 v) { return v + 2.0 * cross(q.xyz, cross(q.xyz, v) + q.w * v); }
 void main() {
   float r = i_size.x;
   vec3 local;
+  vec3 normal = a_normal;
   if (a_part < 0.5) {
-    local = a_pos * r;
+    local = a_pos;
+    if (u_field == 1) {
+      // f(theta) u with theta from the stem end; the normal is u - f'/f e_theta, then scaled.
+      float ct = clamp(a_pos.z, -1.0, 1.0), th = acos(ct), st = sqrt(max(1.0 - ct * ct, 0.0));
+      float b = 3.14159265 - th;
+      float cav = i_shape.y * exp(-th * th / 0.12), cal = i_shape.z * exp(-b * b / 0.08);
+      float f = 1.0 - cav - cal;
+      float df = cav * 2.0 * th / 0.12 - cal * 2.0 * b / 0.08;
+      vec2 cp = st > 1e-4 ? a_pos.xy / st : vec2(1.0, 0.0);
+      vec3 e_th = vec3(ct * cp, -st);
+      vec3 n = a_pos - (df / f) * e_th;
+      float sz = min(i_shape.x, 1.0), sxy = min(1.0 / i_shape.x, 1.0);
+      float taper = (1.0 + i_shape.w * f * ct) / (1.0 + abs(i_shape.w));
+      local = vec3(f * a_pos.xy * sxy * taper, f * ct * sz);
+      normal = normalize(vec3(n.xy / sxy, n.z / sz));
+    }
+    local *= r;
     v_albedo = i_colour;
     v_blush = i_blush.w;
   } else {
-    float z0 = 0.85 * r;
+    float z0 = (u_field == 1 ? 0.85 - i_shape.y : 0.85) * r;
     local = vec3(a_pos.xy * u_stem_radius, z0 + a_pos.z * (i_size.y - z0));
     v_albedo = vec3(0.33, 0.28, 0.12);
     v_blush = 0.0;
@@ -90,12 +114,70 @@ void main() {
   vec4 c = u_view * vec4(world, 1.0);
   gl_Position = u_proj * c;
   v_world = world;
-  v_normal = rotate(i_quat, a_normal);
+  v_normal = rotate(i_quat, normal);
   v_local_normal = a_normal;
   v_zcam = c.z;
   v_light = u_light_vp * vec4(world, 1.0);
   v_id = a_part < 0.5 ? uint(i_id + 0.5) : 60001u;  // stems are labelled as wood
   v_blush_colour = i_blush.rgb;
+  v_skin = i_skin;
+}
+)";
+
+// The CIE standard general sky (ISO 15469): relative luminance from the angle to the sun and the
+// zenith angle; kSkyFs draws it behind everything, kFs reads it for nothing but uses the same
+// uniforms for the sun.
+#define POMONA_FS_SKY \
+  "uniform int u_sky;\nuniform float u_sky_zenith;\nuniform vec3 u_sky_colour;\n"             \
+  "float cie_f(float g, float c, float d, float e) {\n"                                       \
+  "  return 1.0 + c * (exp(d * g) - exp(d * 1.5707963)) + e * cos(g) * cos(g);\n}\n"            \
+  "float cie_phi(float z, float a, float b) {\n"                                              \
+  "  return z < 1.5697 ? 1.0 + a * exp(b / cos(z)) : 1.0;\n}\n"
+
+const char* kSkyVs = R"(#version 330 core
+out vec2 v_ndc;
+void main() {
+  vec2 p = vec2(gl_VertexID == 1 ? 3.0 : -1.0, gl_VertexID == 2 ? 3.0 : -1.0);
+  v_ndc = p;
+  gl_Position = vec4(p, 1.0, 1.0);
+}
+)";
+
+const char* kSkyFs = "#version 330 core\n" POMONA_FS_SKY R"(
+in vec2 v_ndc;
+uniform mat4 u_inv_view_proj;
+uniform vec3 u_sun_dir;
+uniform vec3 u_sun_rgb;
+uniform float u_exposure;
+uniform vec3 u_gain;
+uniform int u_linear;
+layout(location = 0) out vec4 o_colour;
+layout(location = 1) out float o_depth;
+layout(location = 2) out uint o_id;
+void main() {
+  vec4 far = u_inv_view_proj * vec4(v_ndc, 1.0, 1.0);
+  vec4 near = u_inv_view_proj * vec4(v_ndc, -1.0, 1.0);
+  vec3 dir = normalize(far.xyz / far.w - near.xyz / near.w);
+  vec3 to_sun = -normalize(u_sun_dir);
+  float z = acos(clamp(dir.z, -1.0, 1.0)), zs = acos(clamp(to_sun.z, -1.0, 1.0));
+  float g = acos(clamp(dot(dir, to_sun), -1.0, 1.0));
+  float rel;
+  vec3 tint;
+  if (u_sky == 1) {  // clear, type 12: a = -1, b = -0.32, c = 10, d = -3, e = 0.45
+    rel = cie_f(g, 10.0, -3.0, 0.45) * cie_phi(z, -1.0, -0.32) /
+          (cie_f(zs, 10.0, -3.0, 0.45) * cie_phi(0.0, -1.0, -0.32));
+    // Blue at the zenith, whiter towards the horizon and the sun.
+    tint = mix(u_sky_colour, vec3(1.0, 0.97, 0.92), clamp(0.25 * (rel - 1.0), 0.0, 0.85));
+  } else {  // overcast, type 1: a = 4, b = -0.7, c = 0, d = -1, e = 0
+    rel = cie_phi(z, 4.0, -0.7) / cie_phi(0.0, 4.0, -0.7);
+    tint = u_sky_colour;
+  }
+  vec3 c = u_sky_zenith * rel * tint;
+  if (u_sky == 1 && g < 0.0047) c += 60.0 * u_sun_rgb;  // the sun's disc, half a degree wide
+  c *= u_exposure * u_gain;
+  o_colour = u_linear == 1 ? vec4(c, 1.0) : vec4(pow(clamp(c, 0.0, 1.0), vec3(1.0 / 2.2)), 1.0);
+  o_depth = 0.0;
+  o_id = 0u;
 }
 )";
 
@@ -109,14 +191,22 @@ in vec4 v_light;
 flat in uint v_id;
 flat in float v_blush;
 flat in vec3 v_blush_colour;
+flat in vec2 v_skin;
 uniform vec3 u_sun_dir;
-uniform float u_sun;
+uniform vec3 u_sun_rgb;
 uniform float u_ambient;
 uniform float u_exposure;
 uniform vec3 u_gain;
 uniform vec3 u_cam_pos;
 uniform int u_shadows;
+uniform int u_linear;
+uniform int u_field;
+uniform int u_occlusion;
+uniform int u_ground;
 uniform sampler2DShadow u_shadow_map;
+uniform sampler3D u_ao;
+uniform vec3 u_ao_min;
+uniform vec3 u_ao_scale;
 layout(location = 0) out vec4 o_colour;
 layout(location = 1) out float o_depth;
 layout(location = 2) out uint o_id;
@@ -137,11 +227,37 @@ float lit_fraction(vec3 n) {
       s += texture(u_shadow_map, vec3(p.xy + vec2(dx, dy) * 0.5 / 2048.0, p.z - bias));
   return 0.25 * s;
 }
+// Field apples: lenticels (pale dots), stripes along the meridians on red and bicoloured skins,
+// russet round the stem cavity.
+vec3 field_skin(vec3 albedo, float a) {
+  vec3 u = normalize(v_local_normal);
+  float phi = atan(u.y, u.x);
+  if (v_skin.x < 1.5) {
+    float stripes = value_noise(vec2(phi * 14.0 + a, u.z * 2.5));
+    albedo *= mix(1.0, 0.55 + 0.6 * stripes, v_skin.x < 0.5 ? 0.6 : 0.45 * v_blush);
+  }
+  float dots = smoothstep(0.80, 0.9, value_noise(vec2(phi * 40.0, u.z * 40.0) + a));
+  albedo = mix(albedo, vec3(0.85, 0.78, 0.5), 0.45 * dots);
+  float russet = v_skin.y * smoothstep(0.55, 0.9, u.z) * (0.5 + value_noise(vec2(phi * 5.0, u.z * 9.0) + a));
+  return mix(albedo, vec3(0.42, 0.3, 0.16), clamp(russet, 0.0, 1.0));
+}
+vec3 ground_cover(vec3 albedo) {
+  vec2 p = v_world.xy;
+  float n = value_noise(p * 7.0) * value_noise(p * 1.3 + 7.0);
+  vec3 grass = vec3(0.16, 0.26, 0.08) * (0.6 + 0.8 * value_noise(p * 45.0)) * (0.8 + 0.4 * n);
+  vec3 soil = vec3(0.30, 0.22, 0.15) * (0.7 + 0.6 * n);
+  if (u_ground == 0) return grass;
+  if (u_ground == 1) return soil;
+  if (u_ground == 2) return vec3(0.82, 0.83, 0.85) * (0.9 + 0.1 * n);
+  // Mown: a bare strip under the trees, grass alleys striped by the mower between the rows.
+  float across = abs(mod(p.y + 1.75, 3.5) - 1.75);
+  return across < 0.7 ? soil : grass * (0.85 + 0.3 * step(0.5, fract(p.y * 0.8)));
+}
 void main() {
   vec3 n = normalize(v_normal);
   if (!gl_FrontFacing) n = -n;
   vec3 albedo = v_albedo;
-  float shininess = 0.0;
+  float shininess = 0.0, sharpness = 40.0;
   if (v_id >= 1u && v_id <= 59999u) {
     // Apples: a blush over the ground colour on one side, faint lenticel speckle, some gloss.
     float a = float(v_id) * 2.39996;
@@ -150,22 +266,39 @@ void main() {
     albedo = mix(albedo, v_blush_colour, t);
     albedo *= 0.92 + 0.16 * value_noise(v_local_normal.xy * 18.0 + a);
     shininess = 0.25;
+    if (u_field == 1) {
+      albedo = field_skin(albedo, a);
+      shininess = 0.45;
+      sharpness = 80.0;
+    }
   } else if (v_id == 60002u) {
     if (!gl_FrontFacing) albedo = albedo * 1.2 + vec3(0.06, 0.07, 0.02);  // paler underside
     shininess = 0.08;
   } else if (v_id == 60004u) {
     albedo *= 0.75 + 0.5 * value_noise(v_world.xy * 6.0) * value_noise(v_world.xy * 1.3 + 7.0);
+    if (u_field == 1) {
+      albedo = ground_cover(albedo);
+      if (u_ground == 2) shininess = 0.5;
+    }
   } else if (v_id == 60001u) {
     albedo *= 0.8 + 0.4 * value_noise(vec2(v_world.z * 40.0, dot(v_world.xy, vec2(30.0))));
+    if (u_field == 1) albedo *= 0.75 + 0.5 * value_noise(vec2(v_world.z * 180.0, dot(v_world.xy, vec2(90.0))));
   }
   float ndl = max(dot(n, -u_sun_dir), 0.0);
   float lit = ndl > 0.0 ? lit_fraction(n) : 0.0;
   vec3 view = normalize(u_cam_pos - v_world);
   vec3 h = normalize(view - u_sun_dir);
-  float spec = shininess * pow(max(dot(n, h), 0.0), 40.0) * lit;
-  vec3 c = albedo * (u_ambient * (0.75 + 0.25 * n.z) + u_sun * ndl * lit) + vec3(spec);
-  c = clamp(c * u_exposure * u_gain, 0.0, 1.0);
-  o_colour = vec4(pow(c, vec3(1.0 / 2.2)), 1.0);
+  float spec = shininess * pow(max(dot(n, h), 0.0), sharpness) * lit;
+  float sky_light = u_occlusion == 1 ? texture(u_ao, (v_world - u_ao_min) * u_ao_scale).r : 1.0;
+  vec3 c = albedo * (u_ambient * sky_light * (0.75 + 0.25 * n.z) + u_sun_rgb * ndl * lit) +
+           spec * (u_field == 1 ? u_sun_rgb : vec3(1.0));
+  c *= u_exposure * u_gain;
+  if (u_linear == 1) {
+    o_colour = vec4(max(c, vec3(0.0)), 1.0);
+  } else {
+    c = clamp(c, 0.0, 1.0);
+    o_colour = vec4(pow(c, vec3(1.0 / 2.2)), 1.0);
+  }
   o_depth = v_zcam;
   o_id = v_id;
 }
@@ -233,7 +366,7 @@ struct FruitVertex {
   float pos[3], normal[3], part;
 };
 struct FruitInstance {
-  float centre[3], quat[4], size[2], colour[3], blush[4], id;
+  float centre[3], quat[4], size[2], colour[3], blush[4], id, shape[4], skin[2];
 };
 
 void SetMat(GLuint prog, const char* name, const Mat4& m) {
@@ -242,27 +375,84 @@ void SetMat(GLuint prog, const char* name, const Mat4& m) {
 
 }  // namespace
 
+namespace {
+
+// A field condition's light: each figure drawn uniformly in its range when randomising, else
+// the range's middle. Sun and ambient are in the nominal keys' units (a white surface facing
+// the sun returns sun + ambient); sky_zenith is the sky's zenith luminance in the same units
+// (clear: about a tenth of a sunlit white, overcast: a little above the white it lights).
+struct Condition {
+  Interval elevation_deg, azimuth_deg, sun, ambient, sky_zenith;
+  SkyModel sky;
+  Eigen::Vector3f sun_colour;
+};
+
+Condition ConditionOf(const std::string& preset) {
+  const Eigen::Vector3f white(1.0f, 1.0f, 1.0f), warm(1.0f, 0.72f, 0.45f), dim(0.9f, 0.75f, 0.7f);
+  if (preset == "front_lit") return {{30, 65}, {-140, -40}, {0.85, 1.2}, {0.2, 0.35}, {0.1, 0.2}, SkyModel::kClear, white};
+  if (preset == "backlit") return {{12, 45}, {50, 130}, {0.85, 1.2}, {0.2, 0.35}, {0.1, 0.2}, SkyModel::kClear, white};
+  if (preset == "overcast") return {{30, 70}, {-180, 180}, {0.0, 0.12}, {0.45, 0.8}, {0.55, 1.0}, SkyModel::kOvercast, white};
+  if (preset == "low_sun") return {{5, 14}, {-180, 180}, {0.5, 0.9}, {0.12, 0.25}, {0.06, 0.14}, SkyModel::kClear, warm};
+  // Dusk: the sun below the horizon, a thousandth of daylight and less (the camera's longest
+  // exposure at its highest gain leaves the frame dark and noisy).
+  if (preset == "dusk") return {{5, 6}, {-180, 180}, {0.0, 0.0}, {0.0002, 0.002}, {0.0002, 0.002}, SkyModel::kOvercast, dim};
+  throw std::invalid_argument("render.preset: unknown condition '" + preset + "'");
+}
+
+Eigen::Vector3d SunTravel(double elevation_deg, double azimuth_deg) {
+  const double el = elevation_deg * M_PI / 180.0, az = azimuth_deg * M_PI / 180.0;
+  // The light travels away from the sun's position on the sky.
+  return -Eigen::Vector3d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+}
+
+}  // namespace
+
 Lighting MakeLighting(const RenderConfig& c, Rng* jitter) {
   Lighting l;
-  double elevation = c.sun_elevation_deg, azimuth = c.sun_azimuth_deg;
-  l.sun_intensity = c.sun_intensity;
-  l.ambient = c.ambient;
   l.exposure = c.exposure;
   l.shadows = c.shadows;
-  if (jitter && c.randomise) {
-    elevation = std::clamp(elevation + jitter->Normal(0.0, 15.0), 10.0, 85.0);
-    azimuth += jitter->Uniform(-60.0, 60.0);
-    l.sun_intensity *= jitter->Uniform(0.6, 1.3);
-    l.ambient *= jitter->Uniform(0.7, 1.3);
+  l.field_scene = c.field_scene;
+  l.ambient_occlusion = c.ambient_occlusion;
+  const bool random = jitter && c.randomise;
+  if (c.preset == "nominal") {
+    double elevation = c.sun_elevation_deg, azimuth = c.sun_azimuth_deg;
+    l.sun_intensity = c.sun_intensity;
+    l.ambient = c.ambient;
+    if (random) {
+      elevation = std::clamp(elevation + jitter->Normal(0.0, 15.0), 10.0, 85.0);
+      azimuth += jitter->Uniform(-60.0, 60.0);
+      l.sun_intensity *= jitter->Uniform(0.6, 1.3);
+      l.ambient *= jitter->Uniform(0.7, 1.3);
+    }
+    l.sun_direction = SunTravel(elevation, azimuth);
+  } else {
+    const Condition k = ConditionOf(c.preset);
+    auto draw = [&](const Interval& r) { return random ? jitter->Uniform(r.lo, r.hi) : r.mid(); };
+    const double elevation = draw(k.elevation_deg), azimuth = draw(k.azimuth_deg);
+    l.sun_direction = SunTravel(elevation, azimuth);
+    l.sun_intensity = draw(k.sun);
+    l.ambient = draw(k.ambient);
+    l.sky_luminance = draw(k.sky_zenith);
+    l.sky = k.sky;
+    l.sun_colour = k.sun_colour;
+    l.sky_colour = k.sky == SkyModel::kClear ? Eigen::Vector3f(0.45f, 0.62f, 1.0f) : Eigen::Vector3f(0.9f, 0.93f, 1.0f);
+  }
+  if (random) {
     l.exposure *= std::exp(jitter->Normal(0.0, c.exposure_jitter));
     for (int k = 0; k < 3; ++k) {
       l.colour_gain[k] = static_cast<float>(std::max(0.5, 1.0 + jitter->Normal(0.0, c.colour_jitter)));
     }
   }
-  const double el = elevation * M_PI / 180.0, az = azimuth * M_PI / 180.0;
-  // The light travels away from the sun's position on the sky.
-  l.sun_direction = -Eigen::Vector3d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az),
-                                     std::sin(el));
+  static const std::pair<const char*, Lighting::Ground> kGrounds[] = {
+      {"grass", Lighting::Ground::kGrass}, {"soil", Lighting::Ground::kSoil},
+      {"mulch", Lighting::Ground::kMulch}, {"mown", Lighting::Ground::kMown}};
+  if (c.ground == "random") {
+    l.ground = random && c.field_scene ? kGrounds[jitter->UniformInt(0, 3)].second : Lighting::Ground::kGrass;
+  } else {
+    for (const auto& [name, g] : kGrounds) {
+      if (c.ground == name) l.ground = g;
+    }
+  }
   return l;
 }
 
@@ -271,7 +461,17 @@ struct Renderer::Impl {
   EGLContext context = EGL_NO_CONTEXT;
   std::string renderer_name;
 
-  GLuint static_prog = 0, fruit_prog = 0, static_shadow_prog = 0, fruit_shadow_prog = 0;
+  GLuint static_prog = 0, fruit_prog = 0, static_shadow_prog = 0, fruit_shadow_prog = 0, sky_prog = 0;
+  GLuint sky_vao = 0;
+  GLuint backdrop_vao = 0, backdrop_vbo = 0;
+  GLsizei backdrop_vertices = 0;
+  // Sky light reaching each point through the canopies (field scene), a 3D texture over the
+  // foliage's box, computed when first needed after the scene or the backdrop changed.
+  GLuint ao_tex = 0;
+  bool ao_dirty = true;
+  Eigen::Vector3f ao_min = Eigen::Vector3f::Zero(), ao_scale = Eigen::Vector3f::Ones();
+  std::vector<Eigen::Vector4f> foliage, backdrop_foliage;
+  Eigen::Vector3d backdrop_extent = Eigen::Vector3d::Zero();  // added to the shadow map's box
   GLuint static_vao = 0, static_vbo = 0;
   GLuint fruit_vao = 0, fruit_vbo = 0, fruit_ibo = 0, instance_vbo = 0;
   GLsizei static_vertices = 0, fruit_mesh_indices = 0;
@@ -290,12 +490,16 @@ struct Renderer::Impl {
 
   GLuint fbo = 0, colour_tex = 0, depth_tex = 0, id_tex = 0, depth_rb = 0;
   int fbo_w = 0, fbo_h = 0;
+  bool fbo_linear = false;  // float colour for the linear light
   GLuint shadow_fbo = 0, shadow_tex = 0;
   bool shadow_dirty = true;
   Mat4 light_vp = Mat4::Identity();
   Eigen::Vector3d scene_centre = Eigen::Vector3d::Zero();
   double scene_radius = 1.0;
   Lighting lighting;
+  ColourSensorConfig sensor;
+  Rng sensor_rng{0};
+  CameraMotion motion;
 
   void MakeCurrent() {
     if (!eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, context)) {
@@ -304,8 +508,10 @@ struct Renderer::Impl {
   }
 
   void CreateContext();
-  void EnsureFramebuffer(int w, int h);
+  void EnsureFramebuffer(int w, int h, bool linear);
   void RenderShadowMap();
+  void ComputeAmbientOcclusion();
+  void SetUniforms(GLuint prog, const Eigen::Vector3f& cam, bool linear);
   void DrawScene(GLuint sprog, GLuint fprog, const Mat4& view, const Mat4& proj, bool with_robot);
   void UploadInstances() {
     glBindBuffer(GL_ARRAY_BUFFER, instance_vbo);
@@ -376,6 +582,11 @@ Renderer::Renderer() : impl_(new Impl) {
   m.fruit_prog = Link(kFruitVs, kFs);
   m.static_shadow_prog = Link(kStaticVs, kShadowFs);
   m.fruit_shadow_prog = Link(kFruitVs, kShadowFs);
+  m.sky_prog = Link(kSkyVs, kSkyFs);
+  glGenVertexArrays(1, &m.sky_vao);
+  glGenVertexArrays(1, &m.backdrop_vao);
+  glGenBuffers(1, &m.backdrop_vbo);
+  glGenTextures(1, &m.ao_tex);
 
   // Shadow map.
   glGenTextures(1, &m.shadow_tex);
@@ -444,7 +655,9 @@ Renderer::Renderer() : impl_(new Impl) {
                         Attr{5, 2, offsetof(FruitInstance, size)},
                         Attr{6, 3, offsetof(FruitInstance, colour)},
                         Attr{7, 4, offsetof(FruitInstance, blush)},
-                        Attr{8, 1, offsetof(FruitInstance, id)}}) {
+                        Attr{8, 1, offsetof(FruitInstance, id)},
+                        Attr{9, 4, offsetof(FruitInstance, shape)},
+                        Attr{10, 2, offsetof(FruitInstance, skin)}}) {
     glEnableVertexAttribArray(a.loc);
     glVertexAttribPointer(a.loc, a.size, GL_FLOAT, GL_FALSE, sizeof(FruitInstance),
                           (void*)a.offset);
@@ -464,14 +677,14 @@ Renderer::~Renderer() {
   eglMakeCurrent(m.display, EGL_NO_SURFACE, EGL_NO_SURFACE, m.context);
   glDeleteFramebuffers(1, &m.fbo);
   glDeleteFramebuffers(1, &m.shadow_fbo);
-  const GLuint textures[] = {m.colour_tex, m.depth_tex, m.id_tex, m.shadow_tex};
-  glDeleteTextures(4, textures);
+  const GLuint textures[] = {m.colour_tex, m.depth_tex, m.id_tex, m.shadow_tex, m.ao_tex};
+  glDeleteTextures(5, textures);
   glDeleteRenderbuffers(1, &m.depth_rb);
-  const GLuint buffers[] = {m.static_vbo, m.fruit_vbo, m.fruit_ibo, m.instance_vbo, m.robot_vbo};
-  glDeleteBuffers(5, buffers);
-  const GLuint vaos[] = {m.static_vao, m.fruit_vao, m.robot_vao};
-  glDeleteVertexArrays(3, vaos);
-  for (GLuint p : {m.static_prog, m.fruit_prog, m.static_shadow_prog, m.fruit_shadow_prog}) {
+  const GLuint buffers[] = {m.static_vbo, m.fruit_vbo, m.fruit_ibo, m.instance_vbo, m.robot_vbo, m.backdrop_vbo};
+  glDeleteBuffers(6, buffers);
+  const GLuint vaos[] = {m.static_vao, m.fruit_vao, m.robot_vao, m.sky_vao, m.backdrop_vao};
+  glDeleteVertexArrays(5, vaos);
+  for (GLuint p : {m.static_prog, m.fruit_prog, m.static_shadow_prog, m.fruit_shadow_prog, m.sky_prog}) {
     glDeleteProgram(p);
   }
   eglMakeCurrent(m.display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
@@ -513,6 +726,16 @@ FruitInstance MakeInstance(const Fruit& f) {
   }
   in.blush[3] = amount;
   in.id = static_cast<float>(f.id);
+  // The field scene's shape and skin, a function of the fruit's id: mostly flattened fruit, some
+  // conic ones (height / width 0.8 - 1.05, FACTS gives no figure: unconfirmed).
+  Rng rng(static_cast<std::uint64_t>(f.id) * 0x9e3779b97f4a7c15ULL, "fruit_shape");
+  const bool conic = rng.Bernoulli(0.25);
+  in.shape[0] = static_cast<float>(conic ? rng.Uniform(0.95, 1.05) : rng.Uniform(0.8, 0.95));
+  in.shape[1] = static_cast<float>(rng.Uniform(0.12, 0.25));  // stem cavity, of the radius
+  in.shape[2] = static_cast<float>(rng.Uniform(0.06, 0.15));  // calyx basin
+  in.shape[3] = static_cast<float>(conic ? rng.Uniform(0.1, 0.2) : rng.Uniform(0.0, 0.06));
+  in.skin[0] = static_cast<float>(static_cast<int>(f.colour_class));
+  in.skin[1] = static_cast<float>(rng.Bernoulli(0.3) ? rng.Uniform(0.3, 1.0) : 0.0);  // russet
   return in;
 }
 
@@ -662,8 +885,108 @@ void Renderer::SetScene(const Orchard& orchard) {
   box.extend(Eigen::Vector3d(box.min().x(), box.min().y(), 0.0));
   m.scene_centre = box.center();
   m.scene_radius = 0.5 * box.diagonal().norm() + 0.5;
+  m.foliage = FoliageOf(orchard);
+  m.backdrop_foliage.clear();
+  m.backdrop_vertices = 0;
+  m.backdrop_extent.setZero();
+  m.ao_dirty = true;
   m.has_scene = true;
   m.shadow_dirty = true;
+}
+
+void Renderer::SetColourSensor(const ColourSensorConfig& config, std::uint64_t seed, const CameraMotion& motion) {
+  impl_->sensor = config;
+  impl_->sensor_rng = Rng(seed, "colour_sensor");
+  impl_->motion = motion;
+}
+
+void Renderer::SetBackdrop(const Backdrop& backdrop) {
+  Impl& m = *impl_;
+  m.MakeCurrent();
+  std::vector<StaticVertex> verts;
+  AppendStatic(verts, backdrop.rows, instance::kBackdrop);
+  AppendStatic(verts, backdrop.ground, instance::kGround);
+  m.triangles = m.triangles - m.backdrop_vertices / 3 + verts.size() / 3;
+  m.backdrop_vertices = static_cast<GLsizei>(verts.size());
+  UploadStatic(m.backdrop_vao, m.backdrop_vbo, verts);
+  m.backdrop_foliage = backdrop.foliage;
+  // The shadow map reaches the nearest neighbouring rows, whose shade falls on the section at a
+  // low sun across the rows.
+  Eigen::AlignedBox3d box;
+  for (const Eigen::Vector4f& f : backdrop.foliage) box.extend(f.head<3>().cast<double>());
+  m.backdrop_extent = box.isEmpty() ? Eigen::Vector3d::Zero()
+                                    : Eigen::Vector3d(0.0, std::min(4.5, 0.5 * box.sizes().y()), 0.0);
+  m.ao_dirty = true;
+  m.shadow_dirty = true;
+}
+
+void Renderer::Impl::ComputeAmbientOcclusion() {
+  // Leaf area density (m^2 / m^3) on a 10 cm grid; the sky light at each point of a 20 cm grid
+  // is the cosine-weighted mean over nine directions of the hemisphere of exp(-G LAD s) along
+  // 2 m, G = 0.5 (leaves facing every way).
+  constexpr float kCell = 0.1f, kVis = 0.2f, kReach = 2.0f, kG = 0.5f;
+  Eigen::AlignedBox3f box;
+  for (const auto* set : {&foliage, &backdrop_foliage}) {
+    for (const Eigen::Vector4f& f : *set) box.extend(f.head<3>());
+  }
+  if (box.isEmpty()) box.extend(Eigen::Vector3f::Zero());
+  box.min() -= Eigen::Vector3f::Constant(0.3f);
+  box.max() += Eigen::Vector3f::Constant(0.3f);
+  box.min().z() = 0.0f;
+  const Eigen::Vector3i n = ((box.max() - box.min()) / kCell).array().ceil().cast<int>().max(1);
+  std::vector<float> lad(static_cast<size_t>(n.prod()), 0.0f);
+  auto cell = [&](const Eigen::Vector3f& p, Eigen::Vector3i* c) {
+    *c = ((p - box.min()) / kCell).array().floor().cast<int>();
+    return (c->array() >= 0).all() && (c->array() < n.array()).all();
+  };
+  auto index = [&](const Eigen::Vector3i& c) { return (static_cast<size_t>(c.z()) * n.y() + c.y()) * n.x() + c.x(); };
+  Eigen::Vector3i c;
+  for (const auto* set : {&foliage, &backdrop_foliage}) {
+    for (const Eigen::Vector4f& f : *set) {
+      if (cell(f.head<3>(), &c)) lad[index(c)] += f.w() / (kCell * kCell * kCell);
+    }
+  }
+  std::vector<Eigen::Vector3f> dirs{Eigen::Vector3f::UnitZ()};
+  std::vector<float> weights{1.0f};
+  for (int k = 0; k < 8; ++k) {
+    const float az = static_cast<float>(k * M_PI / 4.0), el = static_cast<float>(35.0 * M_PI / 180.0);
+    dirs.emplace_back(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+    weights.push_back(std::sin(el));
+  }
+  float total = 0.0f;
+  for (float w : weights) total += w;
+  const Eigen::Vector3i nv = ((box.max() - box.min()) / kVis).array().ceil().cast<int>().max(1);
+  std::vector<std::uint8_t> vis(static_cast<size_t>(nv.prod()));
+  const int steps = static_cast<int>(kReach / kCell);
+  for (int z = 0; z < nv.z(); ++z) {
+    for (int y = 0; y < nv.y(); ++y) {
+      for (int x = 0; x < nv.x(); ++x) {
+        const Eigen::Vector3f p = box.min() + (Eigen::Vector3f(x, y, z) + Eigen::Vector3f::Constant(0.5f)) * kVis;
+        float v = 0.0f;
+        for (size_t d = 0; d < dirs.size(); ++d) {
+          float depth = 0.0f;
+          for (int k = 1; k <= steps; ++k) {
+            if (!cell(p + dirs[d] * (k * kCell), &c)) break;
+            depth += lad[index(c)];
+          }
+          v += weights[d] * std::exp(-kG * depth * kCell);
+        }
+        vis[(static_cast<size_t>(z) * nv.y() + y) * nv.x() + x] =
+            static_cast<std::uint8_t>(std::lround(255.0f * v / total));
+      }
+    }
+  }
+  glBindTexture(GL_TEXTURE_3D, ao_tex);
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  glTexImage3D(GL_TEXTURE_3D, 0, GL_R8, nv.x(), nv.y(), nv.z(), 0, GL_RED, GL_UNSIGNED_BYTE, vis.data());
+  glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+  glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  for (GLenum wrap : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R}) {
+    glTexParameteri(GL_TEXTURE_3D, wrap, GL_CLAMP_TO_EDGE);
+  }
+  ao_min = box.min();
+  ao_scale = (nv.cast<float>() * kVis).cwiseInverse();
+  ao_dirty = false;
 }
 
 void Renderer::SetFruitPoses(const std::vector<Eigen::Isometry3d>& X_WF,
@@ -696,8 +1019,8 @@ void Renderer::SetLighting(const Lighting& lighting) {
   impl_->shadow_dirty = true;
 }
 
-void Renderer::Impl::EnsureFramebuffer(int w, int h) {
-  if (fbo != 0 && w == fbo_w && h == fbo_h) return;
+void Renderer::Impl::EnsureFramebuffer(int w, int h, bool linear) {
+  if (fbo != 0 && w == fbo_w && h == fbo_h && linear == fbo_linear) return;
   if (fbo != 0) {
     glDeleteFramebuffers(1, &fbo);
     const GLuint t[] = {colour_tex, depth_tex, id_tex};
@@ -713,7 +1036,7 @@ void Renderer::Impl::EnsureFramebuffer(int w, int h) {
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
     return t;
   };
-  colour_tex = make_tex(GL_RGBA8, GL_RGBA, GL_UNSIGNED_BYTE);
+  colour_tex = linear ? make_tex(GL_RGBA32F, GL_RGBA, GL_FLOAT) : make_tex(GL_RGBA8, GL_RGBA, GL_UNSIGNED_BYTE);
   depth_tex = make_tex(GL_R32F, GL_RED, GL_FLOAT);
   id_tex = make_tex(GL_R16UI, GL_RED_INTEGER, GL_UNSIGNED_SHORT);
   glGenRenderbuffers(1, &depth_rb);
@@ -733,6 +1056,7 @@ void Renderer::Impl::EnsureFramebuffer(int w, int h) {
   }
   fbo_w = w;
   fbo_h = h;
+  fbo_linear = linear;
 }
 
 void Renderer::Impl::DrawScene(GLuint sprog, GLuint fprog, const Mat4& view, const Mat4& proj,
@@ -744,6 +1068,10 @@ void Renderer::Impl::DrawScene(GLuint sprog, GLuint fprog, const Mat4& view, con
   SetMat(sprog, "u_model", Mat4::Identity());
   glBindVertexArray(static_vao);
   glDrawArrays(GL_TRIANGLES, 0, static_vertices);
+  if (lighting.field_scene && backdrop_vertices > 0) {
+    glBindVertexArray(backdrop_vao);
+    glDrawArrays(GL_TRIANGLES, 0, backdrop_vertices);
+  }
   if (with_robot && !robot_parts.empty()) {
     glBindVertexArray(robot_vao);
     for (const RobotPart& part : robot_parts) {
@@ -769,7 +1097,7 @@ void Renderer::Impl::DrawScene(GLuint sprog, GLuint fprog, const Mat4& view, con
 void Renderer::Impl::RenderShadowMap() {
   const Eigen::Vector3f d = lighting.sun_direction.normalized().cast<float>();
   const Eigen::Vector3f c = scene_centre.cast<float>();
-  const float r = static_cast<float>(scene_radius);
+  const float r = static_cast<float>(scene_radius + (lighting.field_scene ? backdrop_extent.norm() : 0.0));
   // Light view: looking along d from outside the scene's bounding sphere.
   const Eigen::Vector3f eye = c - d * (2.0f * r);
   const Eigen::Vector3f up =
@@ -795,9 +1123,42 @@ void Renderer::Impl::RenderShadowMap() {
   shadow_dirty = false;
 }
 
+void Renderer::Impl::SetUniforms(GLuint p, const Eigen::Vector3f& cam, bool linear) {
+  glUseProgram(p);
+  const Eigen::Vector3f sun = lighting.sun_direction.normalized().cast<float>();
+  const Eigen::Vector3f sun_rgb = static_cast<float>(lighting.sun_intensity) * lighting.sun_colour;
+  glUniform3f(glGetUniformLocation(p, "u_sun_dir"), sun.x(), sun.y(), sun.z());
+  glUniform3f(glGetUniformLocation(p, "u_sun_rgb"), sun_rgb.x(), sun_rgb.y(), sun_rgb.z());
+  glUniform1f(glGetUniformLocation(p, "u_ambient"), static_cast<float>(lighting.ambient));
+  glUniform1f(glGetUniformLocation(p, "u_exposure"), static_cast<float>(lighting.exposure));
+  glUniform3f(glGetUniformLocation(p, "u_cam_pos"), cam.x(), cam.y(), cam.z());
+  const Eigen::Vector3f& g = lighting.colour_gain;
+  glUniform3f(glGetUniformLocation(p, "u_gain"), g.x(), g.y(), g.z());
+  glUniform1i(glGetUniformLocation(p, "u_shadows"), lighting.shadows ? 1 : 0);
+  glUniform1i(glGetUniformLocation(p, "u_shadow_map"), 0);
+  glUniform1i(glGetUniformLocation(p, "u_ao"), 1);
+  glUniform3f(glGetUniformLocation(p, "u_ao_min"), ao_min.x(), ao_min.y(), ao_min.z());
+  glUniform3f(glGetUniformLocation(p, "u_ao_scale"), ao_scale.x(), ao_scale.y(), ao_scale.z());
+  glUniform1i(glGetUniformLocation(p, "u_linear"), linear ? 1 : 0);
+  glUniform1i(glGetUniformLocation(p, "u_field"), lighting.field_scene ? 1 : 0);
+  glUniform1i(glGetUniformLocation(p, "u_occlusion"), lighting.field_scene && lighting.ambient_occlusion ? 1 : 0);
+  glUniform1i(glGetUniformLocation(p, "u_ground"), static_cast<int>(lighting.ground));
+  glUniform1i(glGetUniformLocation(p, "u_sky"), static_cast<int>(lighting.sky));
+  glUniform1f(glGetUniformLocation(p, "u_sky_zenith"), static_cast<float>(lighting.sky_luminance));
+  const Eigen::Vector3f& sc = lighting.sky_colour;
+  glUniform3f(glGetUniformLocation(p, "u_sky_colour"), sc.x(), sc.y(), sc.z());
+}
+
 RgbdFrame Renderer::Render(const CameraIntrinsics& k, const Eigen::Isometry3d& X_WC,
-                           const std::string& camera_name) {
+                           const std::string& camera_name, Image<float>* linear) {
   Impl& m = *impl_;
+  if (m.sensor.enabled && !linear) {
+    Image<float> light;
+    RgbdFrame frame = Render(k, X_WC, camera_name, &light);
+    Rng rng = m.sensor_rng.Fork("frame");
+    frame.rgb = ApplyColourSensor(light, frame.depth, k, m.sensor, m.motion, rng).rgb;
+    return frame;
+  }
   if (!m.has_scene) throw std::logic_error("renderer: Render before SetScene");
   if (k.width <= 0 || k.height <= 0) {
     throw std::invalid_argument("renderer: image size " + std::to_string(k.width) + " x " +
@@ -807,51 +1168,64 @@ RgbdFrame Renderer::Render(const CameraIntrinsics& k, const Eigen::Isometry3d& X
   glEnable(GL_DEPTH_TEST);
   glDisable(GL_CULL_FACE);
   if (m.lighting.shadows && m.shadow_dirty) m.RenderShadowMap();
+  const bool occlusion = m.lighting.field_scene && m.lighting.ambient_occlusion;
+  if (occlusion && m.ao_dirty) m.ComputeAmbientOcclusion();
 
-  m.EnsureFramebuffer(k.width, k.height);
+  const bool hdr = linear != nullptr;
+  m.EnsureFramebuffer(k.width, k.height, hdr);
   glBindFramebuffer(GL_FRAMEBUFFER, m.fbo);
   glViewport(0, 0, k.width, k.height);
   glFrontFace(GL_CW);  // the projection mirrors the image vertically
   const Eigen::Vector3f sky = m.lighting.sky_colour;
-  const float sky_srgb[4] = {std::pow(sky.x(), 1 / 2.2f), std::pow(sky.y(), 1 / 2.2f),
-                             std::pow(sky.z(), 1 / 2.2f), 1.0f};
+  const float gain = static_cast<float>(m.lighting.exposure);
+  const Eigen::Vector3f sky_linear = sky.cwiseProduct(m.lighting.colour_gain) * gain;
+  const float sky_clear[4] = {hdr ? sky_linear.x() : std::pow(sky.x(), 1 / 2.2f),
+                              hdr ? sky_linear.y() : std::pow(sky.y(), 1 / 2.2f),
+                              hdr ? sky_linear.z() : std::pow(sky.z(), 1 / 2.2f), 1.0f};
   const float zero_f[4] = {0, 0, 0, 0};
   const GLuint zero_u[4] = {0, 0, 0, 0};
-  glClearBufferfv(GL_COLOR, 0, sky_srgb);
+  glClearBufferfv(GL_COLOR, 0, sky_clear);
   glClearBufferfv(GL_COLOR, 1, zero_f);
   glClearBufferuiv(GL_COLOR, 2, zero_u);
   glClear(GL_DEPTH_BUFFER_BIT);
 
   const Mat4 view = X_WC.inverse().matrix().cast<float>();
   const Mat4 proj = Projection(k);
-  const Eigen::Vector3f sun = m.lighting.sun_direction.normalized().cast<float>();
   const Eigen::Vector3f cam = X_WC.translation().cast<float>();
-  for (GLuint p : {m.static_prog, m.fruit_prog}) {
-    glUseProgram(p);
-    glUniform3f(glGetUniformLocation(p, "u_sun_dir"), sun.x(), sun.y(), sun.z());
-    glUniform1f(glGetUniformLocation(p, "u_sun"), static_cast<float>(m.lighting.sun_intensity));
-    glUniform1f(glGetUniformLocation(p, "u_ambient"), static_cast<float>(m.lighting.ambient));
-    glUniform1f(glGetUniformLocation(p, "u_exposure"), static_cast<float>(m.lighting.exposure));
-    glUniform3f(glGetUniformLocation(p, "u_cam_pos"), cam.x(), cam.y(), cam.z());
-    const Eigen::Vector3f& g = m.lighting.colour_gain;
-    glUniform3f(glGetUniformLocation(p, "u_gain"), g.x(), g.y(), g.z());
-    glUniform1i(glGetUniformLocation(p, "u_shadows"), m.lighting.shadows ? 1 : 0);
-    glUniform1i(glGetUniformLocation(p, "u_shadow_map"), 0);
-  }
+  for (GLuint p : {m.static_prog, m.fruit_prog}) m.SetUniforms(p, cam, hdr);
+  glActiveTexture(GL_TEXTURE1);
+  glBindTexture(GL_TEXTURE_3D, m.ao_tex);
   glActiveTexture(GL_TEXTURE0);
   glBindTexture(GL_TEXTURE_2D, m.shadow_tex);
   m.DrawScene(m.static_prog, m.fruit_prog, view, proj, true);
+  if (m.lighting.sky != SkyModel::kFlat) {
+    // After the scene, at the far plane: only the pixels nothing covered run the sky's shader.
+    m.SetUniforms(m.sky_prog, cam, hdr);
+    SetMat(m.sky_prog, "u_inv_view_proj", (proj * view).inverse());
+    glDepthFunc(GL_LEQUAL);
+    glDepthMask(GL_FALSE);
+    glBindVertexArray(m.sky_vao);
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+    glDepthMask(GL_TRUE);
+    glDepthFunc(GL_LESS);
+    glBindVertexArray(0);
+  }
 
   RgbdFrame frame;
   frame.camera = camera_name;
   frame.intrinsics = k;
   frame.X_WC = X_WC;
-  frame.rgb = Image<std::uint8_t>(k.width, k.height, 3);
   frame.depth = Image<float>(k.width, k.height);
   frame.instances = Image<std::uint16_t>(k.width, k.height);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
   glReadBuffer(GL_COLOR_ATTACHMENT0);
-  glReadPixels(0, 0, k.width, k.height, GL_RGB, GL_UNSIGNED_BYTE, frame.rgb.data.data());
+  if (hdr) {
+    *linear = Image<float>(k.width, k.height, 3);
+    glReadPixels(0, 0, k.width, k.height, GL_RGB, GL_FLOAT, linear->data.data());
+  } else {
+    frame.rgb = Image<std::uint8_t>(k.width, k.height, 3);
+    glReadPixels(0, 0, k.width, k.height, GL_RGB, GL_UNSIGNED_BYTE, frame.rgb.data.data());
+  }
   glReadBuffer(GL_COLOR_ATTACHMENT1);
   glReadPixels(0, 0, k.width, k.height, GL_RED, GL_FLOAT, frame.depth.data.data());
   glReadBuffer(GL_COLOR_ATTACHMENT2);
@@ -859,6 +1233,12 @@ RgbdFrame Renderer::Render(const CameraIntrinsics& k, const Eigen::Isometry3d& X
                frame.instances.data.data());
   if (glGetError() != GL_NO_ERROR) throw std::runtime_error("renderer: OpenGL error in Render");
   return frame;
+}
+
+void SetScenarioLook(Renderer& renderer, const Scenario& s, const Orchard& orchard) {
+  renderer.SetLighting(MakeLighting(s.render));
+  if (s.render.field_scene) renderer.SetBackdrop(BuildBackdrop(s, orchard, orchard.seed ^ 0xb4c0ffee5eedULL));
+  renderer.SetColourSensor(s.cameras.colour, orchard.seed ^ 0xc0105e45e0ULL);
 }
 
 }  // namespace pomona

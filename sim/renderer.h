@@ -16,24 +16,40 @@
 #include "common/robot_model.h"
 #include "common/rng.h"
 #include "common/scenario.h"
+#include "sim/backdrop.h"
+#include "sim/colour_camera.h"
 #include "sim/orchard.h"
 
 namespace pomona {
+
+enum class SkyModel { kFlat, kClear, kOvercast };
 
 struct Lighting {
   // Direction the sunlight travels, world frame (normalised on use): from behind the robot, high.
   Eigen::Vector3d sun_direction = Eigen::Vector3d(0.25, 0.55, -0.8);
   double sun_intensity = 0.85;
+  Eigen::Vector3f sun_colour = Eigen::Vector3f::Ones();  // tint of the sunlight (warm when low)
   double ambient = 0.4;
   double exposure = 1.0;  // multiplies the linear colour before sRGB encoding
+  // kFlat: one colour. kClear, kOvercast: the CIE standard general sky's clear (type 12) and
+  // overcast (type 1) luminance distributions around the sun, sky_luminance at the zenith in the
+  // units in which a white surface facing the sun returns sun_intensity + ambient.
+  SkyModel sky = SkyModel::kFlat;
   Eigen::Vector3f sky_colour = Eigen::Vector3f(0.62f, 0.76f, 0.92f);
+  double sky_luminance = 0.2;
   Eigen::Vector3f colour_gain = Eigen::Vector3f::Ones();  // per channel, white balance
   bool shadows = true;
+  // The field scene: the backdrop drawn (SetBackdrop), the ambient light occluded by the
+  // canopies, apples of varied shape and skin, the ground's cover.
+  bool field_scene = false;
+  bool ambient_occlusion = true;  // with field_scene
+  enum class Ground { kGrass, kSoil, kMulch, kMown } ground = Ground::kGrass;
 };
 
 // Lighting from the scenario's render section. With `jitter` (and config.randomise) the sun's
 // direction and strength, the ambient light, the exposure and the colour balance are drawn at
-// random around the configured values (domain randomisation).
+// random around the configured values (domain randomisation); a preset's are drawn within the
+// condition's ranges (docs/cameras.md). Throws std::invalid_argument for an unknown preset.
 Lighting MakeLighting(const RenderConfig& config, Rng* jitter = nullptr);
 
 class Renderer {
@@ -53,6 +69,13 @@ class Renderer {
   void SetFruitPoses(const std::vector<Eigen::Isometry3d>& X_WF,
                      const std::vector<bool>& hidden = {});
   void SetLighting(const Lighting& lighting);
+  // The colour sensor that exposes every following Render's linear light when config.enabled
+  // (off: the render's own sRGB at Lighting::exposure). `seed` seeds its noise, each Render after
+  // this call drawing the next stream; `motion` is the camera's during each exposure.
+  void SetColourSensor(const ColourSensorConfig& config, std::uint64_t seed, const CameraMotion& motion = {});
+  // What the field scene draws around the section (shown while Lighting::field_scene is on);
+  // replaced by the next call, cleared by SetScene.
+  void SetBackdrop(const Backdrop& backdrop);
   // Draws a robot from its links' visual shapes (boxes, cylinders, spheres, meshes through
   // assimp), labelled instance::kRobot. It receives shadows but casts none (the shadow map stays
   // cached while the arm moves). Throws std::runtime_error for a mesh assimp cannot read.
@@ -61,9 +84,11 @@ class Renderer {
   void SetRobotPose(const std::map<std::string, Eigen::Isometry3d>& X_WL);
 
   // Renders the scene from a camera with optical frame X_WC. Throws std::logic_error before
-  // SetScene.
+  // SetScene. With `linear`, the colour is the scene's linear light instead (exposure and gain
+  // applied, not clipped; 3 channels), for a camera model to expose (sim/colour_camera.h), and
+  // frame.rgb is left empty.
   RgbdFrame Render(const CameraIntrinsics& intrinsics, const Eigen::Isometry3d& X_WC,
-                   const std::string& camera_name = "camera");
+                   const std::string& camera_name = "camera", Image<float>* linear = nullptr);
 
   // "llvmpipe (LLVM ...)" or the GPU's name.
   std::string gl_renderer() const;
@@ -73,5 +98,10 @@ class Renderer {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+// The scenario's look on a renderer that holds `orchard` (after SetScene): its lighting, the
+// field scene's backdrop (render.field_scene) and the colour sensor (cameras.colour), both
+// seeded by the orchard's seed.
+void SetScenarioLook(Renderer& renderer, const Scenario& scenario, const Orchard& orchard);
 
 }  // namespace pomona

@@ -21,7 +21,8 @@ pomona_test(pomona_common_tests unit
   SOURCES common/atomic_file_test.cc common/config_test.cc common/grasp_geometry_test.cc common/rng_test.cc
   LIBS pomona::common)
 pomona_test(pomona_sim_unit_tests unit
-  SOURCES sim/coco_rle_test.cc sim/d435_noise_test.cc sim/orchard_generator_test.cc
+  SOURCES sim/coco_rle_test.cc sim/colour_camera_test.cc sim/d435_noise_test.cc sim/lighting_test.cc
+          sim/orchard_generator_test.cc
   LIBS pomona::sim)
 pomona_test(pomona_sim_tests integration
   SOURCES sim/dataset_writer_test.cc sim/orchard_export_test.cc sim/renderer_test.cc sim/sim_robot_test.cc

@@ -74,7 +74,8 @@ bool RunWorkers(const Scenario& s, const DatasetOptions& d, const std::string& s
     log_paths.push_back((scratch / ("part_" + std::to_string(j) + ".log")).string());
     try {
       pids.push_back(SpawnWorker({self, "dataset", scenario, "--frames", std::to_string(d.frames), "--out", d.out,
-                                  "--split", split, "--randomise", d.randomise ? "on" : "off", "--frames-per-scene",
+                                  "--split", split, "--randomise", d.randomise ? "on" : "off", "--conditions",
+                                  d.conditions, "--frames-per-scene",
                                   std::to_string(d.frames_per_scene), "--worker-part",
                                   std::to_string(j + 1) + "/" + std::to_string(jobs)},
                                  log_paths.back()));
@@ -135,6 +136,12 @@ void AddDatasetCommand(CLI::App& app, int& code) {
                 "continue an interrupted run in the same folder (skips finished frames)");
   sub->add_option("--randomise", opts->randomise, "per-frame lighting and colour randomisation")
       ->check(CLI::IsMember({"on", "off"}))
+      ->capture_default_str();
+  sub->add_option("--conditions", opts->dataset.conditions,
+                  "light and camera of the frames: nominal (the scenario's render section), a field condition "
+                  "(front_lit, backlit, overcast, low_sun, dusk: with the field scene and the colour sensor), or "
+                  "field (a mix of them all, docs/cameras.md), or each (all of them in turn, for condition tables)")
+      ->check(CLI::IsMember(DatasetConditions()))
       ->capture_default_str();
   sub->add_option("--frames-per-scene", opts->dataset.frames_per_scene,
                   "frames taken of each generated orchard section")

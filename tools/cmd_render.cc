@@ -90,7 +90,7 @@ void AddRenderCommand(CLI::App& app, int& code) {
     }
     Renderer renderer;
     renderer.SetScene(orchard);
-    renderer.SetLighting(MakeLighting(s.render));
+    SetScenarioLook(renderer, s, orchard);
     const auto t0 = std::chrono::steady_clock::now();
     const RgbdFrame frame = renderer.Render(k, X_WC, opts->camera);
     const double render_ms =

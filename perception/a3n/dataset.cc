@@ -64,6 +64,7 @@ DatasetReader::DatasetReader(const std::string& dir) : dir_(dir) {
       FrameLabel& f = labels_[static_cast<size_t>(i)];
       f.index = i;
       f.split = j.at("split").get<std::string>();
+      f.condition = j.value("condition", "nominal");
       const json& c = j.at("camera");
       f.camera = c.at("name").get<std::string>();
       f.intrinsics.fx = c.at("fx").get<double>();

@@ -27,6 +27,7 @@ struct FruitLabel {
 struct FrameLabel {
   int index = 0;
   std::string split, camera;
+  std::string condition = "nominal";  // the light and camera it was written under
   CameraIntrinsics intrinsics;
   Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
   std::vector<FruitLabel> fruits;

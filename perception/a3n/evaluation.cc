@@ -117,6 +117,15 @@ const std::vector<std::pair<std::string, std::pair<double, double>>>& Levels() {
   return levels;
 }
 
+// Precision, recall, F1 and mean mask IoU from the counts.
+void Finish(ConditionMetrics& c) {
+  const int tp = c.true_positives;
+  c.precision = tp + c.false_positives > 0 ? static_cast<double>(tp) / (tp + c.false_positives) : 0.0;
+  c.recall = tp + c.false_negatives > 0 ? static_cast<double>(tp) / (tp + c.false_negatives) : 0.0;
+  c.f1 = c.precision + c.recall > 0 ? 2 * c.precision * c.recall / (c.precision + c.recall) : 0.0;
+  c.iou_mask = tp > 0 ? c.iou_sum / tp : 0.0;
+}
+
 }  // namespace
 
 MethodMetrics Evaluate(const DatasetReader& data, const std::vector<int>& all_frames, const Detector& detector,
@@ -131,7 +140,8 @@ MethodMetrics Evaluate(const DatasetReader& data, const std::vector<int>& all_fr
   MethodMetrics m;
   Accum near, far, all;
   std::map<std::string, Accum> robust, robust_04, robust_08;
-  double iou_sum = 0, rpn_ms = 0, grasp_ms = 0;
+  ConditionMetrics totals;
+  double rpn_ms = 0, grasp_ms = 0;
   int grasp_calls = 0;
   size_t fruit_index = 0;
   Rng rng(o.seed, "eval_degrade");
@@ -157,6 +167,8 @@ MethodMetrics Evaluate(const DatasetReader& data, const std::vector<int>& all_fr
     std::sort(dets.begin(), dets.end(), [](const Detection& a, const Detection& b) { return a.score > b.score; });
     std::vector<bool> matched(label.fruits.size(), false);
     std::vector<std::uint8_t> mark(static_cast<size_t>(npix), 0);
+    ConditionMetrics frame_counts;
+    frame_counts.frames = 1;
     for (const Detection& d : dets) {
       int best = -1;
       double best_iou = 0.5;
@@ -170,24 +182,31 @@ MethodMetrics Evaluate(const DatasetReader& data, const std::vector<int>& all_fr
         example->match.push_back(best);
       }
       if (best < 0) {
-        ++m.false_positives;
+        ++frame_counts.false_positives;
         continue;
       }
       matched[static_cast<size_t>(best)] = true;
-      ++m.true_positives;
+      ++frame_counts.true_positives;
       const std::vector<int>& tp = pixels.fruit[label.fruits[static_cast<size_t>(best)].id];
       for (int p : tp) mark[static_cast<size_t>(p)] = 1;
       int inter = 0;
       for (int p : d.pixels) inter += mark[static_cast<size_t>(p)];
       for (int p : tp) mark[static_cast<size_t>(p)] = 0;
       const double uni = static_cast<double>(tp.size() + d.pixels.size() - inter);
-      iou_sum += uni > 0 ? inter / uni : 0.0;
+      frame_counts.iou_sum += uni > 0 ? inter / uni : 0.0;
     }
     for (size_t g = 0; g < label.fruits.size(); ++g) {
-      m.false_negatives += matched[g] ? 0 : 1;
+      frame_counts.false_negatives += matched[g] ? 0 : 1;
       const size_t bin = OcclusionBin(1.0 - label.fruits[g].visible_fraction);
       ++m.labelled_by_occlusion[bin];
       m.detected_by_occlusion[bin] += matched[g] ? 1 : 0;
+    }
+    for (ConditionMetrics* c : {&totals, &m.by_condition[label.condition]}) {
+      c->frames += frame_counts.frames;
+      c->true_positives += frame_counts.true_positives;
+      c->false_positives += frame_counts.false_positives;
+      c->false_negatives += frame_counts.false_negatives;
+      c->iou_sum += frame_counts.iou_sum;
     }
 
     // Grasp estimation on the true masks.
@@ -253,11 +272,15 @@ MethodMetrics Evaluate(const DatasetReader& data, const std::vector<int>& all_fr
     }
     if (progress) progress(++done, static_cast<int>(frames.size()));
   }
-  const int tp = m.true_positives;
-  m.precision = tp + m.false_positives > 0 ? static_cast<double>(tp) / (tp + m.false_positives) : 0.0;
-  m.recall = tp + m.false_negatives > 0 ? static_cast<double>(tp) / (tp + m.false_negatives) : 0.0;
-  m.f1 = m.precision + m.recall > 0 ? 2 * m.precision * m.recall / (m.precision + m.recall) : 0.0;
-  m.iou_mask = tp > 0 ? iou_sum / tp : 0.0;
+  Finish(totals);
+  for (auto& [name, c] : m.by_condition) Finish(c);
+  m.true_positives = totals.true_positives;
+  m.false_positives = totals.false_positives;
+  m.false_negatives = totals.false_negatives;
+  m.precision = totals.precision;
+  m.recall = totals.recall;
+  m.f1 = totals.f1;
+  m.iou_mask = totals.iou_mask;
   m.at_04 = near.Get();
   m.at_08 = far.Get();
   m.all = all.Get();
@@ -301,7 +324,15 @@ std::string MetricsJson(const std::map<std::string, MethodMetrics>& methods, con
                             {"robustness", robustness_json(m.robustness)},
                             {"robustness_at_0.4m", robustness_json(m.robustness_at_04)},
                             {"robustness_at_0.8m", robustness_json(m.robustness_at_08)},
-                            {"recall_by_occlusion", RecallByOcclusionJson(m)}};
+                            {"recall_by_occlusion", RecallByOcclusionJson(m)},
+                            {"by_condition", nlohmann::json::object()}};
+    for (const auto& [condition, c] : m.by_condition) {
+      out["methods"][name]["by_condition"][condition] = {
+          {"frames", c.frames},         {"f1", c.f1},
+          {"precision", c.precision},   {"recall", c.recall},
+          {"iou_mask", c.iou_mask},     {"true_positives", c.true_positives},
+          {"false_positives", c.false_positives}, {"false_negatives", c.false_negatives}};
+    }
   }
   return out.dump(2) + "\n";
 }
@@ -331,6 +362,22 @@ std::string MetricsMarkdown(const std::map<std::string, MethodMetrics>& methods,
       s << buf;
     }
     s << '\n';
+  }
+  // By condition, where the dataset holds more than nominal frames (pomona dataset --conditions).
+  bool conditions = false;
+  for (const auto& [name, m] : methods) {
+    conditions |= m.by_condition.size() > 1 || (m.by_condition.size() == 1 && !m.by_condition.count("nominal"));
+  }
+  if (conditions) {
+    s << "\nDetection by the frames' condition:\n\n| method | condition | frames | F1 | precision | recall | mask IoU |\n"
+         "|---|---|---|---|---|---|---|\n";
+    for (const auto& [name, m] : methods) {
+      for (const auto& [condition, c] : m.by_condition) {
+        std::snprintf(buf, sizeof buf, "| %s | %s | %d | %.3f | %.3f | %.3f | %.3f |\n", name.c_str(), condition.c_str(),
+                      c.frames, c.f1, c.precision, c.recall, c.iou_mask);
+        s << buf;
+      }
+    }
   }
   s << "\nRobustness (the same fruit at every level; centre RMSE cm / orientation RMSE deg; fruit at the "
        "0.4 m and 0.8 m bins are the grasp rows' own):\n\n| method | distance | fruit |";

@@ -80,6 +80,12 @@ struct ExampleFrame {
   std::map<int, GraspEstimate> grasp;
 };
 
+// Detection figures of the frames written under one condition (sim/dataset_writer.h).
+struct ConditionMetrics {
+  int frames = 0, true_positives = 0, false_positives = 0, false_negatives = 0;
+  double iou_sum = 0, precision = 0, recall = 0, f1 = 0, iou_mask = 0;
+};
+
 struct MethodMetrics {
   int true_positives = 0, false_positives = 0, false_negatives = 0;
   double precision = 0, recall = 0, f1 = 0, iou_mask = 0;
@@ -92,6 +98,7 @@ struct MethodMetrics {
   // 25 - 50 %, 50 - 75 %, 75 - 100 %): where the misses are.
   std::array<int, 4> labelled_by_occlusion{}, detected_by_occlusion{};
   std::vector<ExampleFrame> examples;  // EvalOptions::examples frames, evenly spread
+  std::map<std::string, ConditionMetrics> by_condition;  // the detection figures by frame condition
 };
 
 struct EvalOptions {

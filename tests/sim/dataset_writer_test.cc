@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
+#include <map>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -110,6 +112,74 @@ TEST_F(DatasetWriterTest, SplitsAreParsedAndChecked) {
   EXPECT_THROW(ParseSplit("train:0.7,val:0.2"), std::invalid_argument);
   EXPECT_THROW(ParseSplit("train=1"), std::invalid_argument);
   EXPECT_THROW(ParseSplit("train:x"), std::invalid_argument);
+}
+
+// Mean 8-bit luminance (Rec.601 weights, as photographs' statistics are usually given) of a frame.
+double MeanLuminance(const std::string& path) {
+  const Image<std::uint8_t> rgb = ReadRgbPng(path);
+  double sum = 0.0;
+  for (size_t p = 0; p < rgb.data.size(); p += 3) {
+    sum += 0.299 * rgb.data[p] + 0.587 * rgb.data[p + 1] + 0.114 * rgb.data[p + 2];
+  }
+  return sum / (rgb.data.size() / 3);
+}
+
+TEST_F(DatasetWriterTest, TheFieldMixHasTheFieldPhotographsBrightness) {
+  // paper_fankhauser at a quarter of the pixels (the luminance statistics do not depend on the
+  // size), 48 frames of seed 2025 (the default was tuned on 2024).
+  Scenario s = LoadScenario(std::string(POMONA_SOURCE_DIR) + "/scenarios/paper_fankhauser.yaml");
+  s.seed = 2025;
+  s.cameras.base.width = s.cameras.wrist.width = 320;
+  s.cameras.base.height = s.cameras.wrist.height = 240;
+  DatasetOptions o = Options("field", 48);
+  o.conditions = "field";
+  o.frames_per_scene = 8;
+  WriteDataset(s, o);
+  std::map<std::string, int> count;
+  std::vector<double> field, nominal;
+  for (int i = 0; i < o.frames; ++i) {
+    char name[16];
+    std::snprintf(name, sizeof(name), "%06d", i);
+    std::ifstream in(fs::path(o.out) / "labels" / (std::string(name) + ".json"));
+    const std::string condition = nlohmann::json::parse(in).at("condition");
+    ++count[condition];
+    (condition == "nominal" ? nominal : field)
+        .push_back(MeanLuminance((fs::path(o.out) / "rgb" / (std::string(name) + ".png")).string()));
+  }
+  EXPECT_GE(count.size(), 5u);  // of the six, in 48 frames
+  for (const auto& [name, n] : count) {
+    EXPECT_TRUE(std::any_of(FieldMix().begin(), FieldMix().end(), [&](const auto& c) { return c.first == name; }))
+        << name;
+  }
+  std::vector<double> all = field;
+  all.insert(all.end(), nominal.begin(), nominal.end());
+  std::sort(all.begin(), all.end());
+  // The bounds for the mix: the median between 35 and 90, the frames spanning at least
+  // 15 (dusk) to 170 (a nominal frame's sunlit canopy under a pale sky); measured 2026-12-23.
+  const double median = 0.5 * (all[all.size() / 2 - 1] + all[all.size() / 2]);
+  EXPECT_GT(median, 35.0);
+  EXPECT_LT(median, 90.0);
+  EXPECT_LT(all.front(), 30.0);
+  EXPECT_GT(all.back(), 150.0);
+  const nlohmann::json coco = nlohmann::json::parse(Slurp(fs::path(o.out) / "annotations.json"));
+  EXPECT_TRUE(coco["images"][0].contains("condition"));
+  EXPECT_EQ(nlohmann::json::parse(Slurp(fs::path(o.out) / "dataset.json"))["conditions"], "field");
+}
+
+TEST_F(DatasetWriterTest, OneConditionForEveryFrameAndUnknownOnesRefused) {
+  DatasetOptions o = Options("dusk", 3);
+  o.conditions = "dusk";
+  WriteDataset(scenario_, o);
+  const nlohmann::json coco = nlohmann::json::parse(Slurp(fs::path(o.out) / "annotations.json"));
+  for (const auto& image : coco["images"]) {
+    EXPECT_EQ(image["condition"], "dusk");
+    // A thousandth of daylight at the sensor's longest exposure and highest gain.
+    EXPECT_LT(MeanLuminance((fs::path(o.out) / "rgb" / image["file_name"].get<std::string>()).string()), 40.0);
+  }
+  DatasetOptions bad = Options("bad", 1);
+  bad.conditions = "night";
+  EXPECT_THROW(WriteDataset(scenario_, bad), std::invalid_argument);
+  EXPECT_FALSE(fs::exists(bad.out));
 }
 
 }  // namespace

@@ -2,6 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <iterator>
+#include <map>
+#include <set>
+
 #include "sim/camera_rig.h"
 #include "sim/labels.h"
 #include "sim/orchard_generator.h"
@@ -155,6 +160,194 @@ TEST_F(RendererTest, RendersTheGeneratedOrchardFromTheBaseCamera) {
   EXPECT_GT(classes[instance::kGround], 100);
   EXPECT_GT(classes[instance::kSky], 100);
   EXPECT_GT(LabelFrame(dut, o).size(), 3u);
+}
+
+// Mean of one channel-weighted luminance over the pixels whose id passes `keep`.
+template <class Keep>
+double MeanLinear(const Image<float>& light, const RgbdFrame& f, Keep keep) {
+  double sum = 0.0;
+  int n = 0;
+  for (int p = 0; p < light.width * light.height; ++p) {
+    if (!keep(f.instances.data[static_cast<size_t>(p)])) continue;
+    const float* c = &light.data[static_cast<size_t>(p) * 3];
+    sum += 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2];
+    ++n;
+  }
+  return n > 0 ? sum / n : 0.0;
+}
+
+TEST_F(RendererTest, OvercastSkyIsThreeTimesBrighterAtTheZenithThanAtTheHorizon) {
+  renderer_->SetScene(OneFruit());
+  Lighting l;
+  l.sky = SkyModel::kOvercast;
+  l.sky_luminance = 0.8;
+  l.sky_colour = Eigen::Vector3f::Ones();
+  renderer_->SetLighting(l);
+  const Vector3d eye(0, -5, 1.5);
+  Image<float> up, level;
+  const RgbdFrame f_up = renderer_->Render(k_, LookAt(eye, eye + Vector3d(0.01, 0, 1)), "up", &up);
+  renderer_->Render(k_, LookAt(eye, eye + Vector3d(0, -1, 0)), "level", &level);
+  EXPECT_TRUE(f_up.rgb.empty());  // the linear light instead
+  // CIE overcast sky (type 1): L(zenith) / L(horizon) = 1 + 4 exp(-0.7) = 2.99; the image centre
+  // is the zenith (to 0.6 deg) and the horizon; within 2 %.
+  const auto centre = [&](const Image<float>& im) { return im.at(160, 120, 1); };
+  EXPECT_NEAR(centre(up), 0.8, 0.8 * 0.02);
+  EXPECT_NEAR(centre(up) / centre(level), 2.986, 0.06);
+}
+
+TEST_F(RendererTest, ClearSkyIsBrightestTowardsTheSun) {
+  renderer_->SetScene(OneFruit());
+  Lighting l;
+  l.sky = SkyModel::kClear;
+  l.sun_direction = Vector3d(0, -1, -1);  // the sun 45 deg up in +y
+  renderer_->SetLighting(l);
+  const Vector3d eye(0, -5, 1.5);
+  Image<float> to_sun, away;
+  renderer_->Render(k_, LookAt(eye, eye + Vector3d(0, 1, 1)), "sun", &to_sun);
+  renderer_->Render(k_, LookAt(eye, eye + Vector3d(0, -1, 1)), "away", &away);
+  // The sun's disc at the centre, the circumsolar glow round it (CIE type 12: 10 deg from the
+  // sun over 5 times the sky 90 deg from it).
+  EXPECT_GT(to_sun.at(160, 120, 1), 20.0f);
+  const int off = static_cast<int>(k_.fx * std::tan(10.0 * M_PI / 180.0));
+  EXPECT_GT(to_sun.at(160 + off, 120, 1), 5.0f * away.at(160, 120, 1));
+}
+
+TEST_F(RendererTest, FieldApplesStayInsideTheirCollider) {
+  const Orchard o = OneFruit();
+  renderer_->SetScene(o);
+  Lighting l;
+  renderer_->SetLighting(l);
+  const RgbdFrame sphere = renderer_->Render(k_, X_WC_);
+  l.field_scene = true;
+  renderer_->SetLighting(l);
+  const RgbdFrame shaped = renderer_->Render(k_, X_WC_);
+  int n_sphere = 0, n_shaped = 0;
+  for (int y = 0; y < 240; ++y) {
+    for (int x = 0; x < 320; ++x) {
+      n_sphere += sphere.instances.at(x, y) == 1;
+      if (shaped.instances.at(x, y) != 1) continue;
+      ++n_shaped;
+      // Inside the collider sphere (2 mm tessellation).
+      const Vector3d p_W = shaped.X_WC * k_.Backproject(x, y, shaped.depth.at(x, y));
+      ASSERT_LT((p_W - o.fruits[0].centre).norm(), 0.042) << x << "," << y;
+    }
+  }
+  // Height over width 0.8 - 1.05 and the dimples: 75 - 100 % of the sphere's outline.
+  EXPECT_LT(n_shaped, n_sphere);
+  EXPECT_GT(n_shaped, 0.75 * n_sphere);
+}
+
+class FieldSceneTest : public RendererTest {
+ protected:
+  void SetUp() override {
+    scenario_ = LoadScenario(std::string(POMONA_SOURCE_DIR) + "/scenarios/paper_fankhauser.yaml");
+    orchard_ = GenerateOrchard(scenario_.orchard, scenario_.seed);
+    renderer_->SetScene(orchard_);
+    k_ = IntrinsicsOf(scenario_.cameras.base);
+    k_.width /= 2, k_.height /= 2, k_.fx /= 2, k_.fy /= 2, k_.cx /= 2, k_.cy /= 2;
+  }
+  Lighting Light(const std::string& preset, bool field) {
+    RenderConfig r = scenario_.render;
+    r.preset = preset;
+    r.field_scene = field;
+    return MakeLighting(r);
+  }
+  Scenario scenario_;
+  Orchard orchard_;
+};
+
+TEST_F(FieldSceneTest, NeighbouringRowsFillTheBackgroundAndHideNoFruit) {
+  const Eigen::Isometry3d X_WC = BaseCameraPose(scenario_);
+  renderer_->SetLighting(Light("front_lit", false));
+  const RgbdFrame alone = renderer_->Render(k_, X_WC);
+  renderer_->SetBackdrop(BuildBackdrop(scenario_, orchard_, 5));
+  renderer_->SetLighting(Light("front_lit", true));
+  const RgbdFrame field = renderer_->Render(k_, X_WC);
+  std::map<std::uint16_t, int> a, b;
+  std::set<std::uint16_t> fruit_a, fruit_b;
+  for (size_t p = 0; p < alone.instances.data.size(); ++p) {
+    const std::uint16_t ia = alone.instances.data[p], ib = field.instances.data[p];
+    ++a[ia], ++b[ib];
+    if (ia >= 1 && ia <= instance::kMaxFruit) fruit_a.insert(ia);
+    if (ib >= 1 && ib <= instance::kMaxFruit) fruit_b.insert(ib);
+  }
+  const double n = static_cast<double>(alone.instances.data.size());
+  // Behind the row, the next one: the sky falls to under a third of what it was, and at least a
+  // tenth of the frame is the backdrop.
+  EXPECT_GT(a[instance::kSky] / n, 0.1);
+  EXPECT_LT(b[instance::kSky], a[instance::kSky] / 3);
+  EXPECT_GT(b[instance::kBackdrop] / n, 0.1);
+  EXPECT_EQ(a[instance::kBackdrop], 0);
+  // The section in front is what it was, but for the apples' shapes: they show 75 - 100 % of
+  // their spheres' pixels (so a fruit seen by a few pixels may vanish), the leaves behind them a
+  // little more (measured +1.9 %).
+  std::vector<std::uint16_t> kept;
+  std::set_intersection(fruit_a.begin(), fruit_a.end(), fruit_b.begin(), fruit_b.end(), std::back_inserter(kept));
+  EXPECT_EQ(kept.size(), fruit_b.size());
+  EXPECT_GE(kept.size(), 0.95 * fruit_a.size());
+  EXPECT_GE(b[instance::kLeaf], a[instance::kLeaf]);
+  EXPECT_LT(b[instance::kLeaf], 1.04 * a[instance::kLeaf]);
+}
+
+TEST_F(FieldSceneTest, TheCanopiesShadeTheSkyLightInside) {
+  renderer_->SetBackdrop(BuildBackdrop(scenario_, orchard_, 5));
+  Lighting l = Light("overcast", true);
+  l.sun_intensity = 0.0;  // the sky's light alone
+  const Eigen::Isometry3d X_WC = BaseCameraPose(scenario_);
+  const auto leaf_light = [&](bool occlusion) {
+    l.ambient_occlusion = occlusion;
+    renderer_->SetLighting(l);
+    Image<float> light;
+    const RgbdFrame f = renderer_->Render(k_, X_WC, "base", &light);
+    return MeanLinear(light, f, [](std::uint16_t id) { return id == instance::kLeaf; });
+  };
+  const double open = leaf_light(false), shaded = leaf_light(true);
+  // paper_fankhauser's canopy (leaf area density about 1 m^2/m^3, G = 0.5): the leaves the base
+  // camera sees get 10 - 60 % less sky light than under an open sky.
+  EXPECT_LT(shaded, 0.9 * open);
+  EXPECT_GT(shaded, 0.4 * open);
+}
+
+TEST_F(FieldSceneTest, GroundCoversDiffer) {
+  RenderConfig r = scenario_.render;
+  r.preset = "overcast";
+  r.field_scene = true;
+  const Eigen::Isometry3d X_WC = LookAt(Vector3d(0, -1.2, 1.2), Vector3d(0, -1.0, 0.0));
+  std::map<std::string, double> mean;
+  for (const char* g : {"grass", "soil", "mulch", "mown"}) {
+    r.ground = g;
+    renderer_->SetLighting(MakeLighting(r));
+    Image<float> light;
+    const RgbdFrame f = renderer_->Render(k_, X_WC, "base", &light);
+    mean[g] = MeanLinear(light, f, [](std::uint16_t id) { return id == instance::kGround; });
+  }
+  // Reflective mulch over twice as bright as soil or grass; mown strips between soil and grass
+  // or brighter (mower stripes).
+  EXPECT_GT(mean["mulch"], 2.0 * mean["soil"]);
+  EXPECT_GT(mean["mulch"], 2.0 * mean["grass"]);
+  EXPECT_NE(mean["soil"], mean["grass"]);
+  EXPECT_GT(mean["mown"], 0.0);
+}
+
+TEST_F(FieldSceneTest, TheColourSensorExposesTheLinearLightSeeded) {
+  ColourSensorConfig c;
+  c.enabled = true;
+  renderer_->SetLighting(Light("backlit", false));
+  const Eigen::Isometry3d X_WC = BaseCameraPose(scenario_);
+  renderer_->SetColourSensor(c, 1);
+  const RgbdFrame a = renderer_->Render(k_, X_WC);
+  renderer_->SetColourSensor(c, 1);
+  const RgbdFrame b = renderer_->Render(k_, X_WC);
+  const RgbdFrame next = renderer_->Render(k_, X_WC);  // the sensor's next noise stream
+  ASSERT_EQ(a.rgb.data.size(), static_cast<size_t>(k_.width * k_.height * 3));
+  EXPECT_EQ(a.rgb.data, b.rgb.data);
+  EXPECT_NE(a.rgb.data, next.rgb.data);
+  c.enabled = false;
+  renderer_->SetColourSensor(c, 1);
+  renderer_->SetLighting(Light("nominal", false));
+  const RgbdFrame plain = renderer_->Render(k_, X_WC);
+  renderer_->SetColourSensor(c, 2);
+  EXPECT_EQ(renderer_->Render(k_, X_WC).rgb.data, plain.rgb.data);  // off: no noise, no seed
 }
 
 }  // namespace
