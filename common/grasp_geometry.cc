@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 namespace pomona {
@@ -51,10 +52,12 @@ Eigen::Vector3d RefinedApproach(const Eigen::Vector3d& sight, const ClearanceFn&
                                 double* chosen_clearance, double lipschitz) {
   const std::vector<Eigen::Vector3d> dirs = ApproachCandidates(sight);
   std::vector<double> c(dirs.size());
-  for (size_t i = 0; i < dirs.size(); ++i) c[i] = clearance(dirs[i], -1e9);
+  // The choice needs each candidate's clearance only up to kSafeClearance, the answer's in full.
+  constexpr double kAll = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < dirs.size(); ++i) c[i] = clearance(dirs[i], -kAll, kSafeClearance);
   const size_t pick = ChooseApproach(c);
   Eigen::Vector3d best = dirs[pick];
-  double best_c = c[pick];
+  double best_c = c[pick] >= kSafeClearance ? clearance(best, -kAll, kAll) : c[pick];
   if (pick > 0) {
     const double wanted = WantedClearance(c);
     double best_t = std::acos(std::clamp(best.dot(sight), -1.0, 1.0));
@@ -69,7 +72,7 @@ Eigen::Vector3d RefinedApproach(const Eigen::Vector3d& sight, const ClearanceFn&
       auto ray = [&](double t) -> Eigen::Vector3d { return std::cos(t) * sight + std::sin(t) * across; };
       for (size_t j = 0; j < walk.size() && walk[j][0] - kRefineStep < best_t; ++j) {
         const double t = walk[j][0];
-        double ct = clearance(walk[j][1] * sight + walk[j][2] * across, wanted);
+        double ct = clearance(walk[j][1] * sight + walk[j][2] * across, wanted, kAll);
         if (ct < wanted) {
           // ct is no less than the clearance here, which can grow by at most lipschitz per rad.
           while (lipschitz > 0.0 && j + 1 < walk.size() && ct + lipschitz * (walk[j + 1][0] - t) < wanted - 1e-9) ++j;
@@ -77,7 +80,7 @@ Eigen::Vector3d RefinedApproach(const Eigen::Vector3d& sight, const ClearanceFn&
         }
         double lo = t - kRefineStep, hi = t;  // lo short of the wanted clearance, hi not
         while (hi - lo > 1e-4) {
-          const double mid = 0.5 * (lo + hi), cm = clearance(ray(mid), wanted);
+          const double mid = 0.5 * (lo + hi), cm = clearance(ray(mid), wanted, kAll);
           (cm >= wanted ? hi : lo) = mid;
           if (cm >= wanted) ct = cm;
         }

@@ -44,7 +44,9 @@ size_t ChooseApproach(const std::vector<double>& clearance);
 // are not measured; the answer is the same.
 constexpr int kRefineAzimuths = 90;
 constexpr double kRefineStep = M_PI / 180.0;
-using ClearanceFn = std::function<double(const Eigen::Vector3d& d, double below)>;
+// clearance(d, below, above) is exact where it lies in [below, above); elsewhere it may be any
+// value under `below`, or any value of at least `above` (so a measure can stop early).
+using ClearanceFn = std::function<double(const Eigen::Vector3d& d, double below, double above)>;
 Eigen::Vector3d RefinedApproach(const Eigen::Vector3d& sight, const ClearanceFn& clearance,
                                 double* chosen_clearance = nullptr, double lipschitz = 0.0);
 

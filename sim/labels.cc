@@ -52,19 +52,21 @@ class Clearance {
     std::sort(near_.begin(), near_.end(),
               [](const Near& a, const Near& b) { return a.gap < b.gap || (a.gap == b.gap && a.s < b.s); });
   }
-  // Stops under `below` as soon as one segment brings it there. It tries first the segment that
+  // Starts from `above` (capped at kClearanceCap), so a clearance of at least that comes back as
+  // that, and the segments that cannot bring it lower are skipped sooner. Stops under `below` as
+  // soon as one segment brings it there. It tries first the segment that
   // was nearest last time (neighbouring rays meet the same twig), so that a blocked ray stops at
   // once and a free one's clearance drops early, which lets it skip more of the rest. Where it
   // stops only changes a value under `below`, which callers read as "under below" alone; a full
   // answer is the minimum over every segment, in any order. A segment whose bounding sphere
   // keeps it farther from the cylinder's axis than the clearance so far (by 1 nm, past any
   // rounding) cannot lower it and is not measured: the answer is the same.
-  double operator()(const Eigen::Vector3d& d, double below = -1e9) const {
+  double operator()(const Eigen::Vector3d& d, double below = -1e9, double above = kClearanceCap) const {
     const Eigen::Vector3d q0 = p_ - d * (radius_ + kGripperNear), q1 = p_ - d * kGripperFar;
     const Eigen::Vector3d mid = 0.5 * (q0 + q1), d1 = q1 - q0;
     const double a = d1.squaredNorm();
     const double half = 0.5 * (kGripperFar - radius_ - kGripperNear);
-    double c = kClearanceCap;
+    double c = std::min(kClearanceCap, above);
     const size_t first = nearest_;
     auto blocked = [&](size_t k) {  // measures segment k; true once under `below`
       const Near& n = near_[k];

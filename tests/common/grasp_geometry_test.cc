@@ -47,7 +47,7 @@ TEST(GraspGeometryTest, RefinedApproachFindsTheNearestFreeDirectionBetweenTheCan
   const Eigen::Vector3d across = sight.cross(Eigen::Vector3d::UnitY()).normalized();
   // Free straight ahead: the line of sight itself.
   double c = 0.0;
-  const Eigen::Vector3d straight = RefinedApproach(sight, [](const Eigen::Vector3d&, double) { return 0.05; }, &c);
+  const Eigen::Vector3d straight = RefinedApproach(sight, [](const Eigen::Vector3d&, double, double) { return 0.05; }, &c);
   EXPECT_NEAR((straight - sight).norm(), 0.0, 1e-12);
   EXPECT_DOUBLE_EQ(c, 0.05);
   // Wood blocking a disc of radius b about a direction 8 deg off the line of sight: the safe
@@ -58,7 +58,7 @@ TEST(GraspGeometryTest, RefinedApproachFindsTheNearestFreeDirectionBetweenTheCan
   int n = 0;
   for (double b_deg = 10.0; b_deg <= 20.0; b_deg += 0.25, ++n) {
     const double b = b_deg * M_PI / 180.0;
-    auto clearance = [&](const Eigen::Vector3d& d, double = 0.0) { return DiscClearance(centre, b, d); };
+    auto clearance = [&](const Eigen::Vector3d& d, double = 0.0, double = 0.0) { return DiscClearance(centre, b, d); };
     const double away = (b_deg + 29.0 / 3.0 - 8.0) * M_PI / 180.0;
     const Eigen::Vector3d expected = Eigen::AngleAxisd(-away, across) * sight;
     const Eigen::Vector3d r = RefinedApproach(sight, clearance, &c);

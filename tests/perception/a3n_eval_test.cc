@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
 #include <set>
 
 #include "perception/a3n/a3n_perception.h"
@@ -152,6 +154,46 @@ TEST_F(A3nEvalTest, TheOracleScoresPerfectlyAndNoiseShowsInTheRmse) {
 
 // The frames kept for pictures: evenly spread, each detection with its match, the estimates; the
 // metrics are the same with or without them; the picture tints a true positive's mask green.
+// A dataset of every condition in turn (12 frames, two of each): the detection figures by
+// condition add up to the totals and make a table.
+TEST(A3nEvalConditionsTest, DetectionIsScoredByCondition) {
+  const std::string dir = (fs::temp_directory_path() / ("pomona_a3n_eval_each_" + std::to_string(::getpid()))).string();
+  fs::remove_all(dir);
+  Scenario s = LoadScenario(std::string(POMONA_SOURCE_DIR) + "/scenarios/quickstart.yaml");
+  s.cameras.base.width = s.cameras.wrist.width = 160;
+  s.cameras.base.height = s.cameras.wrist.height = 120;
+  DatasetOptions o;
+  o.frames = 12;
+  o.out = dir;
+  o.split = {{"test", 1.0}};
+  o.conditions = "each";
+  WriteDataset(s, o);
+  const DatasetReader d(dir);
+  ClassicalDetector classical(20);
+  OracleGraspEstimator exact(0.0, 0.0, 1);
+  EvalOptions eo;
+  eo.max_fruit = 10;
+  eo.robustness_fruit = 1;
+  const MethodMetrics m = Evaluate(d, d.Frames(), classical, exact, eo);
+  ASSERT_EQ(m.by_condition.size(), FieldMix().size());
+  ConditionMetrics sum;
+  for (const auto& [name, c] : m.by_condition) {
+    EXPECT_EQ(c.frames, 2) << name;
+    sum.true_positives += c.true_positives;
+    sum.false_positives += c.false_positives;
+    sum.false_negatives += c.false_negatives;
+  }
+  EXPECT_GT(m.true_positives, 0);
+  EXPECT_EQ(sum.true_positives, m.true_positives);
+  EXPECT_EQ(sum.false_positives, m.false_positives);
+  EXPECT_EQ(sum.false_negatives, m.false_negatives);
+  const std::map<std::string, MethodMetrics> methods{{"classical", m}};
+  EXPECT_NE(MetricsMarkdown(methods, dir, 12).find("| classical | dusk | 2 |"), std::string::npos);
+  const nlohmann::json j = nlohmann::json::parse(MetricsJson(methods, dir, 12));
+  EXPECT_EQ(j["methods"]["classical"]["by_condition"]["backlit"]["frames"], 2);
+  fs::remove_all(dir);
+}
+
 TEST_F(A3nEvalTest, ExampleFramesAreDrawnWithoutChangingTheMetrics) {
   const DatasetReader d(*dir_);
   OracleDetector oracle(20);

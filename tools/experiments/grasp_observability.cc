@@ -49,7 +49,7 @@ namespace {
 Eigen::Vector3d RuleOnPoints(const Points& obstacles, const Eigen::Vector3d& centre, double radius,
                              const Eigen::Vector3d& sight, bool depth_points = true) {
   const Points near = depth_points ? CylinderObstacles(obstacles, centre, radius, sight) : obstacles;
-  return RefinedApproach(sight, [&](const Eigen::Vector3d& d, double below) {
+  return RefinedApproach(sight, [&](const Eigen::Vector3d& d, double below, double) {
     return CylinderClearance(near, centre, radius, d, below);
   });
 }
