@@ -126,6 +126,11 @@ struct LeafConfig {
   double width_ratio = 0.45;             // leaf width / length
   double thickness_m = 0.001;            // collider thickness
   Interval petiole_m{0.01, 0.12};        // distance of a leaf's base from the branch surface
+  // One-sided leaf area per metre of row, m^2 (0: per_metre alone decides); when set, per_metre
+  // is scaled to give it. Spindle and V-trellis orchards of WA 38 were managed to a leaf area
+  // index of 1.2 - 2.0 (Agronomy 2020, 10(5), 689; not in FACTS: unconfirmed), 4 - 7 m^2 per
+  // metre of a row 3.5 m from the next; paper_fankhauser's 120 leaves per metre give 1.4 - 2.0.
+  double area_per_metre_m2 = 0.0;
 
   template <class V>
   void Visit(V& v) {
@@ -134,6 +139,7 @@ struct LeafConfig {
     v.Field("width_ratio", width_ratio, Range{0.05, 2.0});
     v.Field("thickness_m", thickness_m, Range{0.0001, 0.01});
     v.Field("petiole_m", petiole_m, Range{0.0, 0.2});
+    v.Field("area_per_metre_m2", area_per_metre_m2, Range{0.0, 50.0});
   }
 };
 

@@ -286,8 +286,9 @@ PYBIND11_MODULE(_core, m) {
   m.def(
       "write_dataset",
       [](const Scenario& s, const std::string& out, int frames, const std::string& split, bool resume, bool randomise,
-         int frames_per_scene, const py::object& progress) {
+         int frames_per_scene, const std::string& conditions, const py::object& progress) {
         DatasetOptions o;
+        o.conditions = conditions;
         o.out = out;
         o.frames = frames;
         o.split = ParseSplit(split);
@@ -315,8 +316,9 @@ PYBIND11_MODULE(_core, m) {
       },
       py::arg("scenario"), py::arg("out"), py::arg("frames"), py::arg("split") = "train:0.8,val:0.2",
       py::arg("resume") = false, py::arg("randomise") = true, py::arg("frames_per_scene") = 8,
-      py::arg("progress") = py::none(),
-      "Writes a labelled dataset as `pomona dataset` does (docs/formats.md); progress(done, total) is called "
+      py::arg("conditions") = "nominal", py::arg("progress") = py::none(),
+      "Writes a labelled dataset as `pomona dataset` does (docs/formats.md); conditions as its --conditions "
+      "(nominal, front_lit, backlit, overcast, low_sun, dusk, field, each); progress(done, total) is called "
       "after each frame. Returns frames_written, frames_skipped, annotations and seconds.");
 
   py::class_<SteppedEpisode>(m, "SteppedEpisode",

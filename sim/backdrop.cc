@@ -59,9 +59,8 @@ std::vector<Eigen::Vector4f> FoliageOf(const Orchard& o) {
   out.reserve(o.leaves.size());
   for (const Leaf& l : o.leaves) {
     const Vector3d c = l.X_WL.translation();
-    // The six-sided blade (sim/mesh_builder.h) covers about 0.7 of its bounding box.
     out.emplace_back(static_cast<float>(c.x()), static_cast<float>(c.y()), static_cast<float>(c.z()),
-                     static_cast<float>(0.7 * l.length * l.width));
+                     static_cast<float>(kLeafBladeFill * l.length * l.width));
   }
   return out;
 }

@@ -24,7 +24,8 @@ void AppendTube(TriangleMesh& mesh, const Segment& s, int sides, const Eigen::Ve
 void AppendSphere(TriangleMesh& mesh, const Eigen::Vector3d& centre, double radius, int rings,
                   const Eigen::Vector3f& colour);
 // A leaf blade: a flat six-sided outline (4 triangles) in the leaf frame's x-y plane, one sided;
-// render it without culling.
+// render it without culling. The outline covers kLeafBladeFill of length x width.
+constexpr double kLeafBladeFill = 0.6175;
 void AppendLeaf(TriangleMesh& mesh, const Leaf& leaf);
 // A box of half extents `half` at pose X_WB.
 void AppendBox(TriangleMesh& mesh, const Eigen::Isometry3d& X_WB, const Eigen::Vector3d& half,

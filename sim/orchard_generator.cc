@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "common/rng.h"
+#include "sim/mesh_builder.h"
 
 namespace pomona {
 namespace {
@@ -63,7 +64,19 @@ class Generator {
     if (walled) BuildTrellis();
     o_.fruits_requested = c_.fruit.per_tree * c_.trees;
     for (int i = 0; i < c_.trees; ++i) PlaceFruit(i);
+    leaves_per_metre_ = LeavesPerMetre(c_.leaves.area_per_metre_m2);
     for (const Limb& limb : limbs_) GrowLeaves(limb);
+    // A leaf area target: more passes for what the first fell short by (the leaves a fruit
+    // refused), until within 2 %.
+    const double target = c_.leaves.area_per_metre_m2;
+    for (int pass = 0; target > 0.0 && pass < 4; ++pass) {
+      double area = 0.0;
+      for (const Leaf& l : o_.leaves) area += kLeafBladeFill * l.length * l.width;
+      const double missing = target - area / (c_.trees * c_.spacing_m);
+      if (missing < 0.02 * target) break;
+      leaves_per_metre_ = LeavesPerMetre(missing);
+      for (const Limb& limb : limbs_) GrowLeaves(limb);
+    }
     if (static_cast<int>(o_.fruits.size()) < o_.fruits_requested) {
       spdlog::warn("orchard: placed {} of {} fruit (no free spot for the rest)", o_.fruits.size(),
                    o_.fruits_requested);
@@ -345,14 +358,36 @@ class Generator {
     return true;
   }
 
+  // Leaves on the canopy's wood (the segments GrowLeaves uses).
+  bool Leafy(const Limb& limb, const Segment& seg) const {
+    return !(limb.leader && seg.p1.z() < c_.tree.first_lateral_height_m);
+  }
+
+  // Leaves per metre of wood: LeafConfig::per_metre, or what gives `area` m^2 per metre of row
+  // (a blade's mean area kLeafBladeFill x width_ratio x E[length^2], lengths uniform).
+  double LeavesPerMetre(double area) const {
+    const LeafConfig& lc = c_.leaves;
+    if (area <= 0.0) return lc.per_metre;
+    double wood = 0.0;
+    for (const Limb& limb : limbs_) {
+      for (int k = 0; k < limb.count; ++k) {
+        const Segment& seg = o_.branches[limb.first + k];
+        if (Leafy(limb, seg)) wood += seg.length();
+      }
+    }
+    const double lo = lc.length_m.lo, hi = lc.length_m.hi;
+    const double blade = kLeafBladeFill * lc.width_ratio * (lo * lo + lo * hi + hi * hi) / 3.0;
+    return wood > 0.0 ? area * c_.trees * c_.spacing_m / (wood * blade) : 0.0;
+  }
+
   void GrowLeaves(const Limb& limb) {
     const LeafConfig& lc = c_.leaves;
     Rng& rng = leaf_rng_;
     for (int k = 0; k < limb.count; ++k) {
       const Segment& seg = o_.branches[limb.first + k];
       // Leaves grow on the fruiting canopy, not on the bare trunk below the first lateral.
-      if (limb.leader && seg.p1.z() < c_.tree.first_lateral_height_m) continue;
-      const double expected = lc.per_metre * seg.length();
+      if (!Leafy(limb, seg)) continue;
+      const double expected = leaves_per_metre_ * seg.length();
       const int n = static_cast<int>(expected) + (rng.Bernoulli(expected - std::floor(expected)));
       const Vector3d dir = (seg.p1 - seg.p0).normalized();
       const Vector3d e1 = AnyPerpendicular(dir);
@@ -397,6 +432,7 @@ class Generator {
   Rng wood_rng_;
   Rng fruit_rng_;
   Rng leaf_rng_;
+  double leaves_per_metre_ = 0.0;
   Orchard o_;
   std::vector<Limb> limbs_;
 };

@@ -181,6 +181,14 @@ def test_write_dataset_reports_progress_and_equals_the_clis(tmp_path):
                     str(tmp_path / "cli")], check=True, capture_output=True)
     for sub in ("rgb/000003.png", "depth/000003.png", "masks/000003.png", "labels/000003.json", "annotations.json"):
         assert (tmp_path / "py" / sub).read_bytes() == (tmp_path / "cli" / sub).read_bytes(), sub
+    # A field condition, as the CLI writes it.
+    pomona.write_dataset(s, str(tmp_path / "py_dusk"), frames=2, conditions="dusk")
+    subprocess.run([CLI, "dataset", QUICKSTART, "--seed", "4", "--frames", "2", "--conditions", "dusk", "--out",
+                    str(tmp_path / "cli_dusk")], check=True, capture_output=True)
+    for sub in ("rgb/000001.png", "annotations.json"):
+        assert (tmp_path / "py_dusk" / sub).read_bytes() == (tmp_path / "cli_dusk" / sub).read_bytes(), sub
+    with pytest.raises(ValueError, match="conditions"):
+        pomona.write_dataset(s, str(tmp_path / "bad"), frames=2, conditions="night")
     with pytest.raises(ValueError, match="split"):
         pomona.write_dataset(s, str(tmp_path / "bad"), frames=2, split="train:0.5")
     with pytest.raises(ValueError, match="frames-per-scene"):

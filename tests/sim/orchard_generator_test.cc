@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "sim/mesh_builder.h"
 #include "sim/orchard_export.h"
 
 namespace pomona {
@@ -128,6 +129,30 @@ TEST(OrchardGeneratorTest, PaperSectionHasFifteenToTwentyFiveFruitInReach) {
   EXPECT_LE(n, 25);
   EXPECT_GE(s.robot.row_distance_m, 0.8);
   EXPECT_LE(s.robot.row_distance_m, 1.2);
+}
+
+double LeafAreaPerMetre(const Orchard& o, const OrchardConfig& c) {
+  double area = 0.0;
+  for (const Leaf& l : o.leaves) area += kLeafBladeFill * l.length * l.width;
+  return area / (c.trees * c.spacing_m);
+}
+
+TEST(OrchardGeneratorTest, ALeafAreaTargetScalesTheLeaves) {
+  OrchardConfig c = Load("paper_fankhauser").orchard;
+  const Orchard plain = GenerateOrchard(c, 3);
+  const double plain_area = LeafAreaPerMetre(plain, c);
+  // paper_fankhauser's 120 leaves per metre of wood: about 1.7 m^2 per metre of row.
+  EXPECT_GT(plain_area, 1.4);
+  EXPECT_LT(plain_area, 2.0);
+  for (double target : {3.0, 5.0}) {
+    c.leaves.area_per_metre_m2 = target;
+    const Orchard dense = GenerateOrchard(c, 3);
+    // Within 3 % (the generator stops within 2 %; a last pass may overshoot).
+    EXPECT_NEAR(LeafAreaPerMetre(dense, c), target, 0.03 * target) << target;
+    // The wood and the fruit are those of the plain orchard: only the leaves follow the target.
+    EXPECT_EQ(dense.branches.size(), plain.branches.size());
+    EXPECT_EQ(dense.fruits.size(), plain.fruits.size());
+  }
 }
 
 }  // namespace
