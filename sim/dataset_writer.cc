@@ -236,7 +236,9 @@ DatasetResult WriteDatasetFrames(const Scenario& s, const DatasetOptions& opt, i
       renderer.SetBackdrop(BuildBackdrop(s, orchard, MixSeed(s.seed, 4000037ULL + scene)));
       backdrop_scene = scene;
     }
-    renderer.SetLighting(MakeLighting(render, &rng));
+    // The sun's position once per scene (and condition): its frames share one shadow map.
+    Rng sun(MixSeed(s.seed, 5000011ULL + scene), "dataset.sun." + condition);
+    renderer.SetLighting(MakeLighting(render, &rng, &sun));
     renderer.SetColourSensor(sensor, field_rng.NextU64(), motion);
     const RgbdFrame frame = renderer.Render(IntrinsicsOf(cam), X_WC, base ? "base" : "wrist");
     Rng noise_rng = rng.Fork("sensor_noise");

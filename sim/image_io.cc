@@ -12,9 +12,13 @@
 namespace pomona {
 namespace {
 
-std::string Encode(const cv::Mat& m) {
+// Fast deflate (level 1); `runs` for images of long runs of equal values (instance ids), where
+// run-length matching alone compresses about as well in less time.
+std::string Encode(const cv::Mat& m, bool runs = false) {
   std::vector<uchar> buf;
-  if (!cv::imencode(".png", m, buf, {cv::IMWRITE_PNG_COMPRESSION, 1})) {
+  std::vector<int> params{cv::IMWRITE_PNG_COMPRESSION, 1};
+  if (runs) params.insert(params.end(), {cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_RLE});
+  if (!cv::imencode(".png", m, buf, params)) {
     throw std::runtime_error("cannot encode PNG");
   }
   return std::string(buf.begin(), buf.end());
@@ -105,7 +109,7 @@ std::string EncodeDepthPng(const Image<float>& depth) {
 
 std::string EncodePng16(const Image<std::uint16_t>& image) {
   cv::Mat m(image.height, image.width, CV_16U, const_cast<std::uint16_t*>(image.data.data()));
-  return Encode(m);
+  return Encode(m, true);
 }
 
 void WriteRgbPng(const std::string& path, const Image<std::uint8_t>& rgb) {

@@ -407,32 +407,33 @@ Eigen::Vector3d SunTravel(double elevation_deg, double azimuth_deg) {
 
 }  // namespace
 
-Lighting MakeLighting(const RenderConfig& c, Rng* jitter) {
+Lighting MakeLighting(const RenderConfig& c, Rng* jitter, Rng* sun) {
   Lighting l;
   l.exposure = c.exposure;
   l.shadows = c.shadows;
   l.field_scene = c.field_scene;
   l.ambient_occlusion = c.ambient_occlusion;
   const bool random = jitter && c.randomise;
+  Rng* where = sun ? sun : jitter;  // the sun's position
   if (c.preset == "nominal") {
     double elevation = c.sun_elevation_deg, azimuth = c.sun_azimuth_deg;
     l.sun_intensity = c.sun_intensity;
     l.ambient = c.ambient;
     if (random) {
-      elevation = std::clamp(elevation + jitter->Normal(0.0, 15.0), 10.0, 85.0);
-      azimuth += jitter->Uniform(-60.0, 60.0);
+      elevation = std::clamp(elevation + where->Normal(0.0, 15.0), 10.0, 85.0);
+      azimuth += where->Uniform(-60.0, 60.0);
       l.sun_intensity *= jitter->Uniform(0.6, 1.3);
       l.ambient *= jitter->Uniform(0.7, 1.3);
     }
     l.sun_direction = SunTravel(elevation, azimuth);
   } else {
     const Condition k = ConditionOf(c.preset);
-    auto draw = [&](const Interval& r) { return random ? jitter->Uniform(r.lo, r.hi) : r.mid(); };
-    const double elevation = draw(k.elevation_deg), azimuth = draw(k.azimuth_deg);
+    auto draw = [&](const Interval& r, Rng* from) { return random ? from->Uniform(r.lo, r.hi) : r.mid(); };
+    const double elevation = draw(k.elevation_deg, where), azimuth = draw(k.azimuth_deg, where);
     l.sun_direction = SunTravel(elevation, azimuth);
-    l.sun_intensity = draw(k.sun);
-    l.ambient = draw(k.ambient);
-    l.sky_luminance = draw(k.sky_zenith);
+    l.sun_intensity = draw(k.sun, jitter);
+    l.ambient = draw(k.ambient, jitter);
+    l.sky_luminance = draw(k.sky_zenith, jitter);
     l.sky = k.sky;
     l.sun_colour = k.sun_colour;
     l.sky_colour = k.sky == SkyModel::kClear ? Eigen::Vector3f(0.45f, 0.62f, 1.0f) : Eigen::Vector3f(0.9f, 0.93f, 1.0f);
@@ -1015,8 +1016,13 @@ void Renderer::SetFruitPoses(const std::vector<Eigen::Isometry3d>& X_WF,
 }
 
 void Renderer::SetLighting(const Lighting& lighting) {
+  const Lighting& was = impl_->lighting;
+  // The shadow map depends on the sun's direction and on what is drawn.
+  if (lighting.sun_direction != was.sun_direction || lighting.shadows != was.shadows ||
+      lighting.field_scene != was.field_scene) {
+    impl_->shadow_dirty = true;
+  }
   impl_->lighting = lighting;
-  impl_->shadow_dirty = true;
 }
 
 void Renderer::Impl::EnsureFramebuffer(int w, int h, bool linear) {

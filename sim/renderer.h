@@ -49,8 +49,10 @@ struct Lighting {
 // Lighting from the scenario's render section. With `jitter` (and config.randomise) the sun's
 // direction and strength, the ambient light, the exposure and the colour balance are drawn at
 // random around the configured values (domain randomisation); a preset's are drawn within the
-// condition's ranges (docs/cameras.md). Throws std::invalid_argument for an unknown preset.
-Lighting MakeLighting(const RenderConfig& config, Rng* jitter = nullptr);
+// condition's ranges (docs/cameras.md); with `sun` as well, the sun's position is drawn from it
+// instead (a dataset draws it once per scene, so that a scene's frames share one shadow map).
+// Throws std::invalid_argument for an unknown preset.
+Lighting MakeLighting(const RenderConfig& config, Rng* jitter = nullptr, Rng* sun = nullptr);
 
 class Renderer {
  public:

@@ -2,7 +2,7 @@
 """One frame of each condition of a Pomona dataset side by side (a row per camera, a column per
 condition, as `pomona dataset --conditions each` writes them), captioned, as a PNG.
 
-    tools/experiments/condition_frames.py DIR --out frames.png [--width 320] [--skip N]
+    tools/experiments/condition_frames.py DIR --out frames.jpg [--width 320] [--skip N]
 """
 import argparse
 import glob
@@ -45,7 +45,7 @@ def main():
                 continue
             sheet.paste(Image.open(path).convert("RGB").resize((w, h)), (c * w, r * (h + 18) + 18))
             draw.text((c * w + 4, r * (h + 18) + 3), f"{condition}, {camera}", fill="black")
-    sheet.save(args.out)
+    sheet.save(args.out, quality=88) if args.out.lower().endswith((".jpg", ".jpeg")) else sheet.save(args.out)
     print(f"wrote {args.out}")
 
 
