@@ -70,9 +70,11 @@ Eigen::Vector3d RefinedApproach(const Eigen::Vector3d& sight, const ClearanceFn&
       const double phi = 2.0 * M_PI * k / kRefineAzimuths;
       const Eigen::Vector3d across = std::cos(phi) * e1 + std::sin(phi) * e2;
       auto ray = [&](double t) -> Eigen::Vector3d { return std::cos(t) * sight + std::sin(t) * across; };
+      // The walk and the bisection only ask whether a ray reaches the wanted clearance; the
+      // answer's own is measured in full once found.
       for (size_t j = 0; j < walk.size() && walk[j][0] - kRefineStep < best_t; ++j) {
         const double t = walk[j][0];
-        double ct = clearance(walk[j][1] * sight + walk[j][2] * across, wanted, kAll);
+        const double ct = clearance(walk[j][1] * sight + walk[j][2] * across, wanted, wanted);
         if (ct < wanted) {
           // ct is no less than the clearance here, which can grow by at most lipschitz per rad.
           while (lipschitz > 0.0 && j + 1 < walk.size() && ct + lipschitz * (walk[j + 1][0] - t) < wanted - 1e-9) ++j;
@@ -80,11 +82,10 @@ Eigen::Vector3d RefinedApproach(const Eigen::Vector3d& sight, const ClearanceFn&
         }
         double lo = t - kRefineStep, hi = t;  // lo short of the wanted clearance, hi not
         while (hi - lo > 1e-4) {
-          const double mid = 0.5 * (lo + hi), cm = clearance(ray(mid), wanted, kAll);
-          (cm >= wanted ? hi : lo) = mid;
-          if (cm >= wanted) ct = cm;
+          const double mid = 0.5 * (lo + hi);
+          (clearance(ray(mid), wanted, wanted) >= wanted ? hi : lo) = mid;
         }
-        if (hi < best_t) best_t = hi, best = ray(hi), best_c = ct;
+        if (hi < best_t) best_t = hi, best = ray(hi), best_c = clearance(best, -kAll, kAll);
         break;
       }
     }

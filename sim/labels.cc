@@ -1,6 +1,7 @@
 #include "sim/labels.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <utility>
 
@@ -44,13 +45,17 @@ class Clearance {
         if (gap >= reach) continue;
         const Eigen::Vector3d mid = 0.5 * (s.p0 + s.p1);
         const double grown = 0.5 * (s.p1 - s.p0).norm() + s.max_radius() + kGripperRadius;
-        if (SectorDistance(p_WF - mid, sight, s0, s1) >= grown + kClearanceCap + 1e-9) continue;
+        const double sector = SectorDistance(p_WF - mid, sight, s0, s1);
+        if (sector >= grown + kClearanceCap + 1e-9) continue;
         const Eigen::Vector3d d2 = s.p1 - s.p0;
-        near_.push_back({gap, &s, mid, grown, d2, d2.squaredNorm(), s.max_radius()});
+        near_[0].push_back({gap, &s, mid, grown, d2, d2.squaredNorm(), s.max_radius()});
+        if (sector < grown + kSafeClearance + 1e-9) near_[1].push_back(near_[0].back());
       }
     }
-    std::sort(near_.begin(), near_.end(),
-              [](const Near& a, const Near& b) { return a.gap < b.gap || (a.gap == b.gap && a.s < b.s); });
+    for (std::vector<Near>& list : near_) {
+      std::sort(list.begin(), list.end(),
+                [](const Near& a, const Near& b) { return a.gap < b.gap || (a.gap == b.gap && a.s < b.s); });
+    }
   }
   // Starts from `above` (capped at kClearanceCap), so a clearance of at least that comes back as
   // that, and the segments that cannot bring it lower are skipped sooner. Stops under `below` as
@@ -67,17 +72,26 @@ class Clearance {
     const double a = d1.squaredNorm();
     const double half = 0.5 * (kGripperFar - radius_ - kGripperNear);
     double c = std::min(kClearanceCap, above);
-    const size_t first = nearest_;
+    // Asked no further than kSafeClearance, the segments that cannot come that close do not count.
+    const int which = above <= kSafeClearance ? 1 : 0;
+    const std::vector<Near>& near = near_[which];
+    size_t& nearest = nearest_[which];
+    const size_t first = nearest;
     auto blocked = [&](size_t k) {  // measures segment k; true once under `below`
-      const Near& n = near_[k];
+      const Near& n = near[k];
       const double bound = c + 1e-9 + n.reach + half;  // squared distances: no root for most
       if (bound < 0.0 || (n.mid - mid).squaredNorm() >= bound * bound) return false;
+      // Every point of the segment lies within half its length of its middle: the distance from
+      // the middle to the axis, less the grown reach, bounds the clearance from below.
+      const Eigen::Vector3d w = n.mid - q0;
+      const double t = std::clamp(w.dot(d1) / a, 0.0, 1.0);
+      if ((w - t * d1).norm() - n.reach >= c + 1e-9) return false;
       const double ck = SegmentDistance(q0, d1, a, n.s->p0, n.d2, n.e) - n.radius - kGripperRadius;
-      if (ck < c) c = ck, nearest_ = k;
+      if (ck < c) c = ck, nearest = k;
       return c < below;
     };
-    if (first < near_.size() && blocked(first)) return c;
-    for (size_t k = 0; k < near_.size(); ++k) {
+    if (first < near.size() && blocked(first)) return c;
+    for (size_t k = 0; k < near.size(); ++k) {
       if (k != first && blocked(k)) return c;
     }
     return c;
@@ -94,8 +108,9 @@ class Clearance {
     Eigen::Vector3d d2;   // p1 - p0, its squared length, its largest radius
     double e, radius;
   };
-  std::vector<Near> near_;
-  mutable size_t nearest_ = 0;  // index into near_ of the last call's nearest segment
+  // The segments within kClearanceCap of the sector, and those within kSafeClearance of it.
+  std::array<std::vector<Near>, 2> near_;
+  mutable std::array<size_t, 2> nearest_{0, 0};  // index into each of the last call's nearest segment
 };
 
 // The grasp label of an approach (world frame) and its clearance.
