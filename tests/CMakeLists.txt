@@ -92,6 +92,12 @@ add_test(NAME cli.dataset.jobs
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/dataset_jobs.sh ${POMONA}
          ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml ${CMAKE_CURRENT_BINARY_DIR}/cli_dataset_jobs)
 set_tests_properties(cli.dataset.jobs PROPERTIES LABELS integration TIMEOUT 600)
+# The field-condition figure scripts (tools/experiments) on a dataset of every condition.
+add_test(NAME tools.field_figures
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/field_figures.sh ${POMONA} ${POMONA_PYTHON} ${PROJECT_SOURCE_DIR}
+         ${CMAKE_CURRENT_BINARY_DIR}/tools_field_figures)
+set_tests_properties(tools.field_figures PROPERTIES LABELS integration TIMEOUT 300
+  ENVIRONMENT MPLBACKEND=Agg PASS_REGULAR_EXPRESSION "field figures: dusk median")
 add_test(NAME cli.dataset.bad_split COMMAND ${EXPECT} 2 "fractions must add up to 1"
          ${POMONA} dataset ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml --frames 2
          --split train:0.5 --out ${CMAKE_CURRENT_BINARY_DIR}/cli_bad_split)
