@@ -188,12 +188,14 @@ std::vector<FruitLabel> LabelFrame(const RgbdFrame& frame, const Orchard& orchar
     const int x1 = std::min(k.width - 1, static_cast<int>(std::ceil(u1 - 0.5)));
     const int y1 = std::min(k.height - 1, static_cast<int>(std::ceil(v1 - 0.5)));
     l.bbox = {x0, y0, std::max(0, x1 - x0 + 1), std::max(0, y1 - y0 + 1)};
-    // Pixels whose ray meets the sphere, counted inside the image.
+    // Pixels whose ray r meets the sphere (|c x r| <= radius |r|, squared: no roots), counted
+    // inside the image.
     int unoccluded = 0;
+    const double r2 = f.radius * f.radius;
     for (int y = y0; y <= y1; ++y) {
       for (int x = x0; x <= x1; ++x) {
-        const Eigen::Vector3d ray = Eigen::Vector3d(ray_x[x], ray_y[y], 1.0).normalized();
-        unoccluded += c.cross(ray).norm() <= f.radius;
+        const Eigen::Vector3d ray(ray_x[x], ray_y[y], 1.0);
+        unoccluded += c.cross(ray).squaredNorm() <= r2 * ray.squaredNorm();
       }
     }
     l.unoccluded_pixels = std::max(unoccluded, pixels);
