@@ -20,4 +20,4 @@ pomona_library(sim PRIVATE_HEADERS world_impl.h SOURCES
 target_include_directories(pomona_sim PRIVATE ${BULLET_INCLUDE_DIRS})
 target_link_libraries(pomona_sim
   PUBLIC pomona::common nlohmann_json::nlohmann_json
-  PRIVATE ${BULLET_LIBRARIES} assimp::assimp OpenGL::OpenGL OpenGL::EGL ${OpenCV_LIBS} spdlog::spdlog)
+  PRIVATE ${BULLET_LIBRARIES} assimp::assimp OpenGL::OpenGL OpenGL::EGL ${OpenCV_LIBS} PNG::PNG spdlog::spdlog)

@@ -2,26 +2,57 @@
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <png.h>
+#include <zlib.h>
 
 #include <algorithm>
 #include <cmath>
+#include <csetjmp>
 #include <stdexcept>
+#include <vector>
 
 #include "common/atomic_file.h"
 
 namespace pomona {
 namespace {
 
-// Fast deflate (level 1); `runs` for images of long runs of equal values (instance ids), where
-// run-length matching alone compresses about as well in less time.
-std::string Encode(const cv::Mat& m, bool runs = false) {
-  std::vector<uchar> buf;
-  std::vector<int> params{cv::IMWRITE_PNG_COMPRESSION, 1};
-  if (runs) params.insert(params.end(), {cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_RLE});
-  if (!cv::imencode(".png", m, buf, params)) {
+// Rows of 8-bit RGB or 16-bit grey (host order) as a PNG, through libpng with one row filter
+// for every row: its default tries all five on each row, which costs more than deflate at level
+// 1 does. Sub (each byte less the pixel's left neighbour's) for all; run-length deflate for
+// the instance ids' long runs.
+std::string EncodeRows(const void* data, int w, int h, bool rgb, int filter, int strategy) {
+  static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "16-bit rows are swapped from little-endian");
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  png_infop info = png ? png_create_info_struct(png) : nullptr;
+  if (!info) {
+    png_destroy_write_struct(&png, nullptr);
+    throw std::runtime_error("cannot encode PNG: libpng failed to start");
+  }
+  std::string out;
+  if (setjmp(png_jmpbuf(png))) {
+    png_destroy_write_struct(&png, &info);
     throw std::runtime_error("cannot encode PNG");
   }
-  return std::string(buf.begin(), buf.end());
+  png_set_write_fn(
+      png, &out,
+      [](png_structp p, png_bytep bytes, png_size_t n) {
+        static_cast<std::string*>(png_get_io_ptr(p))->append(reinterpret_cast<const char*>(bytes), n);
+      },
+      nullptr);
+  png_set_IHDR(png, info, static_cast<png_uint_32>(w), static_cast<png_uint_32>(h), rgb ? 8 : 16,
+               rgb ? PNG_COLOR_TYPE_RGB : PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
+               PNG_FILTER_TYPE_DEFAULT);
+  png_set_compression_level(png, 1);
+  png_set_compression_strategy(png, strategy);
+  png_set_filter(png, PNG_FILTER_TYPE_BASE, filter);
+  png_write_info(png, info);
+  if (!rgb) png_set_swap(png);
+  const size_t stride = static_cast<size_t>(w) * (rgb ? 3 : 2);
+  const auto* row = static_cast<const std::uint8_t*>(data);
+  for (int y = 0; y < h; ++y) png_write_row(png, const_cast<png_bytep>(row + y * stride));
+  png_write_end(png, nullptr);
+  png_destroy_write_struct(&png, &info);
+  return out;
 }
 
 cv::Mat ToBgr(const Image<std::uint8_t>& rgb) {
@@ -93,23 +124,22 @@ cv::Mat MaskOverlay(const RgbdFrame& f) {
 
 }  // namespace
 
-std::string EncodePng(const Image<std::uint8_t>& rgb) { return Encode(ToBgr(rgb)); }
+std::string EncodePng(const Image<std::uint8_t>& rgb) {
+  if (rgb.channels != 3) throw std::invalid_argument("EncodePng: 3 channels expected");
+  return EncodeRows(rgb.data.data(), rgb.width, rgb.height, true, PNG_FILTER_SUB, Z_DEFAULT_STRATEGY);
+}
 
 std::string EncodeDepthPng(const Image<float>& depth) {
-  cv::Mat mm(depth.height, depth.width, CV_16U);
-  for (int y = 0; y < depth.height; ++y) {
-    for (int x = 0; x < depth.width; ++x) {
-      const float z = depth.at(x, y);
-      mm.at<std::uint16_t>(y, x) =
-          z > 0 ? static_cast<std::uint16_t>(std::min(65535.0f, std::round(z * 1000.0f))) : 0;
-    }
+  std::vector<std::uint16_t> mm(depth.data.size());
+  for (size_t i = 0; i < mm.size(); ++i) {
+    const float z = depth.data[i];
+    mm[i] = z > 0 ? static_cast<std::uint16_t>(std::min(65535.0f, std::round(z * 1000.0f))) : 0;
   }
-  return Encode(mm);
+  return EncodeRows(mm.data(), depth.width, depth.height, false, PNG_FILTER_SUB, Z_DEFAULT_STRATEGY);
 }
 
 std::string EncodePng16(const Image<std::uint16_t>& image) {
-  cv::Mat m(image.height, image.width, CV_16U, const_cast<std::uint16_t*>(image.data.data()));
-  return Encode(m, true);
+  return EncodeRows(image.data.data(), image.width, image.height, false, PNG_FILTER_SUB, Z_RLE);
 }
 
 void WriteRgbPng(const std::string& path, const Image<std::uint8_t>& rgb) {
