@@ -67,7 +67,6 @@ std::vector<Eigen::Vector4f> FoliageOf(const Orchard& o) {
 
 Backdrop BuildBackdrop(const Scenario& s, const Orchard& row, std::uint64_t seed) {
   Backdrop b;
-  const Vector3f bark(0.32f, 0.22f, 0.14f), steel(0.6f, 0.6f, 0.62f), timber(0.45f, 0.36f, 0.25f);
   Rng rng(seed, "backdrop");
   double x_min = 0.0, x_max = 0.0;
   for (const Tree& t : row.trees) {
@@ -92,9 +91,9 @@ Backdrop BuildBackdrop(const Scenario& s, const Orchard& row, std::uint64_t seed
       const Vector3d shift(row_x0 - o.trees.front().base.x(), side * k * spacing, 0.0);
       // Coarse tubes and spheres: a fruit 3.5 m away is about ten pixels across.
       TriangleMesh m;
-      for (const Segment& seg : o.branches) AppendTube(m, seg, 5, bark);
-      for (const Segment& seg : o.posts) AppendTube(m, seg, 6, timber);
-      for (const Segment& seg : o.wires) AppendTube(m, seg, 3, steel);
+      for (const Segment& seg : o.branches) AppendTube(m, seg, 5, kBarkColour);
+      for (const Segment& seg : o.posts) AppendTube(m, seg, 6, kPostColour);
+      for (const Segment& seg : o.wires) AppendTube(m, seg, 3, kWireColour);
       for (const Leaf& l : o.leaves) AppendLeaf(m, l);
       const int fruit = fruit_per_tree * static_cast<int>(o.trees.size());
       for (int i = 0; i < fruit && !o.branches.empty(); ++i) {

@@ -128,12 +128,11 @@ void AppendBox(TriangleMesh& m, const Eigen::Isometry3d& X_WB, const Vector3d& h
 
 OrchardMeshes BuildOrchardMeshes(const Orchard& o) {
   OrchardMeshes out;
-  const Vector3f bark(0.32f, 0.22f, 0.14f), steel(0.6f, 0.6f, 0.62f), timber(0.45f, 0.36f, 0.25f);
   for (const Segment& s : o.branches) {
-    AppendTube(out.wood, s, s.max_radius() > 0.01 ? 10 : 6, bark);
+    AppendTube(out.wood, s, s.max_radius() > 0.01 ? 10 : 6, kBarkColour);
   }
-  for (const Segment& s : o.posts) AppendTube(out.trellis, s, 12, timber);
-  for (const Segment& s : o.wires) AppendTube(out.trellis, s, 4, steel);
+  for (const Segment& s : o.posts) AppendTube(out.trellis, s, 12, kPostColour);
+  for (const Segment& s : o.wires) AppendTube(out.trellis, s, 4, kWireColour);
   for (const Leaf& l : o.leaves) AppendLeaf(out.leaves, l);
   for (const Fruit& f : o.fruits) {
     AppendSphere(out.fruit, f.centre, f.radius, 8, f.colour);

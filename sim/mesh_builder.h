@@ -31,6 +31,11 @@ void AppendLeaf(TriangleMesh& mesh, const Leaf& leaf);
 void AppendBox(TriangleMesh& mesh, const Eigen::Isometry3d& X_WB, const Eigen::Vector3d& half,
                const Eigen::Vector3f& colour);
 
+// The wood's and the trellis's colours (linear RGB), for every mesh of them.
+inline const Eigen::Vector3f kBarkColour(0.32f, 0.22f, 0.14f);
+inline const Eigen::Vector3f kWireColour(0.6f, 0.6f, 0.62f);
+inline const Eigen::Vector3f kPostColour(0.45f, 0.36f, 0.25f);
+
 // Named meshes of a whole orchard section: "wood", "leaves", "trellis", "fruit", "ground".
 struct OrchardMeshes {
   TriangleMesh wood, leaves, trellis, fruit, ground;

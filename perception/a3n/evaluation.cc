@@ -201,13 +201,8 @@ MethodMetrics Evaluate(const DatasetReader& data, const std::vector<int>& all_fr
       ++m.labelled_by_occlusion[bin];
       m.detected_by_occlusion[bin] += matched[g] ? 1 : 0;
     }
-    for (ConditionMetrics* c : {&totals, &m.by_condition[label.condition]}) {
-      c->frames += frame_counts.frames;
-      c->true_positives += frame_counts.true_positives;
-      c->false_positives += frame_counts.false_positives;
-      c->false_negatives += frame_counts.false_negatives;
-      c->iou_sum += frame_counts.iou_sum;
-    }
+    totals += frame_counts;
+    m.by_condition[label.condition] += frame_counts;
 
     // Grasp estimation on the true masks.
     Points env_W, foliage_W;

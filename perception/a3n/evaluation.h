@@ -84,6 +84,15 @@ struct ExampleFrame {
 struct ConditionMetrics {
   int frames = 0, true_positives = 0, false_positives = 0, false_negatives = 0;
   double iou_sum = 0, precision = 0, recall = 0, f1 = 0, iou_mask = 0;
+  // Adds another's counts (the ratios are computed from the sums afterwards).
+  ConditionMetrics& operator+=(const ConditionMetrics& o) {
+    frames += o.frames;
+    true_positives += o.true_positives;
+    false_positives += o.false_positives;
+    false_negatives += o.false_negatives;
+    iou_sum += o.iou_sum;
+    return *this;
+  }
 };
 
 struct MethodMetrics {
