@@ -131,10 +131,15 @@ struct LeafConfig {
   // index of 1.2 - 2.0 (Agronomy 2020, 10(5), 689; not in FACTS: unconfirmed), 4 - 7 m^2 per
   // metre of a row 3.5 m from the next; paper_fankhauser's 120 leaves per metre give 1.4 - 2.0.
   double area_per_metre_m2 = 0.0;
+  // Leaves per cluster: 1 scatters them one by one along the wood; more grows rosettes of about
+  // that many (a third either way) at the tips of spurs and short shoots, as fruiting wood carries
+  // them (rosettes of 5 - 8 on spurs: unconfirmed). The leaf count per metre is the same.
+  int cluster_leaves = 1;
 
   template <class V>
   void Visit(V& v) {
     v.Field("per_metre", per_metre, Range{0.0, 500.0});
+    v.Field("cluster_leaves", cluster_leaves, Range{1, 20});
     v.Field("length_m", length_m, Range{0.005, 0.5});
     v.Field("width_ratio", width_ratio, Range{0.05, 2.0});
     v.Field("thickness_m", thickness_m, Range{0.0001, 0.01});

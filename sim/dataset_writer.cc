@@ -130,8 +130,18 @@ std::vector<std::pair<std::string, double>> ParseSplit(const std::string& text) 
   return out;
 }
 
-Orchard DatasetOrchard(const Scenario& s, int scene) {
-  return GenerateOrchard(s.orchard, MixSeed(s.seed, static_cast<std::uint64_t>(scene)));
+Orchard DatasetOrchard(const Scenario& s, int scene, bool field_canopy) {
+  OrchardConfig c = s.orchard;
+  if (field_canopy) {
+    // From the scenario's canopy up to the field's denser ones (a leaf area of 4 - 7 m^2 per
+    // metre of row against paper_fankhauser's 1.4 - 2.0; docs/scenarios.md).
+    Rng rng(MixSeed(s.seed, 6000011ULL + static_cast<std::uint64_t>(scene)), "dataset.canopy");
+    const double more = rng.Uniform(1.0, 2.5);
+    if (c.leaves.area_per_metre_m2 > 0.0) c.leaves.area_per_metre_m2 *= more;
+    else c.leaves.per_metre *= more;
+    if (rng.Bernoulli(0.6)) c.leaves.cluster_leaves = rng.UniformInt(4, 8);
+  }
+  return GenerateOrchard(c, MixSeed(s.seed, static_cast<std::uint64_t>(scene)));
 }
 
 void PrepareDataset(const Scenario& s, const DatasetOptions& opt) {
@@ -203,7 +213,7 @@ DatasetResult WriteDatasetFrames(const Scenario& s, const DatasetOptions& opt, i
     }
     const int scene = i / opt.frames_per_scene;
     if (scene != loaded_scene) {
-      orchard = DatasetOrchard(s, scene);
+      orchard = DatasetOrchard(s, scene, opt.conditions == "field");
       renderer.SetScene(orchard);
       loaded_scene = scene;
       backdrop_scene = -1;

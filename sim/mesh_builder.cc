@@ -92,11 +92,21 @@ void AppendLeaf(TriangleMesh& m, const Leaf& leaf) {
                              {h, 0, 0},  {0.35 * h, -0.8 * w, 0}, {-0.4 * h, -w, 0}};
   const Vector3d n = leaf.X_WL.linear().col(2);
   const std::uint32_t first = static_cast<std::uint32_t>(m.positions.size());
-  for (const Vector3d& p : local) AddVertex(m, leaf.X_WL * p, n, leaf.colour);
+  m.surface.resize(first, Vector3f::Zero());
+  for (const Vector3d& p : local) {
+    AddVertex(m, leaf.X_WL * p, n, leaf.colour);
+    m.surface.emplace_back(static_cast<float>(p.x() / h), static_cast<float>(p.y() / w),
+                           static_cast<float>(Surface::kLeafBlade));
+  }
   AddTriangle(m, first, first + 1, first + 5);
   AddTriangle(m, first + 1, first + 2, first + 5);
   AddTriangle(m, first + 2, first + 4, first + 5);
   AddTriangle(m, first + 2, first + 3, first + 4);
+}
+
+void MarkSurface(TriangleMesh& m, std::uint32_t first, Surface material) {
+  m.surface.resize(first, Vector3f::Zero());
+  m.surface.resize(m.positions.size(), Vector3f(0.0f, 0.0f, static_cast<float>(material)));
 }
 
 void AppendBox(TriangleMesh& m, const Eigen::Isometry3d& X_WB, const Vector3d& half,
@@ -132,7 +142,10 @@ OrchardMeshes BuildOrchardMeshes(const Orchard& o) {
     AppendTube(out.wood, s, s.max_radius() > 0.01 ? 10 : 6, kBarkColour);
   }
   for (const Segment& s : o.posts) AppendTube(out.trellis, s, 12, kPostColour);
+  MarkSurface(out.trellis, 0, Surface::kTimber);
+  const auto wires = static_cast<std::uint32_t>(out.trellis.positions.size());
   for (const Segment& s : o.wires) AppendTube(out.trellis, s, 4, kWireColour);
+  MarkSurface(out.trellis, wires, Surface::kSteel);
   for (const Leaf& l : o.leaves) AppendLeaf(out.leaves, l);
   for (const Fruit& f : o.fruits) {
     AppendSphere(out.fruit, f.centre, f.radius, 8, f.colour);

@@ -387,7 +387,8 @@ class Generator {
       const Segment& seg = o_.branches[limb.first + k];
       // Leaves grow on the fruiting canopy, not on the bare trunk below the first lateral.
       if (!Leafy(limb, seg)) continue;
-      const double expected = leaves_per_metre_ * seg.length();
+      const int cluster = lc.cluster_leaves;
+      const double expected = leaves_per_metre_ * seg.length() / cluster;
       const int n = static_cast<int>(expected) + (rng.Bernoulli(expected - std::floor(expected)));
       const Vector3d dir = (seg.p1 - seg.p0).normalized();
       const Vector3d e1 = AnyPerpendicular(dir);
@@ -399,33 +400,52 @@ class Generator {
         const double r = seg.r0 + t * (seg.r1 - seg.r0);
         const Vector3d base =
             seg.p0 + t * (seg.p1 - seg.p0) + out * (r + rng.Uniform(lc.petiole_m.lo, lc.petiole_m.hi));
-        // Blades point outwards and towards the branch tip, drooping a little.
-        const Vector3d blade =
-            Perturb((0.6 * out + 0.5 * dir - 0.25 * Vector3d::UnitZ()).normalized(), 20.0, rng);
-        Vector3d normal = Vector3d::UnitZ() - Vector3d::UnitZ().dot(blade) * blade;
-        normal = normal.norm() > 1e-6 ? normal.normalized() : AnyPerpendicular(blade);
-        normal = Eigen::AngleAxisd(rng.Normal(0.0, 35.0 * kDeg), blade) * normal;
-        Leaf leaf;
-        leaf.length = rng.Uniform(lc.length_m.lo, lc.length_m.hi);
-        leaf.width = lc.width_ratio * leaf.length;
-        leaf.thickness = lc.thickness_m;
-        Eigen::Matrix3d R;
-        R.col(0) = blade;
-        R.col(1) = normal.cross(blade);
-        R.col(2) = normal;
-        leaf.X_WL.linear() = R;
-        leaf.X_WL.translation() = base + blade * (0.5 * leaf.length);
-        leaf.tree = limb.tree;
-        leaf.colour = Eigen::Vector3f(
-            static_cast<float>(std::clamp(rng.Normal(0.17, 0.03), 0.0, 1.0)),
-            static_cast<float>(std::clamp(rng.Normal(0.40, 0.05), 0.0, 1.0)),
-            static_cast<float>(std::clamp(rng.Normal(0.11, 0.03), 0.0, 1.0)));
-        const Vector3d half(0.5 * leaf.length, 0.5 * leaf.width, 0.5 * leaf.thickness);
-        if (leaf.X_WL.translation().z() > 0.05 && LeafIsFree(leaf.X_WL, half)) {
-          o_.leaves.push_back(leaf);
+        if (cluster == 1) {
+          // Blades point outwards and towards the branch tip, drooping a little.
+          AddLeaf(limb, base, (0.6 * out + 0.5 * dir - 0.25 * Vector3d::UnitZ()).normalized());
+          continue;
+        }
+        // A rosette round the tip of a spur that stands out from the branch towards its tip:
+        // blades fan out evenly round the spur's axis, tilted along it, drooping a little.
+        const Vector3d spur = (0.8 * out + 0.4 * dir).normalized();
+        const Vector3d s1 = AnyPerpendicular(spur), s2 = spur.cross(s1);
+        const int k = rng.UniformInt(cluster - cluster / 3, cluster + cluster / 3);
+        const double a0 = rng.Uniform(0.0, 2.0 * M_PI);
+        for (int i = 0; i < k; ++i) {
+          const double a = a0 + 2.0 * M_PI * i / k + rng.Normal(0.0, 0.25);
+          const Vector3d radial = std::cos(a) * s1 + std::sin(a) * s2;
+          const Vector3d blade = (0.55 * spur + radial - 0.25 * Vector3d::UnitZ()).normalized();
+          AddLeaf(limb, base + blade * rng.Uniform(0.003, 0.015), blade);
         }
       }
     }
+  }
+
+  // A leaf whose blade starts at `base` and points along `blade` (perturbed by up to 20 deg),
+  // rolled about it, kept when it clears every fruit.
+  void AddLeaf(const Limb& limb, const Vector3d& base, const Vector3d& blade_mean) {
+    const LeafConfig& lc = c_.leaves;
+    Rng& rng = leaf_rng_;
+    const Vector3d blade = Perturb(blade_mean, 20.0, rng);
+    Vector3d normal = Vector3d::UnitZ() - Vector3d::UnitZ().dot(blade) * blade;
+    normal = normal.norm() > 1e-6 ? normal.normalized() : AnyPerpendicular(blade);
+    normal = Eigen::AngleAxisd(rng.Normal(0.0, 35.0 * kDeg), blade) * normal;
+    Leaf leaf;
+    leaf.length = rng.Uniform(lc.length_m.lo, lc.length_m.hi);
+    leaf.width = lc.width_ratio * leaf.length;
+    leaf.thickness = lc.thickness_m;
+    Eigen::Matrix3d R;
+    R.col(0) = blade;
+    R.col(1) = normal.cross(blade);
+    R.col(2) = normal;
+    leaf.X_WL.linear() = R;
+    leaf.X_WL.translation() = base + blade * (0.5 * leaf.length);
+    leaf.tree = limb.tree;
+    leaf.colour = Eigen::Vector3f(static_cast<float>(std::clamp(rng.Normal(0.17, 0.03), 0.0, 1.0)),
+                                  static_cast<float>(std::clamp(rng.Normal(0.40, 0.05), 0.0, 1.0)),
+                                  static_cast<float>(std::clamp(rng.Normal(0.11, 0.03), 0.0, 1.0)));
+    const Vector3d half(0.5 * leaf.length, 0.5 * leaf.width, 0.5 * leaf.thickness);
+    if (leaf.X_WL.translation().z() > 0.05 && LeafIsFree(leaf.X_WL, half)) o_.leaves.push_back(leaf);
   }
 
   const OrchardConfig& c_;

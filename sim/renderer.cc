@@ -37,13 +37,14 @@ constexpr float kStemRadius = 0.0013f;
   "uniform int u_field;\n"                                                                  \
   "out vec3 v_world;\nout vec3 v_normal;\nout vec3 v_albedo;\nout vec3 v_local_normal;\n"     \
   "out float v_zcam;\nout vec4 v_light;\nflat out uint v_id;\nflat out float v_blush;\n"      \
-  "flat out vec3 v_blush_colour;\nflat out vec2 v_skin;\n"
+  "flat out vec3 v_blush_colour;\nflat out vec2 v_skin;\nout vec3 v_surface;\n"
 
 const char* kStaticVs = "#version 330 core\n" POMONA_VS_COMMON R"(
 layout(location = 0) in vec3 a_pos;
 layout(location = 1) in vec3 a_normal;
 layout(location = 2) in vec3 a_colour;
 layout(location = 3) in float a_id;
+layout(location = 4) in vec3 a_surface;
 uniform mat4 u_model;
 void main() {
   vec4 world = u_model * vec4(a_pos, 1.0);
@@ -59,6 +60,7 @@ void main() {
   v_blush = 0.0;
   v_blush_colour = a_colour;
   v_skin = vec2(0.0);
+  v_surface = a_surface;
 }
 )";
 
@@ -121,6 +123,7 @@ void main() {
   v_id = a_part < 0.5 ? uint(i_id + 0.5) : 60001u;  // stems are labelled as wood
   v_blush_colour = i_blush.rgb;
   v_skin = i_skin;
+  v_surface = vec3(0.0);
 }
 )";
 
@@ -192,6 +195,7 @@ flat in uint v_id;
 flat in float v_blush;
 flat in vec3 v_blush_colour;
 flat in vec2 v_skin;
+in vec3 v_surface;
 uniform vec3 u_sun_dir;
 uniform vec3 u_sun_rgb;
 uniform float u_ambient;
@@ -241,6 +245,22 @@ vec3 field_skin(vec3 albedo, float a) {
   float russet = v_skin.y * smoothstep(0.55, 0.9, u.z) * (0.5 + value_noise(vec2(phi * 5.0, u.z * 9.0) + a));
   return mix(albedo, vec3(0.42, 0.3, 0.16), clamp(russet, 0.0, 1.0));
 }
+// Field leaves (the blade coordinates of v_surface): false where the serrated margin cuts the
+// blade's outline (teeth leaning to the tip); else the pale midrib, side veins curving to the
+// tip and a faint mottle on the albedo.
+bool field_leaf(inout vec3 albedo) {
+  float u = v_surface.x, v = abs(v_surface.y);
+  // The outline's half-width at u (AppendLeaf's: shoulders at u = -0.4 and 0.35).
+  float half_w = u < -0.4 ? (u + 1.0) / 0.6 : (u < 0.35 ? 1.0 - 0.2 * (u + 0.4) / 0.75 : 0.8 * (1.0 - u) / 0.65);
+  float tooth = fract(u * 12.0 + (v_surface.y > 0.0 ? 0.5 : 0.0));
+  if (half_w - v < 0.09 * tooth * smoothstep(0.1, 0.4, half_w)) return false;
+  float rib = 1.0 - smoothstep(0.02, 0.05, v / (1.15 - 0.3 * u));
+  float q = fract((u - 0.9 * v) * 5.0);
+  float vein = (1.0 - smoothstep(0.02, 0.06, min(q, 1.0 - q))) * smoothstep(0.04, 0.08, v) * step(0.08, half_w - v);
+  albedo *= (1.0 + 0.25 * vein) * (0.9 + 0.2 * value_noise(v_surface.xy * vec2(3.0, 2.0) + v_world.xy * 37.0));
+  albedo = mix(albedo, albedo * 1.6 + vec3(0.04, 0.05, 0.0), 0.8 * rib);
+  return true;
+}
 vec3 ground_cover(vec3 albedo) {
   vec2 p = v_world.xy;
   float n = value_noise(p * 7.0) * value_noise(p * 1.3 + 7.0);
@@ -272,8 +292,21 @@ void main() {
       sharpness = 80.0;
     }
   } else if (v_id == 60002u) {
+    if (u_field == 1 && v_surface.z > 0.5 && !field_leaf(albedo)) discard;
     if (!gl_FrontFacing) albedo = albedo * 1.2 + vec3(0.06, 0.07, 0.02);  // paler underside
     shininess = 0.08;
+  } else if (v_id == 60003u && u_field == 1) {
+    if (v_surface.z > 2.5) {
+      // Treated timber posts: grain along the post, weathering to grey in patches.
+      float grain = value_noise(vec2(dot(v_world.xy, vec2(70.0)), v_world.z * 3.0));
+      float weathered = value_noise(v_world.xy * 9.0 + v_world.z * 2.0);
+      albedo = mix(albedo, vec3(0.40, 0.39, 0.35), 0.6 * weathered) * (0.75 + 0.4 * grain);
+    } else if (v_surface.z > 1.5) {
+      // Galvanised wire: a dull grey with a tight, bright highlight.
+      albedo *= 0.55;
+      shininess = 0.9;
+      sharpness = 120.0;
+    }
   } else if (v_id == 60004u) {
     albedo *= 0.75 + 0.5 * value_noise(v_world.xy * 6.0) * value_noise(v_world.xy * 1.3 + 7.0);
     if (u_field == 1) {
@@ -360,7 +393,7 @@ Mat4 Projection(const CameraIntrinsics& k) {
 }
 
 struct StaticVertex {
-  float pos[3], normal[3], colour[3], id;
+  float pos[3], normal[3], colour[3], id, surface[3];
 };
 struct FruitVertex {
   float pos[3], normal[3], part;
@@ -745,8 +778,9 @@ void AppendStatic(std::vector<StaticVertex>& out, const TriangleMesh& m, std::ui
     const auto& p = m.positions[i];
     const auto& n = m.normals[i];
     const auto& c = m.colours[i];
+    const Eigen::Vector3f s = i < m.surface.size() ? m.surface[i] : Eigen::Vector3f::Zero();
     out.push_back({{p.x(), p.y(), p.z()}, {n.x(), n.y(), n.z()}, {c.x(), c.y(), c.z()},
-                   static_cast<float>(id)});
+                   static_cast<float>(id), {s.x(), s.y(), s.z()}});
   }
 }
 
@@ -770,6 +804,9 @@ void UploadStatic(GLuint vao, GLuint vbo, const std::vector<StaticVertex>& verts
   glEnableVertexAttribArray(3);
   glVertexAttribPointer(3, 1, GL_FLOAT, GL_FALSE, sizeof(StaticVertex),
                         (void*)offsetof(StaticVertex, id));
+  glEnableVertexAttribArray(4);
+  glVertexAttribPointer(4, 3, GL_FLOAT, GL_FALSE, sizeof(StaticVertex),
+                        (void*)offsetof(StaticVertex, surface));
   glBindVertexArray(0);
 }
 

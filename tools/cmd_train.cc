@@ -40,6 +40,7 @@ void AddTrainCommand(CLI::App& app, int& code) {
     int max_frames = 0;
     int foliage_points = 0;
     CLI::Option* batch_given = nullptr;
+    CLI::Option* tone_given = nullptr;
   };
   auto o = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand("train", "Train an A3N network (rpn | grasp) on a Pomona dataset");
@@ -82,6 +83,11 @@ void AddTrainCommand(CLI::App& app, int& code) {
       ->check(CLI::IsMember({"panet", "c3"}))
       ->capture_default_str();
   sub->add_option("--neck-channels", o->rpn.neck_channels, "rpn: PANet / head width")->capture_default_str();
+  o->tone_given = sub->add_option("--input-tone", o->rpn.input_tone,
+                                  "rpn: lift frames whose mean 8-bit luminance is below this to it by a gamma "
+                                  "curve, in training and in the model's use (0 = off; with --init, replaces the "
+                                  "model's)")
+                      ->check(CLI::Range(0.0, 254.0));
   sub->add_option("--box-weight", o->rpn_train.loss_weights.box,
                   "rpn: weight of the box term (the paper's 1.0; confidence 1.0, class 1.0, mask 2.5)")
       ->check(CLI::PositiveNumber)
@@ -128,7 +134,9 @@ void AddTrainCommand(CLI::App& app, int& code) {
     if (!o->init.empty() && !resuming) {  // its architecture replaces the flags'
       try {
         if (rpn) {
+          const double tone = o->rpn.input_tone;
           init_rpn = a3n::LoadRpn(o->init);
+          if (o->tone_given->count() > 0) (*init_rpn)->set_input_tone(tone);
           o->rpn = (*init_rpn)->config();
         } else {
           init_grasp = a3n::LoadGrasp(o->init);
@@ -156,9 +164,10 @@ void AddTrainCommand(CLI::App& app, int& code) {
       a3n::RpnNet net = init_rpn ? *init_rpn : a3n::RpnNet(o->rpn);
       a3n::ToChannelsLast(*net);
       for (const auto& p : net->parameters()) params += p.numel();
-      std::printf("train rpn  %s backbone (width %.2f), input %d, %d prototypes from %s, %.2f M parameters\n",
+      std::printf("train rpn  %s backbone (width %.2f), input %d, %d prototypes from %s, input tone %g, %.2f M "
+                  "parameters\n",
                   o->rpn.backbone.c_str(), o->rpn.width, o->rpn.input_size, o->rpn.prototypes,
-                  o->rpn.proto_source.c_str(), params / 1e6);
+                  o->rpn.proto_source.c_str(), o->rpn.input_tone, params / 1e6);
       const a3n::DatasetReader* val = val_data ? val_data.get() : (val_frames.empty() ? nullptr : &data);
       task = a3n::MakeRpnTask(net, data, val, train_frames, val_frames, o->rpn_train);
     } else {

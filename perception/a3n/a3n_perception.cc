@@ -68,7 +68,8 @@ std::vector<Detection> A3nDetector::Detect(const RgbdFrame& frame) const {
   const int w = frame.rgb.width, h = frame.rgb.height, s = impl_->net->config().input_size;
   cv::Mat rgb(h, w, CV_8UC3, const_cast<std::uint8_t*>(frame.rgb.data.data())), img;
   cv::resize(rgb, img, {s, s}, 0, 0, cv::INTER_AREA);
-  const torch::Tensor x = Normalise(torch::from_blob(img.data, {s, s, 3}, torch::kUInt8))
+  const double tone = impl_->net->config().input_tone;
+  const torch::Tensor x = Normalise(torch::from_blob(img.data, {s, s, 3}, torch::kUInt8), tone)
                               .unsqueeze(0)
                               .contiguous(torch::MemoryFormat::ChannelsLast);
   const RpnOutput out = impl_->net->forward(x);

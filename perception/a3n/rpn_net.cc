@@ -22,6 +22,7 @@ std::string RpnConfig::ToJson() const {
                    {"width", width},              {"input_size", input_size},
                    {"prototypes", prototypes},    {"proto_source", proto_source},
                    {"classes", classes},          {"neck_channels", neck_channels}};
+  if (input_tone > 0) j["input_tone"] = input_tone;
   return j.dump();
 }
 
@@ -37,6 +38,7 @@ RpnConfig RpnConfig::FromJson(const std::string& text) {
     c.proto_source = j.at("proto_source").get<std::string>();
     c.classes = j.at("classes").get<int>();
     c.neck_channels = j.at("neck_channels").get<int>();
+    c.input_tone = j.value("input_tone", 0.0);
   } catch (const nlohmann::json::exception& e) {
     throw std::invalid_argument(std::string("RPN config: ") + e.what());
   }
@@ -56,6 +58,7 @@ void RpnConfig::Validate() const {
   if (prototypes < 1 || prototypes > 256) fail("prototypes " + std::to_string(prototypes));
   if (classes < 1 || classes > 100) fail("classes " + std::to_string(classes));
   if (neck_channels < 8 || neck_channels > 1024) fail("neck_channels " + std::to_string(neck_channels));
+  if (!(input_tone >= 0 && input_tone < 255)) fail("input_tone " + std::to_string(input_tone) + " out of [0, 255)");
 }
 
 // ---------------------------------------------------------------------------------------- layers
@@ -232,6 +235,13 @@ Tensor Upsample(const Tensor& x, const Tensor& like) {
 
 // ---------------------------------------------------------------------------------------- network
 
+void RpnNetImpl::set_input_tone(double tone) {
+  RpnConfig c = config_;
+  c.input_tone = tone;
+  c.Validate();
+  config_ = c;
+}
+
 RpnNetImpl::RpnNetImpl(const RpnConfig& config) : config_(config) {
   config_.Validate();
   if (config_.backbone == "resnet50") {
@@ -324,10 +334,24 @@ Tensor MakeAnchors(int size) {
   return torch::tensor(a).view({-1, 4});
 }
 
-Tensor Normalise(const Tensor& rgb) {
+double InputToneGamma(double mean, double tone) {
+  if (tone <= 0 || mean >= tone) return 1.0;
+  if (mean < 1.0) return kMinInputGamma;
+  return std::max(kMinInputGamma, std::log(tone / 255.0) / std::log(mean / 255.0));
+}
+
+Tensor Normalise(const Tensor& rgb, double tone) {
   static const Tensor mean = torch::tensor({0.485f, 0.456f, 0.406f}).view({3, 1, 1});
   static const Tensor spread = torch::tensor({0.229f, 0.224f, 0.225f}).view({3, 1, 1});
-  return (rgb.permute({2, 0, 1}).to(torch::kFloat) / 255.0 - mean) / spread;
+  Tensor x = rgb.permute({2, 0, 1}).to(torch::kFloat) / 255.0;
+  if (tone > 0) {
+    // Rec. 601 luma of the 8-bit values, as the dataset's luminance figures are.
+    const double luma = 255.0 * (0.299 * x[0].mean().item<double>() + 0.587 * x[1].mean().item<double>() +
+                                 0.114 * x[2].mean().item<double>());
+    const double gamma = InputToneGamma(luma, tone);
+    if (gamma < 1.0) x = x.pow(gamma);
+  }
+  return (x - mean) / spread;
 }
 
 // ---------------------------------------------------------------------------------------- boxes

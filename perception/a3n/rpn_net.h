@@ -29,6 +29,12 @@ struct RpnConfig {
   std::string proto_source = "panet";     // panet (N3) | c3 (the backbone's C3), the paper's ablation
   int classes = 1;                        // c
   int neck_channels = 64;                 // PANet, heads and prototype branch width
+  // Input tone: a frame whose mean 8-bit luminance is below this is lifted by the gamma curve that
+  // takes its mean there, before the net sees it (0 = off). Auto-exposure leaves dusk and shaded
+  // frames with most of the canopy in the lowest tenth of the range, where the features trained
+  // on daylight frames do not fire; the curve brings them into the range without touching
+  // daylight frames. It is part of the model: training and inference both apply it.
+  double input_tone = 0.0;
 
   std::string ToJson() const;
   static RpnConfig FromJson(const std::string& text);  // throws std::invalid_argument
@@ -56,6 +62,7 @@ class RpnNetImpl : public torch::nn::Module {
   RpnOutput forward(torch::Tensor images);  // [B, 3, S, S], normalised (see Normalise)
 
   const RpnConfig& config() const { return config_; }
+  void set_input_tone(double tone);  // preprocessing only: the weights are unchanged
   const torch::Tensor& anchors() const { return anchors_; }  // [N, 4] cx, cy, w, h in px
 
  private:
@@ -73,8 +80,15 @@ TORCH_MODULE(RpnNet);
 torch::Tensor MakeAnchors(int size);
 constexpr int kAnchorsPerCell = 3;
 
-// uint8 HWC RGB rows -> the network's input [3, H, W] float (ImageNet mean and spread).
-torch::Tensor Normalise(const torch::Tensor& rgb_hwc_uint8);
+// uint8 HWC RGB rows -> the network's input [3, H, W] float (ImageNet mean and spread), after
+// the input tone curve of `tone` (RpnConfig::input_tone; 0 = none).
+torch::Tensor Normalise(const torch::Tensor& rgb_hwc_uint8, double tone = 0.0);
+
+// The gamma (<= 1) that Normalise applies to an image of mean 8-bit luminance `mean` for a tone
+// target `tone`: 1 where the image is at or above the target or the tone is off; at least
+// kMinInputGamma.
+double InputToneGamma(double mean, double tone);
+constexpr double kMinInputGamma = 0.4;
 
 // Boxes (x1, y1, x2, y2) [N, 4] x [M, 4] -> IoU [N, M].
 torch::Tensor BoxIou(const torch::Tensor& a, const torch::Tensor& b);

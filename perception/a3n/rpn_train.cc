@@ -7,7 +7,8 @@
 
 namespace pomona::a3n {
 
-RpnSample MakeRpnSample(const DatasetReader& data, int index, int size, Rng* rng, int min_pixels) {
+RpnSample MakeRpnSample(const DatasetReader& data, int index, const RpnConfig& config, Rng* rng, int min_pixels) {
+  const int size = config.input_size;
   const RgbdFrame f = data.LoadFrame(index, /*with_depth=*/false);
   const int w = f.rgb.width, h = f.rgb.height;
   cv::Mat rgb(h, w, CV_8UC3, const_cast<std::uint8_t*>(f.rgb.data.data()));
@@ -44,7 +45,7 @@ RpnSample MakeRpnSample(const DatasetReader& data, int index, int size, Rng* rng
     fimg.convertTo(img, CV_8UC3);  // saturates
   }
   RpnSample s;
-  s.image = Normalise(torch::from_blob(img.data, {size, size, 3}, torch::kUInt8).clone());
+  s.image = Normalise(torch::from_blob(img.data, {size, size, 3}, torch::kUInt8), config.input_tone);
   const int proto = size / 4;
   std::vector<float> boxes;
   std::vector<int64_t> labels;
@@ -99,7 +100,7 @@ class RpnTask : public TrainingTask {
     std::vector<RpnTarget> targets;
     for (int b = 0; b < o_.batch; ++b) {
       const int frame = frames_[order_[static_cast<size_t>(step * o_.batch + b)]];
-      RpnSample s = MakeRpnSample(train_, frame, net_->config().input_size, &rng);
+      RpnSample s = MakeRpnSample(train_, frame, net_->config(), &rng);
       images.push_back(s.image);
       targets.push_back(s.target);
     }
@@ -114,7 +115,7 @@ class RpnTask : public TrainingTask {
     std::vector<double> sum;
     LossTerms names;
     for (int f : val_frames_) {
-      RpnSample s = MakeRpnSample(*val_, f, net_->config().input_size, nullptr);
+      RpnSample s = MakeRpnSample(*val_, f, net_->config(), nullptr);
       const RpnOutput out = net_->forward(s.image.unsqueeze(0).contiguous(torch::MemoryFormat::ChannelsLast));
       names = Terms(ComputeLosses(out, net_->anchors(), {s.target}, o_.loss_weights));
       if (sum.empty()) sum.assign(names.size(), 0.0);

@@ -22,9 +22,11 @@ struct RpnSample {
   RpnTarget target;
 };
 
-// Frame `index` of `data` as a network input of size `size`; `rng` null = no augmentation.
-// Fruit whose visible part covers fewer than `min_pixels` input pixels are left out.
-RpnSample MakeRpnSample(const DatasetReader& data, int index, int size, Rng* rng, int min_pixels = 6);
+// Frame `index` of `data` as the input of a net of `config` (its size and input tone); `rng`
+// null = no augmentation. Fruit whose visible part covers fewer than `min_pixels` input pixels
+// are left out.
+RpnSample MakeRpnSample(const DatasetReader& data, int index, const RpnConfig& config, Rng* rng,
+                        int min_pixels = 6);
 
 struct RpnTrainOptions {
   int batch = 4;

@@ -215,6 +215,34 @@ TEST(A3nModelFileTest, SaveLoadRoundTripsAndBadFilesAreNamed) {
   EXPECT_THROW(LoadRpn(gpath), std::runtime_error);  // a grasp model is not an RPN
 }
 
+TEST(A3nInputToneTest, DarkFramesAreLiftedToTheTargetAndBrightOnesAreUntouched) {
+  // The gamma that takes the mean to the target, clamped at kMinInputGamma; off or above: 1.
+  EXPECT_DOUBLE_EQ(InputToneGamma(40.0, 0.0), 1.0);
+  EXPECT_DOUBLE_EQ(InputToneGamma(150.0, 110.0), 1.0);
+  EXPECT_NEAR(std::pow(60.0 / 255.0, InputToneGamma(60.0, 110.0)) * 255.0, 110.0, 1e-9);
+  EXPECT_DOUBLE_EQ(InputToneGamma(5.0, 110.0), kMinInputGamma);
+  EXPECT_DOUBLE_EQ(InputToneGamma(0.0, 110.0), kMinInputGamma);
+
+  // A uniform grey frame of 60: lifted to 110 (so the normalised value is that of 110), one of
+  // 180 the same with the tone on or off.
+  auto normalised_red = [](std::uint8_t grey, double tone) {
+    const torch::Tensor img = torch::full({8, 8, 3}, grey, torch::kUInt8);
+    return Normalise(img, tone)[0][0][0].item<double>();
+  };
+  const double at110 = (110.0 / 255.0 - 0.485) / 0.229;
+  EXPECT_NEAR(normalised_red(60, 110.0), at110, 1e-5);
+  EXPECT_NEAR(normalised_red(110, 0.0), at110, 1e-5);
+  EXPECT_DOUBLE_EQ(normalised_red(180, 110.0), normalised_red(180, 0.0));
+
+  // The tone is part of the model file; one without the key has none.
+  RpnConfig c;
+  c.input_tone = 110.0;
+  EXPECT_DOUBLE_EQ(RpnConfig::FromJson(c.ToJson()).input_tone, 110.0);
+  EXPECT_DOUBLE_EQ(RpnConfig::FromJson(RpnConfig().ToJson()).input_tone, 0.0);
+  c.input_tone = 300.0;
+  EXPECT_THROW(c.Validate(), std::invalid_argument);
+}
+
 TEST(A3nGraspTest, EulerAnglesRoundTripAndTheOutputIsLimited) {
   for (double alpha : {-0.7, -0.2, 0.0, 0.3, 0.78}) {
     for (double beta : {-0.6, 0.0, 0.5}) {
@@ -238,7 +266,7 @@ TEST(A3nGraspTest, EulerAnglesRoundTripAndTheOutputIsLimited) {
 
 TEST(A3nGraspTest, TheViewFrameLooksAlongTheLineOfSight) {
   EXPECT_TRUE(ViewRotation({0, 0, 0.7}).isApprox(Eigen::Matrix3d::Identity(), 1e-12));
-  for (const Eigen::Vector3d p : {Eigen::Vector3d(0.3, -0.2, 0.6), Eigen::Vector3d(-0.4, 0.3, 0.5)}) {
+  for (const Eigen::Vector3d& p : {Eigen::Vector3d(0.3, -0.2, 0.6), Eigen::Vector3d(-0.4, 0.3, 0.5)}) {
     const Eigen::Matrix3d R = ViewRotation(p);
     EXPECT_TRUE((R * R.transpose()).isApprox(Eigen::Matrix3d::Identity(), 1e-12));
     EXPECT_NEAR(R.determinant(), 1.0, 1e-12);

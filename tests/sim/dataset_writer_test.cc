@@ -11,6 +11,7 @@
 
 #include "sim/coco_rle.h"
 #include "sim/image_io.h"
+#include "sim/orchard_export.h"
 
 namespace pomona {
 namespace fs = std::filesystem;
@@ -164,6 +165,27 @@ TEST_F(DatasetWriterTest, TheFieldMixHasTheFieldPhotographsBrightness) {
   const nlohmann::json coco = nlohmann::json::parse(Slurp(fs::path(o.out) / "annotations.json"));
   EXPECT_TRUE(coco["images"][0].contains("condition"));
   EXPECT_EQ(nlohmann::json::parse(Slurp(fs::path(o.out) / "dataset.json"))["conditions"], "field");
+}
+
+TEST_F(DatasetWriterTest, AFieldMixDrawsEachScenesCanopyAndKeepsItsWoodAndFruit) {
+  const Scenario s = LoadScenario(std::string(POMONA_SOURCE_DIR) + "/scenarios/paper_fankhauser.yaml");
+  int denser = 0;
+  double most = 0.0;
+  for (int scene = 0; scene < 10; ++scene) {
+    const Orchard plain = DatasetOrchard(s, scene), field = DatasetOrchard(s, scene, true);
+    ASSERT_EQ(field.fruits.size(), plain.fruits.size());
+    for (size_t i = 0; i < plain.fruits.size(); ++i) ASSERT_EQ(field.fruits[i].centre, plain.fruits[i].centre);
+    EXPECT_EQ(field.branches.size(), plain.branches.size());
+    const double ratio = static_cast<double>(field.leaves.size()) / plain.leaves.size();
+    // 1 - 2.5 times the leaves (a few per cent fewer where rosettes crowd the fruit).
+    EXPECT_GT(ratio, 0.9) << scene;
+    EXPECT_LT(ratio, 2.6) << scene;
+    denser += ratio > 1.2;
+    most = std::max(most, ratio);
+    EXPECT_EQ(OrchardToJson(field).dump(), OrchardToJson(DatasetOrchard(s, scene, true)).dump());
+  }
+  EXPECT_GE(denser, 5);  // of ten scenes, for U(1, 2.5)
+  EXPECT_GT(most, 1.8);
 }
 
 TEST_F(DatasetWriterTest, OneConditionForEveryFrameAndUnknownOnesRefused) {

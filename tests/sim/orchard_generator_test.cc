@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <vector>
+
 #include "sim/mesh_builder.h"
 #include "sim/orchard_export.h"
 
@@ -153,6 +156,40 @@ TEST(OrchardGeneratorTest, ALeafAreaTargetScalesTheLeaves) {
     EXPECT_EQ(dense.branches.size(), plain.branches.size());
     EXPECT_EQ(dense.fruits.size(), plain.fruits.size());
   }
+}
+
+// Median distance from each leaf's base (the petiole end) to the nearest other leaf's base.
+double MedianNearestLeafBase(const Orchard& o) {
+  std::vector<Eigen::Vector3d> base;
+  for (const Leaf& l : o.leaves) base.push_back(l.X_WL * Eigen::Vector3d(-0.5 * l.length, 0, 0));
+  std::vector<double> nearest;
+  for (size_t i = 0; i < base.size(); ++i) {
+    double d = 1e9;
+    for (size_t j = 0; j < base.size(); ++j) {
+      if (j != i) d = std::min(d, (base[i] - base[j]).norm());
+    }
+    nearest.push_back(d);
+  }
+  std::nth_element(nearest.begin(), nearest.begin() + nearest.size() / 2, nearest.end());
+  return nearest[nearest.size() / 2];
+}
+
+TEST(OrchardGeneratorTest, LeafClustersKeepTheLeafAreaAndGatherTheLeaves) {
+  OrchardConfig c = Load("paper_fankhauser").orchard;
+  c.trees = 1;
+  const Orchard single = GenerateOrchard(c, 5);
+  c.leaves.cluster_leaves = 6;
+  const Orchard rosettes = GenerateOrchard(c, 5);
+  EXPECT_EQ(OrchardToJson(rosettes).dump(), OrchardToJson(GenerateOrchard(c, 5)).dump());
+  // The same leaves per metre: the area within 10 % (a tree has some hundreds of rosettes).
+  EXPECT_NEAR(LeafAreaPerMetre(rosettes, c), LeafAreaPerMetre(single, c), 0.1 * LeafAreaPerMetre(single, c));
+  EXPECT_EQ(rosettes.fruits.size(), single.fruits.size());
+  // Rosettes: a leaf's nearest neighbour starts within a couple of centimetres (the spread of
+  // bases in a rosette, 3 - 15 mm along the blades), under half the scattered leaves' distance.
+  const double scattered = MedianNearestLeafBase(single), gathered = MedianNearestLeafBase(rosettes);
+  EXPECT_LT(gathered, 0.5 * scattered) << gathered << " vs " << scattered;
+  EXPECT_LT(gathered, 0.02);
+  for (const Leaf& l : rosettes.leaves) ASSERT_NEAR(l.X_WL.linear().determinant(), 1.0, 1e-9);
 }
 
 }  // namespace

@@ -237,6 +237,70 @@ TEST_F(RendererTest, FieldApplesStayInsideTheirCollider) {
   EXPECT_GT(n_shaped, 0.75 * n_sphere);
 }
 
+TEST_F(RendererTest, FieldLeavesHaveASerratedMarginAPaleMidribAndTrellisMaterials) {
+  // One large leaf face-on 0.2 m from the camera (about 2 px a millimetre), nothing behind it.
+  Orchard o;
+  Leaf leaf;
+  leaf.X_WL.linear() << 1, 0, 0, 0, 0, 1, 0, -1, 0;
+  leaf.X_WL.translation() = Vector3d(0, -0.3, 1.0);
+  leaf.length = 0.1;
+  leaf.width = 0.05;
+  leaf.colour = Eigen::Vector3f(0.17f, 0.4f, 0.11f);
+  o.leaves.push_back(leaf);
+  renderer_->SetScene(o);
+  Lighting l;
+  renderer_->SetLighting(l);
+  const RgbdFrame plain = renderer_->Render(k_, X_WC_);
+  l.field_scene = true;
+  renderer_->SetLighting(l);
+  const RgbdFrame field = renderer_->Render(k_, X_WC_);
+  int n_plain = 0, n_field = 0, n_rib = 0, n_blade = 0;
+  double rib = 0, blade = 0;
+  for (int y = 0; y < 240; ++y) {
+    for (int x = 0; x < 320; ++x) {
+      n_plain += plain.instances.at(x, y) == instance::kLeaf;
+      if (field.instances.at(x, y) != instance::kLeaf) continue;
+      ASSERT_EQ(plain.instances.at(x, y), instance::kLeaf) << "only cut from the outline";
+      ++n_field;
+      const Vector3d p_L = leaf.X_WL.inverse() * (field.X_WC * k_.Backproject(x, y, field.depth.at(x, y)));
+      const double u = p_L.x() / (0.5 * leaf.length), v = std::abs(p_L.y()) / (0.5 * leaf.width);
+      if (std::abs(u) > 0.6) continue;
+      const double g = field.rgb.at(x, y, 1);
+      if (v < 0.03) rib += g, ++n_rib;  // 0.75 mm of the centre line; the rib is 1.5 - 2 mm wide
+      if (v > 0.3 && v < 0.6) blade += g, ++n_blade;
+    }
+  }
+  // Teeth 9 % of the half-width deep cut 2 - 8 % of the blade (measured 6.3 %); the midrib is
+  // brighter in green than the blade between the veins and the margin.
+  EXPECT_LT(n_field, 0.98 * n_plain);
+  EXPECT_GT(n_field, 0.92 * n_plain);
+  ASSERT_GT(n_rib, 20);
+  ASSERT_GT(n_blade, 100);
+  EXPECT_GT(rib / n_rib, 1.12 * blade / n_blade);  // measured 1.23
+
+  // A post and a wire side by side: the galvanised wire shows a highlight brighter than any
+  // of the timber's pixels under the same sun, the timber varies along its grain.
+  Orchard t;
+  t.posts.push_back({Vector3d(-0.03, 0.0, 0.8), Vector3d(-0.03, 0.0, 1.2), 0.03, 0.03, -1});
+  t.wires.push_back({Vector3d(0.05, 0.0, 0.8), Vector3d(0.05, 0.0, 1.2), 0.004, 0.004, -1});
+  renderer_->SetScene(t);
+  l.sun_direction = Vector3d(0.0, 1.0, -0.3);  // from behind the camera
+  renderer_->SetLighting(l);
+  const RgbdFrame posts = renderer_->Render(k_, LookAt(Vector3d(0, -0.3, 1.0), Vector3d(0, 0, 1.0)));
+  int wire_max = 0, post_min = 255, post_max = 0;
+  for (int y = 0; y < 240; ++y) {
+    for (int x = 0; x < 320; ++x) {
+      if (posts.instances.at(x, y) != instance::kTrellis) continue;
+      const int g = posts.rgb.at(x, y, 1);
+      const Vector3d p_W = posts.X_WC * k_.Backproject(x, y, posts.depth.at(x, y));
+      if (p_W.x() > 0.02) wire_max = std::max(wire_max, g);
+      else post_min = std::min(post_min, g), post_max = std::max(post_max, g);
+    }
+  }
+  EXPECT_GT(wire_max, post_max);
+  EXPECT_GT(post_max - post_min, 20);
+}
+
 class FieldSceneTest : public RendererTest {
  protected:
   void SetUp() override {
@@ -279,13 +343,13 @@ TEST_F(FieldSceneTest, NeighbouringRowsFillTheBackgroundAndHideNoFruit) {
   EXPECT_GT(b[instance::kBackdrop] / n, 0.1);
   EXPECT_EQ(a[instance::kBackdrop], 0);
   // The section in front is what it was, but for the apples' shapes: they show 75 - 100 % of
-  // their spheres' pixels (so a fruit seen by a few pixels may vanish), the leaves behind them a
-  // little more (measured +1.9 %).
+  // their spheres' pixels (so a fruit seen by a few pixels may vanish), and the leaves: a little
+  // more of them behind the apples, less at their serrated margins (measured -2.7 % in all).
   std::vector<std::uint16_t> kept;
   std::set_intersection(fruit_a.begin(), fruit_a.end(), fruit_b.begin(), fruit_b.end(), std::back_inserter(kept));
   EXPECT_EQ(kept.size(), fruit_b.size());
   EXPECT_GE(kept.size(), 0.95 * fruit_a.size());
-  EXPECT_GE(b[instance::kLeaf], a[instance::kLeaf]);
+  EXPECT_GT(b[instance::kLeaf], 0.94 * a[instance::kLeaf]);
   EXPECT_LT(b[instance::kLeaf], 1.04 * a[instance::kLeaf]);
 }
 
