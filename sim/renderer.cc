@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <stdexcept>
 #include <string>
@@ -44,7 +45,8 @@ layout(location = 0) in vec3 a_pos;
 layout(location = 1) in vec3 a_normal;
 layout(location = 2) in vec3 a_colour;
 layout(location = 3) in float a_id;
-layout(location = 4) in vec3 a_surface;
+layout(location = 4) in vec2 a_blade;
+layout(location = 5) in float a_material;
 uniform mat4 u_model;
 void main() {
   vec4 world = u_model * vec4(a_pos, 1.0);
@@ -60,7 +62,7 @@ void main() {
   v_blush = 0.0;
   v_blush_colour = a_colour;
   v_skin = vec2(0.0);
-  v_surface = a_surface;
+  v_surface = vec3(a_blade, a_material);
 }
 )";
 
@@ -393,7 +395,8 @@ Mat4 Projection(const CameraIntrinsics& k) {
 }
 
 struct StaticVertex {
-  float pos[3], normal[3], colour[3], id, surface[3];
+  float pos[3], normal[3], colour[3], id;
+  std::int16_t blade[2], material, pad;  // TriangleMesh::surface: u, v (normalised), the Surface
 };
 struct FruitVertex {
   float pos[3], normal[3], part;
@@ -779,8 +782,14 @@ void AppendStatic(std::vector<StaticVertex>& out, const TriangleMesh& m, std::ui
     const auto& n = m.normals[i];
     const auto& c = m.colours[i];
     const Eigen::Vector3f s = i < m.surface.size() ? m.surface[i] : Eigen::Vector3f::Zero();
-    out.push_back({{p.x(), p.y(), p.z()}, {n.x(), n.y(), n.z()}, {c.x(), c.y(), c.z()},
-                   static_cast<float>(id), {s.x(), s.y(), s.z()}});
+    auto unit = [](float x) { return static_cast<std::int16_t>(std::lround(std::clamp(x, -1.0f, 1.0f) * 32767.0f)); };
+    out.push_back({{p.x(), p.y(), p.z()},
+                   {n.x(), n.y(), n.z()},
+                   {c.x(), c.y(), c.z()},
+                   static_cast<float>(id),
+                   {unit(s.x()), unit(s.y())},
+                   static_cast<std::int16_t>(s.z()),
+                   0});
   }
 }
 
@@ -805,8 +814,9 @@ void UploadStatic(GLuint vao, GLuint vbo, const std::vector<StaticVertex>& verts
   glVertexAttribPointer(3, 1, GL_FLOAT, GL_FALSE, sizeof(StaticVertex),
                         (void*)offsetof(StaticVertex, id));
   glEnableVertexAttribArray(4);
-  glVertexAttribPointer(4, 3, GL_FLOAT, GL_FALSE, sizeof(StaticVertex),
-                        (void*)offsetof(StaticVertex, surface));
+  glVertexAttribPointer(4, 2, GL_SHORT, GL_TRUE, sizeof(StaticVertex), (void*)offsetof(StaticVertex, blade));
+  glEnableVertexAttribArray(5);
+  glVertexAttribPointer(5, 1, GL_SHORT, GL_FALSE, sizeof(StaticVertex), (void*)offsetof(StaticVertex, material));
   glBindVertexArray(0);
 }
 

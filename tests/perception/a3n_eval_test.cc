@@ -288,7 +288,7 @@ TEST(A3nCommittedWeightsTest, FieldWeightsFindMoreFruitInFieldFrames) {
   std::printf("field frames: default weights F1 %.3f, field weights F1 %.3f\n", nominal.f1, field.f1);
   EXPECT_GT(nominal.true_positives + nominal.false_negatives, 60) << "too few fruit in view to tell";
   // On the held-out set of paper_fankhauser the field weights gain 0.13 - 0.27 F1 in each field
-  // condition (model card); on these frames at least 0.05 overall (measured 0.56 against 0.88).
+  // condition (model card); on these frames at least 0.05 overall (measured 0.56 against 0.89).
   EXPECT_GT(field.f1, nominal.f1 + 0.05);
   fs::remove_all(dir);
 }
