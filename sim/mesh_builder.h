@@ -22,7 +22,8 @@ struct TriangleMesh {
   size_t triangle_count() const { return indices.size() / 3; }
 };
 
-// What the field renderer draws a part as (its shading, beyond the vertex colour).
+// What the field renderer draws a part as (its shading, beyond the vertex colour); its shader
+// reads these numbers.
 enum class Surface : int { kPlain = 0, kLeafBlade = 1, kSteel = 2, kTimber = 3 };
 // Marks the vertices of `mesh` from `first` on as `material`.
 void MarkSurface(TriangleMesh& mesh, std::uint32_t first, Surface material);

@@ -421,7 +421,7 @@ class Generator {
     }
   }
 
-  // A leaf whose blade starts at `base` and points along `blade` (perturbed by up to 20 deg),
+  // A leaf whose blade starts at `base` and points along `blade_mean` (perturbed, 20 deg sigma),
   // rolled about it, kept when it clears every fruit.
   void AddLeaf(const Limb& limb, const Vector3d& base, const Vector3d& blade_mean) {
     const LeafConfig& lc = c_.leaves;

@@ -777,12 +777,12 @@ FruitInstance MakeInstance(const Fruit& f) {
 }
 
 void AppendStatic(std::vector<StaticVertex>& out, const TriangleMesh& m, std::uint16_t id) {
+  auto unit = [](float x) { return static_cast<std::int16_t>(std::lround(std::clamp(x, -1.0f, 1.0f) * 32767.0f)); };
   for (std::uint32_t i : m.indices) {
     const auto& p = m.positions[i];
     const auto& n = m.normals[i];
     const auto& c = m.colours[i];
     const Eigen::Vector3f s = i < m.surface.size() ? m.surface[i] : Eigen::Vector3f::Zero();
-    auto unit = [](float x) { return static_cast<std::int16_t>(std::lround(std::clamp(x, -1.0f, 1.0f) * 32767.0f)); };
     out.push_back({{p.x(), p.y(), p.z()},
                    {n.x(), n.y(), n.z()},
                    {c.x(), c.y(), c.z()},
