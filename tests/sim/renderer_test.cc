@@ -6,6 +6,7 @@
 #include <iterator>
 #include <map>
 #include <set>
+#include <utility>
 
 #include "sim/camera_rig.h"
 #include "sim/labels.h"
@@ -38,6 +39,16 @@ class RendererTest : public ::testing::Test {
   static void SetUpTestSuite() { renderer_ = new Renderer; }
   static void TearDownTestSuite() { delete renderer_; }
   static Renderer* renderer_;
+  // `o` from the default view under the default light, without and with the field scene.
+  std::pair<RgbdFrame, RgbdFrame> PlainAndField(const Orchard& o) {
+    renderer_->SetScene(o);
+    Lighting l;
+    renderer_->SetLighting(l);
+    RgbdFrame plain = renderer_->Render(k_, X_WC_);
+    l.field_scene = true;
+    renderer_->SetLighting(l);
+    return {std::move(plain), renderer_->Render(k_, X_WC_)};
+  }
   CameraIntrinsics k_ = CameraIntrinsics::FromHorizontalFov(320, 240, 69.0 * M_PI / 180.0);
   Eigen::Isometry3d X_WC_ = LookAt(Vector3d(0, -0.5, 1.0), Vector3d(0, 0, 1.0));
 };
@@ -214,13 +225,7 @@ TEST_F(RendererTest, ClearSkyIsBrightestTowardsTheSun) {
 
 TEST_F(RendererTest, FieldApplesStayInsideTheirCollider) {
   const Orchard o = OneFruit();
-  renderer_->SetScene(o);
-  Lighting l;
-  renderer_->SetLighting(l);
-  const RgbdFrame sphere = renderer_->Render(k_, X_WC_);
-  l.field_scene = true;
-  renderer_->SetLighting(l);
-  const RgbdFrame shaped = renderer_->Render(k_, X_WC_);
+  const auto [sphere, shaped] = PlainAndField(o);
   int n_sphere = 0, n_shaped = 0;
   for (int y = 0; y < 240; ++y) {
     for (int x = 0; x < 320; ++x) {
@@ -247,13 +252,7 @@ TEST_F(RendererTest, FieldLeavesHaveASerratedMarginAPaleMidribAndTrellisMaterial
   leaf.width = 0.05;
   leaf.colour = Eigen::Vector3f(0.17f, 0.4f, 0.11f);
   o.leaves.push_back(leaf);
-  renderer_->SetScene(o);
-  Lighting l;
-  renderer_->SetLighting(l);
-  const RgbdFrame plain = renderer_->Render(k_, X_WC_);
-  l.field_scene = true;
-  renderer_->SetLighting(l);
-  const RgbdFrame field = renderer_->Render(k_, X_WC_);
+  const auto [plain, field] = PlainAndField(o);
   int n_plain = 0, n_field = 0, n_rib = 0, n_blade = 0;
   double rib = 0, blade = 0;
   for (int y = 0; y < 240; ++y) {
@@ -284,6 +283,8 @@ TEST_F(RendererTest, FieldLeavesHaveASerratedMarginAPaleMidribAndTrellisMaterial
   t.posts.push_back({Vector3d(-0.03, 0.0, 0.8), Vector3d(-0.03, 0.0, 1.2), 0.03, 0.03, -1});
   t.wires.push_back({Vector3d(0.05, 0.0, 0.8), Vector3d(0.05, 0.0, 1.2), 0.004, 0.004, -1});
   renderer_->SetScene(t);
+  Lighting l;
+  l.field_scene = true;
   l.sun_direction = Vector3d(0.0, 1.0, -0.3);  // from behind the camera
   renderer_->SetLighting(l);
   const RgbdFrame posts = renderer_->Render(k_, LookAt(Vector3d(0, -0.3, 1.0), Vector3d(0, 0, 1.0)));
