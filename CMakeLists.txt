@@ -27,6 +27,14 @@ file(CREATE_LINK ${CMAKE_SOURCE_DIR}/assets ${CMAKE_BINARY_DIR}/share/pomona/ass
 
 add_compile_options(-Wall -Wextra)
 
+# A sanitizer build of the tests, in a build folder of its own: address;undefined, or thread.
+set(POMONA_SANITIZE "" CACHE STRING "sanitizers for a test build: address;undefined or thread (empty: none)")
+if(POMONA_SANITIZE)
+  string(REPLACE ";" "," pomona_sanitizers "${POMONA_SANITIZE}")
+  add_compile_options(-fsanitize=${pomona_sanitizers} -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=${pomona_sanitizers})
+endif()
+
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(spdlog REQUIRED)
