@@ -130,9 +130,9 @@ std::vector<std::pair<std::string, double>> ParseSplit(const std::string& text) 
   return out;
 }
 
-Orchard DatasetOrchard(const Scenario& s, int scene, bool field_canopy) {
+Orchard DatasetOrchard(const Scenario& s, int scene, const std::string& conditions) {
   OrchardConfig c = s.orchard;
-  if (field_canopy) {
+  if (conditions == "field") {
     // From the scenario's canopy up to the field's denser ones (a leaf area of 4 - 7 m^2 per
     // metre of row against paper_fankhauser's 1.4 - 2.0; docs/scenarios.md).
     Rng rng(MixSeed(s.seed, 6000011ULL + static_cast<std::uint64_t>(scene)), "dataset.canopy");
@@ -213,7 +213,7 @@ DatasetResult WriteDatasetFrames(const Scenario& s, const DatasetOptions& opt, i
     }
     const int scene = i / opt.frames_per_scene;
     if (scene != loaded_scene) {
-      orchard = DatasetOrchard(s, scene, opt.conditions == "field");
+      orchard = DatasetOrchard(s, scene, opt.conditions);
       renderer.SetScene(orchard);
       loaded_scene = scene;
       backdrop_scene = -1;

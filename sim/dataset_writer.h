@@ -57,10 +57,10 @@ std::vector<std::pair<std::string, double>> ParseSplit(const std::string& text);
 
 // The orchard section of a dataset's scene (frame i shows scene i / frames_per_scene) for the
 // scenario and seed of its manifest: what benches that need the true geometry behind a frame
-// regenerate. With `field_canopy` (a "field" mix's scenes) the canopy is drawn per scene: 1 to
-// 2.5 times the scenario's leaves, in rosettes of 4 - 8 in three scenes of five (the wood and
-// the fruit are the scenario's).
-Orchard DatasetOrchard(const Scenario& scenario, int scene, bool field_canopy = false);
+// regenerate. `conditions` is the dataset's (DatasetOptions::conditions, the manifest's): in a
+// "field" mix the canopy is drawn per scene, 1 to 2.5 times the scenario's leaves, in rosettes
+// of 4 - 8 in three scenes of five (the wood and the fruit are the scenario's).
+Orchard DatasetOrchard(const Scenario& scenario, int scene, const std::string& conditions = "nominal");
 
 // Writes the dataset; `progress(done, total)` is called after each frame. Throws
 // std::invalid_argument when DIR holds another dataset (or any frames, without resume).

@@ -20,7 +20,7 @@ namespace {
 // for every row: its default tries all five on each row, which costs more than deflate at level
 // 1 does. Sub (each byte less the pixel's left neighbour's) for all; run-length deflate for
 // the instance ids' long runs.
-std::string EncodeRows(const void* data, int w, int h, bool rgb, int filter, int strategy) {
+std::string EncodeRows(const void* data, int w, int h, bool rgb, int strategy) {
   static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "16-bit rows are swapped from little-endian");
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
   png_infop info = png ? png_create_info_struct(png) : nullptr;
@@ -44,7 +44,7 @@ std::string EncodeRows(const void* data, int w, int h, bool rgb, int filter, int
                PNG_FILTER_TYPE_DEFAULT);
   png_set_compression_level(png, 1);
   png_set_compression_strategy(png, strategy);
-  png_set_filter(png, PNG_FILTER_TYPE_BASE, filter);
+  png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
   png_write_info(png, info);
   if (!rgb) png_set_swap(png);
   const size_t stride = static_cast<size_t>(w) * (rgb ? 3 : 2);
@@ -126,7 +126,7 @@ cv::Mat MaskOverlay(const RgbdFrame& f) {
 
 std::string EncodePng(const Image<std::uint8_t>& rgb) {
   if (rgb.channels != 3) throw std::invalid_argument("EncodePng: 3 channels expected");
-  return EncodeRows(rgb.data.data(), rgb.width, rgb.height, true, PNG_FILTER_SUB, Z_DEFAULT_STRATEGY);
+  return EncodeRows(rgb.data.data(), rgb.width, rgb.height, true, Z_DEFAULT_STRATEGY);
 }
 
 std::string EncodeDepthPng(const Image<float>& depth) {
@@ -135,11 +135,11 @@ std::string EncodeDepthPng(const Image<float>& depth) {
     const float z = depth.data[i];
     mm[i] = z > 0 ? static_cast<std::uint16_t>(std::min(65535.0f, std::round(z * 1000.0f))) : 0;
   }
-  return EncodeRows(mm.data(), depth.width, depth.height, false, PNG_FILTER_SUB, Z_DEFAULT_STRATEGY);
+  return EncodeRows(mm.data(), depth.width, depth.height, false, Z_DEFAULT_STRATEGY);
 }
 
 std::string EncodePng16(const Image<std::uint16_t>& image) {
-  return EncodeRows(image.data.data(), image.width, image.height, false, PNG_FILTER_SUB, Z_RLE);
+  return EncodeRows(image.data.data(), image.width, image.height, false, Z_RLE);
 }
 
 void WriteRgbPng(const std::string& path, const Image<std::uint8_t>& rgb) {

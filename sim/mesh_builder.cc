@@ -87,7 +87,8 @@ void AppendSphere(TriangleMesh& m, const Vector3d& centre, double radius, int ri
 
 void AppendLeaf(TriangleMesh& m, const Leaf& leaf) {
   const double h = 0.5 * leaf.length, w = 0.5 * leaf.width;
-  // Outline: petiole end, two shoulders each side, tip.
+  // Outline: petiole end, two shoulders each side, tip (the renderer's field_leaf cuts the
+  // serrated margin from this outline's half-width).
   const Vector3d local[6] = {{-h, 0, 0}, {-0.4 * h, w, 0}, {0.35 * h, 0.8 * w, 0},
                              {h, 0, 0},  {0.35 * h, -0.8 * w, 0}, {-0.4 * h, -w, 0}};
   const Vector3d n = leaf.X_WL.linear().col(2);

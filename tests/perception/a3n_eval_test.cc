@@ -262,19 +262,26 @@ TEST_F(A3nEvalTest, GraspSamplesHoldTheFruitAndItsSurroundings) {
   }
 }
 
+// A fresh dataset of `frames` quickstart frames of `seed` under `conditions` in the temporary
+// folder `name`, for the committed weights' tests (a scenario and seeds they were not trained on).
+std::string QuickstartDataset(const std::string& name, std::uint64_t seed, int frames, const std::string& conditions) {
+  const std::string dir = (fs::temp_directory_path() / name).string();
+  fs::remove_all(dir);
+  Scenario s = LoadScenario(std::string(POMONA_SOURCE_DIR) + "/scenarios/quickstart.yaml");
+  s.seed = seed;
+  DatasetOptions o;
+  o.frames = frames;
+  o.out = dir;
+  o.conditions = conditions;
+  WriteDataset(s, o);
+  return dir;
+}
+
 // The field weights (assets/models/a3n_rpn_field.pt) find more of the fruit of field-condition
 // frames than the default weights, on frames of a scenario and seed neither was trained on
 // (quickstart, seed 4243: 12 frames, two of each condition, at 640 x 480).
 TEST(A3nCommittedWeightsTest, FieldWeightsFindMoreFruitInFieldFrames) {
-  const std::string dir = (fs::temp_directory_path() / "pomona_a3n_field_ds").string();
-  fs::remove_all(dir);
-  Scenario s = LoadScenario(std::string(POMONA_SOURCE_DIR) + "/scenarios/quickstart.yaml");
-  s.seed = 4243;
-  DatasetOptions o;
-  o.frames = 12;
-  o.out = dir;
-  o.conditions = "each";
-  WriteDataset(s, o);
+  const std::string dir = QuickstartDataset("pomona_a3n_field_ds", 4243, 12, "each");
   const DatasetReader d(dir);
   OracleGraspEstimator exact(0.0, 0.0, 1);
   EvalOptions eo;
@@ -296,14 +303,7 @@ TEST(A3nCommittedWeightsTest, FieldWeightsFindMoreFruitInFieldFrames) {
 // The committed weights find the fruit of frames they never saw: another scenario (quickstart)
 // and seed than their training data, full 640 x 480 frames.
 TEST(A3nCommittedWeightsTest, DetectFruitInRenderedFrames) {
-  const std::string dir = (fs::temp_directory_path() / "pomona_a3n_weights_ds").string();
-  fs::remove_all(dir);
-  Scenario s = LoadScenario(std::string(POMONA_SOURCE_DIR) + "/scenarios/quickstart.yaml");
-  s.seed = 4242;
-  DatasetOptions o;
-  o.frames = 6;
-  o.out = dir;
-  WriteDataset(s, o);
+  const std::string dir = QuickstartDataset("pomona_a3n_weights_ds", 4242, 6, "nominal");
   const DatasetReader d(dir);
   A3nDetector detector(DefaultRpnModel(), 0.5, 40, PerceptionConfig{}.a3n_refine_px);
   A3nGraspEstimator estimator(DefaultGraspModel());

@@ -172,7 +172,7 @@ TEST_F(DatasetWriterTest, AFieldMixDrawsEachScenesCanopyAndKeepsItsWoodAndFruit)
   int denser = 0;
   double most = 0.0;
   for (int scene = 0; scene < 10; ++scene) {
-    const Orchard plain = DatasetOrchard(s, scene), field = DatasetOrchard(s, scene, true);
+    const Orchard plain = DatasetOrchard(s, scene), field = DatasetOrchard(s, scene, "field");
     ASSERT_EQ(field.fruits.size(), plain.fruits.size());
     for (size_t i = 0; i < plain.fruits.size(); ++i) ASSERT_EQ(field.fruits[i].centre, plain.fruits[i].centre);
     EXPECT_EQ(field.branches.size(), plain.branches.size());
@@ -182,7 +182,7 @@ TEST_F(DatasetWriterTest, AFieldMixDrawsEachScenesCanopyAndKeepsItsWoodAndFruit)
     EXPECT_LT(ratio, 2.6) << scene;
     denser += ratio > 1.2;
     most = std::max(most, ratio);
-    EXPECT_EQ(OrchardToJson(field).dump(), OrchardToJson(DatasetOrchard(s, scene, true)).dump());
+    EXPECT_EQ(OrchardToJson(field).dump(), OrchardToJson(DatasetOrchard(s, scene, "field")).dump());
   }
   EXPECT_GE(denser, 5);  // of ten scenes, for U(1, 2.5)
   EXPECT_GT(most, 1.8);

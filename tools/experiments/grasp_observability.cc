@@ -192,7 +192,7 @@ void Report(const std::string& data, const std::string& grasp, std::string scena
     const RgbdFrame f = reader.LoadFrame(index);
     if (index / frames_per_scene != loaded_scene) {
       loaded_scene = index / frames_per_scene;
-      const Orchard orchard = DatasetOrchard(scenario, loaded_scene, manifest.value("conditions", "") == "field");
+      const Orchard orchard = DatasetOrchard(scenario, loaded_scene, manifest.value("conditions", "nominal"));
       fruits = orchard.fruits;
       segments = ObstacleSegments(orchard);
       limbs = Limbs(segments);
