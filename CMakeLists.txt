@@ -27,12 +27,21 @@ file(CREATE_LINK ${CMAKE_SOURCE_DIR}/assets ${CMAKE_BINARY_DIR}/share/pomona/ass
 
 add_compile_options(-Wall -Wextra)
 
-# A sanitizer build of the tests, in a build folder of its own: address;undefined, or thread.
+# A sanitizer build of the tests, in a build folder of its own (tools/sanitize): address;undefined,
+# or thread. POMONA_FUZZ (clang only) adds libFuzzer's coverage instrumentation to everything and
+# builds the fuzz targets of fuzz/, so one build folder serves the sanitized tests and the fuzzers.
 set(POMONA_SANITIZE "" CACHE STRING "sanitizers for a test build: address;undefined or thread (empty: none)")
+option(POMONA_FUZZ "Build the libFuzzer targets of fuzz/ (clang)" OFF)
 if(POMONA_SANITIZE)
   string(REPLACE ";" "," pomona_sanitizers "${POMONA_SANITIZE}")
   add_compile_options(-fsanitize=${pomona_sanitizers} -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=${pomona_sanitizers})
+endif()
+if(POMONA_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "POMONA_FUZZ needs clang (CMAKE_CXX_COMPILER=clang++-14)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
 find_package(Eigen3 REQUIRED NO_MODULE)
@@ -86,4 +95,7 @@ install(FILES ${CMAKE_BINARY_DIR}/pomonaConfig.cmake ${CMAKE_BINARY_DIR}/pomonaC
 
 if(BUILD_TESTING)
   add_subdirectory(tests)
+endif()
+if(POMONA_FUZZ)
+  add_subdirectory(fuzz)
 endif()

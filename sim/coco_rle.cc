@@ -1,6 +1,9 @@
 #include "sim/coco_rle.h"
 
+#include <climits>
+#include <cstdint>
 #include <stdexcept>
+#include <string>
 
 namespace pomona {
 
@@ -77,7 +80,9 @@ std::vector<std::uint32_t> RleFromString(const std::string& s) {
     int k = 0;
     bool more = true;
     while (more) {
-      if (p >= s.size() || k > 12) throw std::invalid_argument("RLE string ends mid-number");
+      if (p >= s.size()) throw std::invalid_argument("RLE string ends mid-number");
+      // Seven 5-bit groups hold any difference of two 32-bit runs with its sign; more is not COCO.
+      if (k == 7) throw std::invalid_argument("RLE string holds a number of more than 7 groups");
       const int c = s[p++] - 48;
       if (c < 0 || c > 63) throw std::invalid_argument("RLE string holds a bad character");
       x |= static_cast<long long>(c & 0x1f) << (5 * k);
@@ -87,12 +92,16 @@ std::vector<std::uint32_t> RleFromString(const std::string& s) {
     }
     if (runs.size() > 2) x += runs[runs.size() - 2];
     if (x < 0) throw std::invalid_argument("RLE string decodes to a negative run");
+    if (x > static_cast<long long>(UINT32_MAX)) throw std::invalid_argument("RLE string decodes to a run of over 2^32 pixels");
     runs.push_back(static_cast<std::uint32_t>(x));
   }
   return runs;
 }
 
 std::vector<std::uint8_t> RleDecode(const std::vector<std::uint32_t>& runs, int width, int height) {
+  if (width < 0 || height < 0) {
+    throw std::invalid_argument("RLE mask size " + std::to_string(width) + " x " + std::to_string(height) + " is negative");
+  }
   std::vector<std::uint8_t> mask(static_cast<size_t>(width) * height, 0);
   size_t pos = 0;
   std::uint8_t v = 0;

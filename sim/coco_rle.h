@@ -20,7 +20,8 @@ std::vector<std::uint32_t> RleRunsOf(const std::vector<std::uint16_t>& labels, i
 std::string RleToString(const std::vector<std::uint32_t>& runs);
 // Throws std::invalid_argument on a malformed string.
 std::vector<std::uint32_t> RleFromString(const std::string& counts);
-// Row-major mask (0 / 1) from runs; throws std::invalid_argument if the runs do not add up.
+// Row-major mask (0 / 1) from runs; throws std::invalid_argument if the runs do not add up or
+// the size is negative.
 std::vector<std::uint8_t> RleDecode(const std::vector<std::uint32_t>& runs, int width, int height);
 
 }  // namespace pomona

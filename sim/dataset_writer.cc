@@ -57,8 +57,10 @@ Eigen::Isometry3d SampleView(const Scenario& s, const Orchard& o, bool base, Rng
   }
   if (base || o.fruits.empty()) {
     const double d = rng.Uniform(0.6, 1.2);
-    const Eigen::Vector3d eye(rng.Uniform(x_min - 0.3, x_max + 0.3), -(half_depth + d),
-                              rng.Uniform(0.8, 2.4));
+    // One draw a statement (z first): a call's arguments are evaluated in an unspecified order,
+    // and the same seed must give the same frames whichever compiler built Pomona.
+    const double z = rng.Uniform(0.8, 2.4);
+    const Eigen::Vector3d eye(rng.Uniform(x_min - 0.3, x_max + 0.3), -(half_depth + d), z);
     const double yaw = rng.Uniform(-0.25, 0.25), tilt = rng.Uniform(-0.25, 0.25);
     const Eigen::Vector3d look(std::sin(yaw), std::cos(yaw) * std::cos(tilt), std::sin(tilt));
     return LookAt(eye, eye + look);
@@ -66,9 +68,10 @@ Eigen::Isometry3d SampleView(const Scenario& s, const Orchard& o, bool base, Rng
   const Fruit& f = o.fruits[rng.UniformInt(0, static_cast<int>(o.fruits.size()) - 1)];
   const double d = rng.Uniform(0.3, 0.6);
   // From the robot's side (-y), within about 40 deg of straight on.
-  Eigen::Vector3d dir(rng.Normal(0.0, 0.35), -1.0, rng.Normal(0.0, 0.3));
-  const Eigen::Vector3d target = f.centre + Eigen::Vector3d(rng.Normal(0.0, 0.03), 0.0,
-                                                            rng.Normal(0.0, 0.03));
+  const double dir_z = rng.Normal(0.0, 0.3);
+  const Eigen::Vector3d dir(rng.Normal(0.0, 0.35), -1.0, dir_z);
+  const double target_z = rng.Normal(0.0, 0.03);
+  const Eigen::Vector3d target = f.centre + Eigen::Vector3d(rng.Normal(0.0, 0.03), 0.0, target_z);
   return LookAt(target + dir.normalized() * d, target);
 }
 

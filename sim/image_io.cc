@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "common/atomic_file.h"
+#include "common/png_file.h"
 
 namespace pomona {
 namespace {
@@ -152,8 +153,15 @@ void WritePng16(const std::string& path, const Image<std::uint16_t>& image) {
   WriteFileAtomic(path, EncodePng16(image));
 }
 
+namespace {
+cv::Mat DecodePngFile(const std::string& path, int flags) {
+  const std::string bytes = ReadPngBytes(path);
+  return cv::imdecode(cv::Mat(1, static_cast<int>(bytes.size()), CV_8U, const_cast<char*>(bytes.data())), flags);
+}
+}  // namespace
+
 Image<std::uint16_t> ReadPng16(const std::string& path) {
-  const cv::Mat m = cv::imread(path, cv::IMREAD_UNCHANGED);
+  const cv::Mat m = DecodePngFile(path, cv::IMREAD_UNCHANGED);
   if (m.empty() || m.type() != CV_16U) {
     throw std::runtime_error("cannot read 16-bit PNG '" + path + "'");
   }
@@ -165,7 +173,7 @@ Image<std::uint16_t> ReadPng16(const std::string& path) {
 }
 
 Image<std::uint8_t> ReadRgbPng(const std::string& path) {
-  const cv::Mat m = cv::imread(path, cv::IMREAD_COLOR);
+  const cv::Mat m = DecodePngFile(path, cv::IMREAD_COLOR);
   if (m.empty()) throw std::runtime_error("cannot read colour PNG '" + path + "'");
   return FromBgr(m);
 }

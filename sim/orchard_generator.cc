@@ -264,7 +264,8 @@ class Generator {
         double s;
         if (join && attempt < kFruitAttempts / 2) {
           limb = prev_limb;  // a cluster: a neighbouring spur on the same limb
-          s = prev_s + (rng.Bernoulli(0.5) ? 1.0 : -1.0) * rng.Uniform(2.0, 3.2) * radius;
+          const double side = rng.Bernoulli(0.5) ? 1.0 : -1.0;
+          s = prev_s + side * rng.Uniform(2.0, 3.2) * radius;
           if (s < 0.0 || s > limb->length) continue;
         } else {
           double pick = rng.Uniform(0.0, total);
@@ -441,9 +442,12 @@ class Generator {
     leaf.X_WL.linear() = R;
     leaf.X_WL.translation() = base + blade * (0.5 * leaf.length);
     leaf.tree = limb.tree;
-    leaf.colour = Eigen::Vector3f(static_cast<float>(std::clamp(rng.Normal(0.17, 0.03), 0.0, 1.0)),
-                                  static_cast<float>(std::clamp(rng.Normal(0.40, 0.05), 0.0, 1.0)),
-                                  static_cast<float>(std::clamp(rng.Normal(0.11, 0.03), 0.0, 1.0)));
+    // One draw a statement, blue first: the order in which a call's arguments are evaluated is
+    // unspecified, and the same seed must give the same orchard whichever compiler built Pomona.
+    const double blue = std::clamp(rng.Normal(0.11, 0.03), 0.0, 1.0);
+    const double green = std::clamp(rng.Normal(0.40, 0.05), 0.0, 1.0);
+    const double red = std::clamp(rng.Normal(0.17, 0.03), 0.0, 1.0);
+    leaf.colour = Eigen::Vector3d(red, green, blue).cast<float>();
     const Vector3d half(0.5 * leaf.length, 0.5 * leaf.width, 0.5 * leaf.thickness);
     if (leaf.X_WL.translation().z() > 0.05 && LeafIsFree(leaf.X_WL, half)) o_.leaves.push_back(leaf);
   }

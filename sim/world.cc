@@ -16,6 +16,10 @@ constexpr double kSwingDampingRatio = 0.5;
 constexpr double kTwistDampingRatio = 1.0;
 // s, the time constant of the stem load's low-pass filter.
 constexpr double kStemLoadTimeConstant = 0.01;
+// Speeds no body of the scene can reach but by the solver feeding energy into it: a fruit falling
+// from the tallest tree lands at about 10 m/s, and the UR5's joints turn at most 3.2 rad/s.
+constexpr double kRunawayFruitSpeed = 30.0;  // m/s
+constexpr double kRunawayJointSpeed = 20.0;  // rad/s
 // rad: the torsion spring's stop, far beyond any twist threshold / stiffness in use.
 constexpr double kTwistLimit = 2.5;
 }  // namespace
@@ -145,19 +149,29 @@ void World::Step(int steps) {
     for (SimRobot* r : m.robots) r->PreStep(time_);
     m.world.stepSimulation(dt_, 0, dt_);
     time_ += dt_;
+    const std::string at = "physics blew up at t = " + std::to_string(time_) + " s: ";
     for (SimRobot* r : m.robots) {
       r->PostStep(time_);
-      if (!r->JointPositions().allFinite()) {
-        throw SimError("physics blew up at t = " + std::to_string(time_) + " s: a robot joint is not finite");
+      const Eigen::VectorXd q = r->JointPositions(), qd = r->JointVelocities();
+      for (int k = 0; k < q.size(); ++k) {
+        const std::string joint = "robot joint " + r->arm().joints[static_cast<size_t>(r->arm().moving[k])]->name;
+        if (!std::isfinite(q[k]) || !std::isfinite(qd[k])) throw SimError(at + joint + " is not finite");
+        if (std::abs(qd[k]) > kRunawayJointSpeed) {
+          throw SimError(at + joint + " turns at " + std::to_string(qd[k]) + " rad/s (runaway energy)");
+        }
       }
     }
     for (size_t i = 0; i < m.fruits.size(); ++i) {
       auto& f = m.fruits[i];
       if (!f.body->isActive()) continue;  // a sleeping fruit has not moved
       const Eigen::Vector3d com = ToEigen(f.body->getCenterOfMassPosition());
-      if (!com.allFinite()) {
-        throw SimError("physics blew up at t = " + std::to_string(time_) + " s: fruit " + std::to_string(i) +
-                       "'s position is not finite");
+      const Eigen::Vector3d v = ToEigen(f.body->getLinearVelocity());
+      if (!com.allFinite() || !v.allFinite()) {
+        throw SimError(at + "fruit " + std::to_string(i) + "'s state is not finite");
+      }
+      if (v.norm() > kRunawayFruitSpeed) {
+        throw SimError(at + "fruit " + std::to_string(i) + " moves at " + std::to_string(v.norm()) +
+                       " m/s (runaway energy)");
       }
       if (!f.attached) continue;  // a fallen fruit's stem carries no load
       const Eigen::Vector3d force_now = ToEigen(f.feedback.m_appliedForceBodyB);

@@ -48,7 +48,8 @@ struct ContactCounts {
   int fruit_ground = 0;
 };
 
-// The physics blew up: a body's state is no longer finite. The episode cannot go on.
+// The physics blew up: a body's state is no longer finite, or it gained energy the scene cannot
+// give it. The episode cannot go on.
 struct SimError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
@@ -63,7 +64,8 @@ class World {
   World& operator=(const World&) = delete;
 
   // Advances `steps` fixed steps of 1 / rate_hz seconds, breaking stems as loads require. Throws
-  // SimError when a fruit's or a robot's state is not finite after a step.
+  // SimError naming the body when a fruit's or a robot joint's state is not finite after a step,
+  // or moves faster than any body of the scene can (runaway energy: above 30 m/s, 20 rad/s).
   void Step(int steps = 1);
   // Called after every step with the time (recording); an empty function removes it.
   void SetStepObserver(std::function<void(double)> observer) { observer_ = std::move(observer); }

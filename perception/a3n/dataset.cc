@@ -11,6 +11,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "common/png_file.h"
+
 namespace pomona::a3n {
 
 namespace fs = std::filesystem;
@@ -37,7 +39,10 @@ std::string Name(int index) {
 }
 
 cv::Mat ReadImage(const fs::path& path, int expected_type) {
-  const cv::Mat m = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
+  if (!fs::exists(path)) throw std::runtime_error("missing image " + path.string());
+  const std::string bytes = ReadPngBytes(path.string());
+  const cv::Mat m =
+      cv::imdecode(cv::Mat(1, static_cast<int>(bytes.size()), CV_8U, const_cast<char*>(bytes.data())), cv::IMREAD_UNCHANGED);
   if (m.empty() || m.type() != expected_type) {
     throw std::runtime_error("missing or corrupt image " + path.string());
   }

@@ -103,7 +103,10 @@ class GraspTask : public TrainingTask {
       std::vector<Eigen::Vector3d> f = s->fruit_C;
       if (rng) {
         const double sigma = rng->Uniform(0.0, 0.003);
-        for (auto& p : f) p += Eigen::Vector3d(rng->Normal(0, sigma), rng->Normal(0, sigma), rng->Normal(0, sigma));
+        for (auto& p : f) {  // z, y, x: one draw a statement, in an order every compiler keeps
+          const double z = rng->Normal(0, sigma), y = rng->Normal(0, sigma);
+          p += Eigen::Vector3d(rng->Normal(0, sigma), y, z);
+        }
         const double missing = rng->Bernoulli(0.5) ? rng->Uniform(0.0, 0.4) : 0.0;
         const double outliers = rng->Bernoulli(0.3) ? rng->Uniform(0.0, 0.4) : 0.0;
         // Outliers as many as that share of the fruit's raw depth points, as eval's robustness

@@ -55,8 +55,9 @@ Points CapWithOutliers(double spacing, double share, Points* outliers) {
   Points kept;
   for (const Vector3d& p : surface) {
     if (u(rng) < share) {
-      outliers->emplace_back(-r - 0.03 + u(rng) * (2 * r + 0.06), -r - 0.03 + u(rng) * (2 * r + 0.06),
-                             c.z() - r - 0.03 + u(rng) * (r + 0.06));
+      const double z = c.z() - r - 0.03 + u(rng) * (r + 0.06);  // one draw a statement: z, y, x
+      const double y = -r - 0.03 + u(rng) * (2 * r + 0.06);
+      outliers->emplace_back(-r - 0.03 + u(rng) * (2 * r + 0.06), y, z);
     } else {
       kept.push_back(p);
     }

@@ -148,7 +148,8 @@ TEST_F(DatasetWriterTest, TheFieldMixHasTheFieldPhotographsBrightness) {
         .push_back(MeanLuminance((fs::path(o.out) / "rgb" / (std::string(name) + ".png")).string()));
   }
   EXPECT_GE(count.size(), 5u);  // of the six, in 48 frames
-  for (const auto& [name, n] : count) {
+  for (const auto& entry : count) {
+    const std::string& name = entry.first;
     EXPECT_TRUE(std::any_of(FieldMix().begin(), FieldMix().end(), [&](const auto& c) { return c.first == name; }))
         << name;
   }

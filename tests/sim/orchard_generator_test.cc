@@ -22,6 +22,27 @@ TEST(OrchardGeneratorTest, SameSeedGivesIdenticalOrchard) {
   EXPECT_EQ(OrchardToJson(a).dump(), OrchardToJson(b).dump());
 }
 
+// The orchard of a seed is the same whichever compiler built Pomona: every random draw is its own
+// statement, never two arguments of one call (evaluated in an unspecified order). The figures were
+// read off the GCC build; the sanitizer build (clang) runs this test too.
+TEST(OrchardGeneratorTest, TheSameSeedGivesTheSameOrchardWhicheverCompilerBuiltIt) {
+  const Scenario s = Load("trellis");
+  const Orchard o = GenerateOrchard(s.orchard, s.seed);
+  EXPECT_EQ(o.fruits.size(), 140u);
+  EXPECT_EQ(o.leaves.size(), 4114u);
+  ASSERT_FALSE(o.fruits.empty() || o.leaves.empty());
+  const Eigen::Vector3d fruit = o.fruits.back().centre, leaf = o.leaves.back().X_WL.translation();
+  const Eigen::Vector3f colour = o.leaves.back().colour;
+  EXPECT_NEAR(fruit.x(), 0.95620371416805472, 1e-12);
+  EXPECT_NEAR(fruit.y(), 0.013921709374508682, 1e-12);
+  EXPECT_NEAR(fruit.z(), 2.3266550694954384, 1e-12);
+  EXPECT_NEAR(leaf.x(), 0.75842050960163565, 1e-12);
+  EXPECT_NEAR(leaf.z(), 2.7222738025187914, 1e-12);
+  EXPECT_NEAR(colour.x(), 0.1708972305059433, 1e-7);
+  EXPECT_NEAR(colour.y(), 0.34212428331375122, 1e-7);
+  EXPECT_NEAR(colour.z(), 0.10670723766088486, 1e-7);
+}
+
 TEST(OrchardGeneratorTest, DifferentSeedsGiveDifferentOrchards) {
   const Scenario s = Load("quickstart");
   const Orchard a = GenerateOrchard(s.orchard, 1);
