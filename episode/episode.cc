@@ -218,7 +218,10 @@ EpisodeResult RunEpisodeOn(const Scenario& s, int index, Orchard orchard, Render
   out.leaf_contacts = logger.leaf_contacts();
   out.attempts = logger.attempts();
   out.hit_time_limit = !loop.timed_out().empty();
-  if (recorder) loop.map().Write(recorder->Name("_map", ".bt"));
+  if (recorder) {
+    recorder->Finish();
+    loop.map().Write(recorder->Name("_map", ".bt"));
+  }
   out.sim_time_s = scene.world.time();
   out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   if (log_out) *log_out = logger.log();

@@ -15,6 +15,13 @@ Recorder::Recorder(const std::string& dir, int episode, SimRobot& robot, const U
   std::filesystem::create_directories(dir_);
 }
 
+Recorder::~Recorder() {
+  if (!video_.isOpened()) return;
+  video_.release();
+  std::error_code ec;
+  std::filesystem::remove(Name(".tmp", ".mp4"), ec);
+}
+
 cv::Mat Recorder::Overview() {
   const RgbdFrame f = robot_.Capture("overview");
   cv::Mat bgr;
@@ -36,10 +43,29 @@ void Recorder::Frame() {
   const cv::Mat bgr = Overview();
   if (!video_.isOpened()) {
     const std::string path = Name("", ".mp4");
-    video_.open(path, cv::VideoWriter::fourcc('a', 'v', 'c', '1'), 10.0, bgr.size());
+    video_.open(Name(".tmp", ".mp4"), cv::VideoWriter::fourcc('a', 'v', 'c', '1'), 10.0, bgr.size());
     if (!video_.isOpened()) throw std::runtime_error("--record: cannot write the video " + path);
   }
   video_.write(bgr);
+  ++frames_;
+}
+
+void Recorder::Finish() {
+  if (!video_.isOpened()) return;
+  video_.release();
+  const std::string tmp = Name(".tmp", ".mp4"), path = Name("", ".mp4");
+  // The encoder does not report a failed write: the frames on disk tell.
+  cv::VideoCapture back(tmp);
+  const int on_disk = back.isOpened() ? static_cast<int>(back.get(cv::CAP_PROP_FRAME_COUNT)) : 0;
+  back.release();
+  std::error_code ec;
+  if (on_disk != frames_) {
+    std::filesystem::remove(tmp, ec);
+    throw std::runtime_error("--record: cannot write the video " + path + ": " + std::to_string(on_disk) + " of " +
+                             std::to_string(frames_) + " frames on disk (is the disk full?)");
+  }
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw std::runtime_error("--record: cannot move the video into " + path + ": " + ec.message());
 }
 
 void Recorder::PickStart(int pick) {

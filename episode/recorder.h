@@ -18,10 +18,17 @@ class Recorder {
  public:
   // Creates `dir`. The robot's cameras must be set (SetScenarioCameras).
   Recorder(const std::string& dir, int episode, SimRobot& robot, const Ur5Ik& ik, const Eigen::Isometry3d& X_WB);
+  // An episode that ended without Finish (it threw) leaves no partial video.
+  ~Recorder();
+  Recorder(const Recorder&) = delete;
+  Recorder& operator=(const Recorder&) = delete;
 
-  // One video frame: the overview camera's view with the path drawn. Throws std::runtime_error
-  // when the video cannot be written.
+  // One video frame: the overview camera's view with the path drawn, into a temporary video
+  // beside the final one. Throws std::runtime_error when the video cannot be written.
   void Frame();
+  // Closes the video, reads it back and moves it into place. Throws std::runtime_error naming
+  // it when it does not hold every frame (a full disk), removing the temporary.
+  void Finish();
   // The overview with the path as a PNG at the start of pick `pick`; the wrist camera's at the
   // fruit.
   void PickStart(int pick);
@@ -42,6 +49,7 @@ class Recorder {
   const Ur5Ik& ik_;
   Eigen::Isometry3d X_WB_;
   cv::VideoWriter video_;
+  int frames_ = 0;
   std::vector<Vector6d> path_;
 };
 

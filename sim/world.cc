@@ -16,10 +16,12 @@ constexpr double kSwingDampingRatio = 0.5;
 constexpr double kTwistDampingRatio = 1.0;
 // s, the time constant of the stem load's low-pass filter.
 constexpr double kStemLoadTimeConstant = 0.01;
-// Speeds no body of the scene can reach but by the solver feeding energy into it: a fruit falling
-// from the tallest tree lands at about 10 m/s, and the UR5's joints turn at most 3.2 rad/s.
-constexpr double kRunawayFruitSpeed = 30.0;  // m/s
-constexpr double kRunawayJointSpeed = 20.0;  // rad/s
+// Speeds no body of the scene reaches but by the solver feeding energy into it: a fruit falling
+// from the tallest tree lands at about 10 m/s (one pushed by an applied wrench is not judged:
+// that energy comes from outside), and the UR5's joints are driven at most 3.2 rad/s, though a
+// light wrist struck in a contact spins briefly several times faster.
+constexpr double kRunawayFruitSpeed = 50.0;   // m/s
+constexpr double kRunawayJointSpeed = 200.0;  // rad/s
 // rad: the torsion spring's stop, far beyond any twist threshold / stiffness in use.
 constexpr double kTwistLimit = 2.5;
 }  // namespace
@@ -169,7 +171,8 @@ void World::Step(int steps) {
       if (!com.allFinite() || !v.allFinite()) {
         throw SimError(at + "fruit " + std::to_string(i) + "'s state is not finite");
       }
-      if (v.norm() > kRunawayFruitSpeed) {
+      const bool pushed = !f.force.isZero() || !f.torque.isZero();
+      if (!pushed && v.norm() > kRunawayFruitSpeed) {
         throw SimError(at + "fruit " + std::to_string(i) + " moves at " + std::to_string(v.norm()) +
                        " m/s (runaway energy)");
       }

@@ -65,7 +65,8 @@ class World {
 
   // Advances `steps` fixed steps of 1 / rate_hz seconds, breaking stems as loads require. Throws
   // SimError naming the body when a fruit's or a robot joint's state is not finite after a step,
-  // or moves faster than any body of the scene can (runaway energy: above 30 m/s, 20 rad/s).
+  // or moves faster than any body of the scene can (runaway energy: a fruit without an applied
+  // wrench above 50 m/s, a robot joint above 200 rad/s).
   void Step(int steps = 1);
   // Called after every step with the time (recording); an empty function removes it.
   void SetStepObserver(std::function<void(double)> observer) { observer_ = std::move(observer); }

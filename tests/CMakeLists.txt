@@ -172,6 +172,18 @@ add_test(NAME cli.train.bad_backbone COMMAND ${EXPECT} 2 "--backbone"
 add_test(NAME cli.eval.corrupt_weights COMMAND ${EXPECT} 2 "typo_key.yaml is not a usable A3N RPN model"
          ${POMONA} eval --data ${DATA} --methods a3n --grasp ${DATA}/typo_key.yaml
          --rpn ${DATA}/typo_key.yaml --out ${CMAKE_CURRENT_BINARY_DIR}/cli_eval)
+# kill -9 at a dozen seeded moments of pomona dataset, train and run: no half-written file, and
+# --resume finishes with the uninterrupted run's files.
+foreach(what dataset train run)
+  add_test(NAME cli.kill_resume.${what} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/kill_resume.sh ${POMONA}
+           ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml ${CMAKE_CURRENT_BINARY_DIR}/cli_kill_${what} ${what})
+  set_tests_properties(cli.kill_resume.${what} PROPERTIES LABELS integration TIMEOUT 900)
+endforeach()
+# A full disk (a small tmpfs the test mounts: root only, skipped otherwise) under a report, a
+# dataset, a checkpoint and a recording.
+add_test(NAME cli.full_disk COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/full_disk.sh ${POMONA}
+         ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml ${CMAKE_CURRENT_BINARY_DIR}/cli_full_disk)
+set_tests_properties(cli.full_disk PROPERTIES LABELS integration TIMEOUT 900 SKIP_RETURN_CODE 77)
 add_test(NAME cli.train_and_eval COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/train_eval.sh
          ${POMONA} ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml ${CMAKE_CURRENT_BINARY_DIR}/cli_train_eval)
 add_test(NAME cli.run.bad_strategy COMMAND ${EXPECT} 2 "strategy.kind"

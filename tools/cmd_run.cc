@@ -244,6 +244,9 @@ void AddRunCommand(CLI::App& app, int& code) {
     pool.jobs = jobs;
     pool.episode_timeout_s = o.episode_timeout_s;
     pool.scratch_dir = (fs::path(out) / "workers").string();
+    // What a run killed mid-write left: this process owns the folder now.
+    RemoveTemporaries(out);
+    RemoveTemporaries(pool.scratch_dir);
     pool.seed = s.seed;
     pool.worker = [&](int index, const std::string& result) {
       std::vector<std::string> argv = {self.string(), "run", "--worker", out, "--worker-episode", std::to_string(index),

@@ -1,4 +1,5 @@
-// pomona: the command-line front end. Exit codes: 0 done, 1 internal error, 2 bad input.
+// pomona: the command-line front end. Exit codes: 0 done, 1 a failure of the machine (a full disk,
+// no EGL display) or an internal error, 2 bad input.
 
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
@@ -34,6 +35,9 @@ int main(int argc, char** argv) {
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "pomona: error: %s\n", e.what());
     return 2;
+  } catch (const std::runtime_error& e) {  // the machine failed it: a full disk, no EGL display
+    std::fprintf(stderr, "pomona: error: %s\n", e.what());
+    return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "pomona: internal error: %s\n", e.what());
     return 1;

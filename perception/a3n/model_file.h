@@ -5,20 +5,30 @@
 
 #include <torch/torch.h>
 
-#include <cstdio>
+#include "common/atomic_file.h"
+
 #include <fstream>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
 namespace pomona::a3n {
 
+// Writes what save(stream) puts out to `path` atomically (common/atomic_file.h): the archive is
+// made in memory, never by libtorch on disk, whose writer aborts the process when a write fails
+// (a full disk). Throws std::runtime_error naming `path`.
+template <class Save>
+void SaveFileAtomic(const std::string& path, Save&& save) {
+  std::ostringstream bytes;
+  save(bytes);
+  WriteFileAtomic(path, bytes.str());
+}
+
 inline void SaveModelFile(torch::nn::Module& net, const std::string& config_json, const std::string& path) {
   torch::serialize::OutputArchive archive;
   net.save(archive);
   archive.write("a3n_config", c10::IValue(config_json));
-  const std::string tmp = path + ".tmp";
-  archive.save_to(tmp);
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error("cannot write model file " + path);
+  SaveFileAtomic(path, [&](std::ostream& out) { archive.save_to(out); });
 }
 
 // Net is a torch module holder constructible from Config; Config::FromJson rejects another

@@ -1,6 +1,7 @@
 #include "perception/a3n/training.h"
 
 #include "common/atomic_file.h"
+#include "perception/a3n/model_file.h"
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -90,8 +91,7 @@ void DrawLosses(const std::vector<std::string>& names, const std::vector<Row>& r
 void SaveModule(torch::nn::Module& m, const std::string& path) {
   torch::serialize::OutputArchive a;
   m.save(a);
-  a.save_to(path + ".tmp");
-  fs::rename(path + ".tmp", path);
+  SaveFileAtomic(path, [&](std::ostream& out) { a.save_to(out); });
 }
 
 }  // namespace
@@ -128,9 +128,9 @@ void RunTraining(TrainingTask& task, const TrainOptions& o, const std::function<
       epoch = j.at("epoch").get<int>();
       step = j.at("step").get<int64_t>();
       torch::serialize::InputArchive a;
-      a.load_from((ckpt / "model.pt").string());
+      a.load_from((ckpt / j.value("model", "model.pt")).string());
       task.Model().load(a);
-      torch::load(optim, (ckpt / "optim.pt").string());
+      torch::load(optim, (ckpt / j.value("optim", "optim.pt")).string());
       if (fs::exists(csv)) ReadCsv(csv, names, rows);
     } catch (const std::exception& e) {
       throw std::invalid_argument("checkpoint " + ckpt.string() + " is unusable: " + e.what());
@@ -155,12 +155,25 @@ void RunTraining(TrainingTask& task, const TrainOptions& o, const std::function<
       rows.push_back(r);
     }
     rows.insert(rows.end(), extra.begin(), extra.end());
-    SaveModule(task.Model(), (ckpt / "model.pt").string());
-    torch::save(optim, (ckpt / "optim.pt.tmp").string());
-    fs::rename(ckpt / "optim.pt.tmp", ckpt / "optim.pt");
+    // The weights and the optimiser under names of their own, then state.json naming them: a
+    // process killed before that rename resumes from the previous checkpoint, whose files are
+    // removed only after it.
+    const std::string n = std::to_string(next_epoch * steps + next_step);
+    const std::string model = "model-" + n + ".pt", optimiser = "optim-" + n + ".pt";
+    SaveModule(task.Model(), (ckpt / model).string());
+    SaveFileAtomic((ckpt / optimiser).string(), [&](std::ostream& out) { torch::save(optim, out); });
     WriteFileAtomic(csv, CsvText(names, rows));
-    WriteFileAtomic(state_path.string(),
-              nlohmann::json{{"epoch", next_epoch}, {"step", next_step}}.dump() + "\n");
+    WriteFileAtomic(state_path.string(), nlohmann::json{{"epoch", next_epoch},
+                                                        {"step", next_step},
+                                                        {"model", model},
+                                                        {"optim", optimiser}}
+                                                 .dump() +
+                                             "\n");
+    for (const auto& entry : fs::directory_iterator(ckpt)) {
+      const std::string name = entry.path().filename().string();
+      const bool weights = name.rfind("model", 0) == 0 || name.rfind("optim", 0) == 0;
+      if (weights && name != model && name != optimiser) fs::remove(entry.path());
+    }
     if (rows.size() >= 2) DrawLosses(names, rows, png);
     sums.assign(sums.size(), 0.0);
     counted = 0;
@@ -247,9 +260,9 @@ void DrawLosses(const std::vector<std::string>& names, const std::vector<Row>& r
     cv::putText(img, "train", {r - 80, t + 15}, cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(200, 90, 20), 1, cv::LINE_AA);
     cv::putText(img, "val", {r - 35, t + 15}, cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(30, 30, 210), 1, cv::LINE_AA);
   }
-  const std::string tmp = png_path + ".tmp.png";
-  if (!cv::imwrite(tmp, img)) throw std::runtime_error("cannot write " + tmp);
-  fs::rename(tmp, png_path);
+  std::vector<uchar> png;
+  if (!cv::imencode(".png", img, png)) throw std::runtime_error("cannot encode " + png_path);
+  WriteFileAtomic(png_path, std::string(png.begin(), png.end()));
 }
 
 }  // namespace

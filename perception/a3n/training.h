@@ -5,10 +5,11 @@
 //
 // Files, for --out M.pt:
 //   M.pt             the model (weights + config), rewritten atomically after every epoch
-//   M.ckpt/          model.pt, optim.pt, state.json {epoch, step}: written every
-//                    `checkpoint_every` steps and at the end of each epoch; --resume continues
-//                    from it exactly (data order and augmentation are functions of seed, epoch
-//                    and step)
+//   M.ckpt/          model-N.pt, optim-N.pt (N: steps done), then state.json {epoch, step, model,
+//                    optim} naming them: written every `checkpoint_every` steps and at the end of
+//                    each epoch. state.json is the commit point (a kill before it leaves the
+//                    previous checkpoint whole); --resume continues from it exactly (data order
+//                    and augmentation are functions of seed, epoch and step)
 //   M.losses.csv     epoch, step, split, then one column per loss term: train rows are means over
 //                    each checkpoint interval, val rows come at the end of each epoch
 //   M.losses.png     the curves

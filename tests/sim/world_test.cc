@@ -182,13 +182,18 @@ TEST_F(WorldTest, DetachedFruitFallsToTheGround) {
   for (int i = 1; i < dut.fruit_count(); ++i) EXPECT_TRUE(dut.IsAttached(i));
 }
 
-// A force no part of the scene can give (10^5 N on a 0.2 kg apple, 50 000 g) sends the fruit off
-// faster than anything falls or swings: the world stops with SimError naming that fruit instead
-// of stepping on with nonsense.
+// A kick no part of the scene can give (10^5 N on a 0.2 kg apple for one step, 50 000 g) sends
+// the fruit off faster than anything falls or swings: once the push is gone, the world stops with
+// SimError naming that fruit instead of stepping on with nonsense.
 TEST_F(WorldTest, RunawayEnergyEndsTheStepNamingTheBody) {
   World dut(orchard_, scenario_.physics);
-  dut.Step(10);
+  dut.SetFruitWrench(3, Vector3d(0, 0, -1.2 * orchard_.fruits[3].pull_threshold_n), Vector3d::Zero());
+  for (int k = 0; k < 24 && dut.IsAttached(3); ++k) dut.Step();
+  ASSERT_FALSE(dut.IsAttached(3));
+  const double t0 = dut.time();
   dut.SetFruitWrench(3, Vector3d(1e5, 0, 0), Vector3d::Zero());
+  dut.Step();  // pushed: not judged
+  dut.SetFruitWrench(3, Vector3d::Zero(), Vector3d::Zero());
   try {
     dut.Step(240);
     FAIL() << "no SimError";
@@ -196,7 +201,7 @@ TEST_F(WorldTest, RunawayEnergyEndsTheStepNamingTheBody) {
     EXPECT_NE(std::string(e.what()).find("fruit 3 moves at"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("runaway energy"), std::string::npos) << e.what();
   }
-  EXPECT_LT(dut.time(), 0.1);  // within a few steps of the push
+  EXPECT_LT(dut.time() - t0, 0.05);  // within a few steps of the kick
 }
 
 class HangStillTest : public ::testing::TestWithParam<std::tuple<const char*, bool>> {};

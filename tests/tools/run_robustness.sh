@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # run_robustness.sh POMONA SCENARIO DIR: awkward placements still give a report with one outcome
 # per fruit in reach, within a time limit: the robot 0.2 m from the trunk line (in the canopy),
-# 3 m from it (no fruit in reach), and a V-trellis wall leaning 35 degrees over the arm from 0.2 m.
+# 3 m from it (no fruit in reach), a base camera that sees only the sky, fruit placed with no
+# clearance from the wood, and a V-trellis wall leaning 35 degrees over the arm from 0.2 m.
 set -u
 pomona=$1 scenario=$2 dir=$3
 rm -rf "$dir" && mkdir -p "$dir"
@@ -26,6 +27,8 @@ check() {  # check NAME ARGS...: exit 0 within 600 s, a report whose outcomes su
 }
 check too_close --set robot.row_distance_m=0.2
 check too_far --set robot.row_distance_m=3.0
+check sky_camera --set cameras.base.tilt_deg=-89  # the base camera sees only the sky
+check fruit_in_wood --set orchard.fruit.clearance_m=0  # fruit may hang into the wood
 check leaning_over --set orchard.architecture=v_trellis --set orchard.trellis.v_angle_deg=35 \
   --set robot.row_distance_m=0.2
 exit $fail

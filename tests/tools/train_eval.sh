@@ -11,9 +11,15 @@ size="--set cameras.base.width=160 --set cameras.base.height=120 --set cameras.w
 "$pomona" dataset "$scenario" --frames 6 --out "$dir/ds" $size > /dev/null
 tiny="--width 0.35 --input-size 64 --neck-channels 16 --prototypes 8 --batch 2"
 "$pomona" train rpn --data "$dir/ds" --out "$dir/m/rpn.pt" --epochs 1 $tiny 2> "$dir/train.txt"
-for f in rpn.pt rpn.losses.csv rpn.ckpt/state.json rpn.ckpt/optim.pt; do
+for f in rpn.pt rpn.losses.csv rpn.ckpt/state.json; do
   [ -s "$dir/m/$f" ] || { echo "missing: m/$f"; exit 1; }
 done
+# The checkpoint is the two files state.json names, and no other.
+for key in model optim; do
+  f=$(sed -n "s/.*\"$key\":\"\([^\"]*\)\".*/\1/p" "$dir/m/rpn.ckpt/state.json")
+  [ -s "$dir/m/rpn.ckpt/$f" ] || { echo "state.json names a missing $key file '$f'"; exit 1; }
+done
+[ "$(ls "$dir/m/rpn.ckpt" | grep -c -E '^(model|optim)')" -eq 2 ] || { echo "old checkpoint files left"; ls "$dir/m/rpn.ckpt"; exit 1; }
 set +e
 "$pomona" train rpn --data "$dir/ds" --out "$dir/m/rpn.pt" --epochs 2 $tiny 2> "$dir/err.txt"
 rc=$?
