@@ -18,7 +18,7 @@ endfunction()
 find_package(Threads REQUIRED)
 
 pomona_test(pomona_common_tests unit
-  SOURCES common/atomic_file_test.cc common/config_test.cc common/grasp_geometry_test.cc common/rng_test.cc
+  SOURCES common/atomic_file_test.cc common/config_test.cc common/png_file_test.cc common/grasp_geometry_test.cc common/rng_test.cc
   LIBS pomona::common)
 pomona_test(pomona_sim_unit_tests unit
   SOURCES sim/coco_rle_test.cc sim/colour_camera_test.cc sim/d435_noise_test.cc sim/lighting_test.cc

@@ -3,9 +3,9 @@ here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=0${ASAN_OPTIONS:+:$ASAN_OPTIONS}"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=$here/sanitizer/ubsan.supp"
 export LSAN_OPTIONS="suppressions=$here/sanitizer/lsan.supp:print_suppressions=0"
-# The sanitizers slow a physics episode about threefold: tests that time an episode out scale by this.
-export POMONA_TEST_TIME_SCALE=4
-# Tests that cannot run under the sanitizers, with the reason in docs/robustness.md:
-# the installed-package consumer and the Python bindings load the sanitized libraries into
-# programs built without the sanitizer runtime (a separate CMake project, Debian's python3).
-export POMONA_SAN_SKIP='^(package\.install_and_consume|python\.|tools\.field_figures)'
+# Tests left out of the sanitized run (docs/robustness.md): the installed-package consumer and the
+# Python bindings load the sanitized libraries into programs built without the sanitizer runtime
+# (a separate CMake project, Debian's python3); the many-episode workflows of run, pick and kill
+# (batches, shards, Slurm, browsers, a dozen kills) repeat the episodes the episode tests run
+# under the sanitizers, at a cost CI's time cannot hold, and run in the plain build's suite.
+export POMONA_SAN_SKIP='^(package\.install_and_consume|python\.|tools\.field_figures|cli\.batch\.|cli\.pick\.all_planned|cli\.kill_resume\.)'

@@ -4,6 +4,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -55,18 +56,35 @@ DatasetReader::DatasetReader(const std::string& dir) : dir_(dir) {
   const fs::path manifest = fs::path(dir) / "dataset.json";
   if (!fs::exists(manifest)) throw std::invalid_argument(dir + ": no dataset.json (not a Pomona dataset)");
   const json m = ReadJson(manifest);
-  if (m.value("format", "") != "pomona-dataset-1") {
-    throw std::invalid_argument(manifest.string() + ": format is not pomona-dataset-1");
+  int frames = 0;
+  try {
+    if (!m.is_object() || m.value("format", "") != "pomona-dataset-1") {
+      throw std::invalid_argument(manifest.string() + ": format is not pomona-dataset-1");
+    }
+    frames = m.at("frames").get<int>();
+  } catch (const json::exception& e) {
+    throw std::invalid_argument(manifest.string() + ": " + e.what());
   }
-  const int frames = m.at("frames").get<int>();
-  labels_.resize(static_cast<size_t>(frames));
-  for (auto& l : labels_) l.index = -1;
-  for (int i = 0; i < frames; ++i) {
+  if (frames < 0) throw std::invalid_argument(manifest.string() + ": frames " + std::to_string(frames) + " is negative");
+  // The finished frames are those whose labels exist (an interrupted run has fewer): what is in
+  // the folder is read, so a manifest's count costs nothing until its frames are there.
+  std::vector<int> finished;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(fs::path(dir) / "labels", ec)) {
+    const std::string stem = entry.path().stem().string();
+    if (entry.path().extension() != ".json" || stem.size() != 6 ||
+        !std::all_of(stem.begin(), stem.end(), [](char c) { return c >= '0' && c <= '9'; })) {
+      continue;
+    }
+    const int i = std::stoi(stem);
+    if (i < frames) finished.push_back(i);
+  }
+  std::sort(finished.begin(), finished.end());
+  for (const int i : finished) {
     const fs::path p = fs::path(dir) / "labels" / (Name(i) + ".json");
-    if (!fs::exists(p)) continue;  // not finished (an interrupted run)
     const json j = ReadJson(p);
     try {
-      FrameLabel& f = labels_[static_cast<size_t>(i)];
+      FrameLabel& f = labels_[i];
       f.index = i;
       f.split = j.at("split").get<std::string>();
       f.condition = j.value("condition", "nominal");
@@ -103,17 +121,18 @@ DatasetReader::DatasetReader(const std::string& dir) : dir_(dir) {
 
 std::vector<int> DatasetReader::Frames(const std::string& split) const {
   std::vector<int> out;
-  for (const FrameLabel& l : labels_) {
-    if (l.index >= 0 && (split.empty() || l.split == split)) out.push_back(l.index);
+  for (const auto& [index, l] : labels_) {
+    if (split.empty() || l.split == split) out.push_back(index);
   }
   return out;
 }
 
 const FrameLabel& DatasetReader::Label(int index) const {
-  if (index < 0 || index >= static_cast<int>(labels_.size()) || labels_[static_cast<size_t>(index)].index < 0) {
+  const auto it = labels_.find(index);
+  if (it == labels_.end()) {
     throw std::out_of_range("dataset " + dir_ + " has no finished frame " + std::to_string(index));
   }
-  return labels_[static_cast<size_t>(index)];
+  return it->second;
 }
 
 RgbdFrame DatasetReader::LoadFrame(int index, bool with_depth) const {

@@ -5,6 +5,7 @@
 
 #include <Eigen/Geometry>
 #include <array>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -50,7 +51,7 @@ class DatasetReader {
 
  private:
   std::string dir_;
-  std::vector<FrameLabel> labels_;  // by index; index -1 = not finished
+  std::map<int, FrameLabel> labels_;  // the finished frames, by index
 };
 
 }  // namespace pomona::a3n

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -71,6 +72,33 @@ TEST_F(A3nEvalTest, TheReaderGivesBackTheWrittenFrames) {
   }
   EXPECT_THROW(DatasetReader(*dir_ + "/rgb"), std::invalid_argument);
   EXPECT_THROW(d.LoadFrame(7), std::out_of_range);
+}
+
+// Found by the dataset fuzz target: a manifest without its frame count, and one claiming two
+// billion frames, are named as bad input; a frame whose image is not a PNG is a named error.
+TEST_F(A3nEvalTest, AManifestOrImageThatIsNotADatasetsIsNamed) {
+  const fs::path bad = fs::path(::testing::TempDir()) / "pomona_bad_dataset";
+  fs::remove_all(bad);
+  fs::copy(*dir_, bad, fs::copy_options::recursive);
+  auto manifest = [&](const std::string& text) { std::ofstream(bad / "dataset.json") << text; };
+  manifest(R"({"format": "pomona-dataset-1"})");
+  try {
+    DatasetReader d(bad.string());
+    ADD_FAILURE() << "read a manifest without frames";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("dataset.json"), std::string::npos) << e.what();
+  }
+  manifest(R"({"format": "pomona-dataset-1", "frames": 2000000000})");
+  const DatasetReader huge(bad.string());  // what is in the folder is read, not the count
+  EXPECT_EQ(huge.Frames(), DatasetReader(*dir_).Frames());
+  std::ofstream(bad / "rgb" / "000000.png") << "GIF89a not a png";
+  try {
+    huge.LoadFrame(0);
+    ADD_FAILURE() << "loaded a GIF as a PNG";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("is not a PNG file"), std::string::npos) << e.what();
+  }
+  fs::remove_all(bad);
 }
 
 TEST_F(A3nEvalTest, TheOracleScoresPerfectlyAndNoiseShowsInTheRmse) {

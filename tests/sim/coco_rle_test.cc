@@ -66,6 +66,11 @@ TEST(CocoRleTest, MalformedInputIsRejected) {
   EXPECT_THROW(RleFromString("o"), std::invalid_argument);  // continuation bit, then nothing
   EXPECT_THROW(RleDecode({1, 2}, 2, 2), std::invalid_argument);
   EXPECT_THROW(RleDecode({1, 5}, 2, 2), std::invalid_argument);
+  // Found by the coco_rle fuzz target: a negative size, a number of 13 groups (whose shifts
+  // overflow), and a run past 2^32.
+  EXPECT_THROW(RleDecode({}, -1, 4), std::invalid_argument);
+  EXPECT_THROW(RleFromString(std::string(12, 'o') + "0"), std::invalid_argument);
+  EXPECT_THROW(RleFromString("0" + std::string(6, 'o') + "7"), std::invalid_argument);
 }
 
 }  // namespace

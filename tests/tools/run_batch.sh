@@ -127,7 +127,7 @@ resume)
   expect_exit 2 "is not a run folder" "$pomona" run --resume "$dir/nothing_here" ;;
 faults)
   rm -rf "$dir/faults"
-  "$pomona" run "$scenario" "${args[@]}" --jobs 2 --episode-timeout $((20 * ${POMONA_TEST_TIME_SCALE:-1})) --inject-fault crash@1 \
+  "$pomona" run "$scenario" "${args[@]}" --jobs 2 --episode-timeout 20 --inject-fault crash@1 \
     --inject-fault hang@2 --out "$dir/faults" > "$dir/faults.log" 2>&1 || { tail -20 "$dir/faults.log"; exit 1; }
   [ "$(value "$dir/faults" episodes_failed.crashed)" = 1 ] || { echo "faults: crash not recorded"; exit 1; }
   [ "$(value "$dir/faults" episodes_failed.timed_out)" = 1 ] || { echo "faults: hang not recorded"; exit 1; }
