@@ -89,13 +89,13 @@ void WriteFilesAtomic(const std::string& path,
   fs::remove_all(tmp_dir, ec);
 }
 
-int RemoveTemporaries(const std::string& dir) {
+int RemoveTemporaries(const std::string& dir, const std::string& prefix) {
   int removed = 0;
   std::error_code ec;
   for (const fs::directory_entry& e : fs::directory_iterator(dir, ec)) {
     const std::string name = e.path().filename().string();
     const size_t at = name.rfind(kTmp);
-    if (at == std::string::npos || !e.is_regular_file()) continue;
+    if (at == std::string::npos || name.rfind(prefix, 0) != 0 || !e.is_regular_file()) continue;
     const std::string pid = name.substr(at + std::string(kTmp).size());
     if (pid.empty() || pid.find_first_not_of("0123456789") != std::string::npos) continue;
     removed += fs::remove(e.path(), ec) ? 1 : 0;

@@ -18,8 +18,8 @@ void WriteFilesAtomic(const std::string& path,
                                                const std::string& name)>& write);
 
 // Removes from `dir` (not its subfolders) the temporary files WriteFileAtomic leaves when its
-// process is killed mid-write, for a writer that owns the folder (no other process writes there
-// now). Returns how many it removed.
-int RemoveTemporaries(const std::string& dir);
+// process is killed mid-write, of the files whose names begin with `prefix` (all: ""), for a
+// writer that owns those files (no other process writes them now). Returns how many it removed.
+int RemoveTemporaries(const std::string& dir, const std::string& prefix = "");
 
 }  // namespace pomona

@@ -59,17 +59,19 @@ inline std::pair<std::string, std::string> SplitAt(const std::string& text, cons
 // Writes a folder's files from `text`: each file begins at a line "--file RELATIVE/PATH--"; the
 // text before the first such line is `first`. Paths that climb out of `dir` are skipped.
 inline void WriteFolder(const std::filesystem::path& dir, const std::string& text, const std::string& first) {
+  auto write = [&](const std::string& name, const std::string& bytes) {
+    if (!name.empty() && name[0] != '/' && name.find("..") == std::string::npos) WriteBytes(dir / name, bytes);
+  };
   std::string name = first, rest = text;
   while (true) {
     const size_t p = rest.find("\n--file ");
     const size_t end = p == std::string::npos ? std::string::npos : rest.find("--\n", p + 9);
     if (end == std::string::npos) break;
-    const std::string next = rest.substr(p + 9, end - p - 9);
-    if (name.find("..") == std::string::npos && !name.empty() && name[0] != '/') WriteBytes(dir / name, rest.substr(0, p));
-    name = next;
+    write(name, rest.substr(0, p));
+    name = rest.substr(p + 9, end - p - 9);
     rest = rest.substr(end + 3);
   }
-  if (name.find("..") == std::string::npos && !name.empty() && name[0] != '/') WriteBytes(dir / name, rest);
+  write(name, rest);
 }
 
 }  // namespace pomona::fuzz

@@ -141,6 +141,10 @@ void RunTraining(TrainingTask& task, const TrainOptions& o, const std::function<
                rows.end());
   }
   fs::create_directories(ckpt);
+  // What a run of this model killed mid-write left (the folder may hold other models' files).
+  RemoveTemporaries(ckpt.string());
+  const fs::path folder = fs::path(o.out).parent_path();
+  RemoveTemporaries(folder.empty() ? "." : folder.string(), fs::path(o.out).stem().string() + ".");
   const int64_t steps = task.StepsPerEpoch();
   if (steps <= 0) throw std::invalid_argument("training: no training data");
 

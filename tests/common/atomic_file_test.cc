@@ -80,6 +80,10 @@ TEST_F(AtomicFileTest, TemporariesOfAKilledWriterAreRemoved) {
   for (const std::string& name : temporaries) EXPECT_FALSE(fs::exists(dir_ / name)) << name;
   for (const std::string& name : kept) EXPECT_TRUE(fs::exists(dir_ / name)) << name;
   EXPECT_EQ(RemoveTemporaries((dir_ / "missing").string()), 0);
+  // Only those of the files named with a prefix, when one is given.
+  for (const char* name : {"rpn.losses.png.tmp.9", "grasp.losses.png.tmp.9"}) std::ofstream(dir_ / name) << "x";
+  EXPECT_EQ(RemoveTemporaries(dir_.string(), "rpn."), 1);
+  EXPECT_TRUE(fs::exists(dir_ / "grasp.losses.png.tmp.9"));
 }
 
 }  // namespace

@@ -162,6 +162,21 @@ TEST(A3nTrainingTest, AFewStepsOfTheRpnLowerItsLoss) {
   EXPECT_LT(last, 0.5 * first) << "first " << first << " last " << last;
 }
 
+// Found by the model_file fuzz target: damaged archives that crash libtorch's reader, ask it for
+// 28 GB, or make it leak. Each is named as unusable; none ends the process.
+TEST(A3nModelFileTest, ArchivesThatCrashTheReaderAreNamedNotFatal) {
+  const fs::path dir = fs::path(POMONA_SOURCE_DIR) / "tests/fuzz/model_file/crashes";
+  for (const char* name : {"segv_in_script_parser", "oom_record_size", "leak_in_reader"}) {
+    SCOPED_TRACE(name);
+    try {
+      LoadRpn((dir / name).string());
+      ADD_FAILURE() << "a damaged file loaded";
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("is not a usable A3N RPN model"), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(A3nModelFileTest, SaveLoadRoundTripsAndBadFilesAreNamed) {
   const fs::path d = TempDir("files");
   RpnConfig c;

@@ -41,19 +41,24 @@ t1=$(date +%s.%N)
 length=$(python3 -c "print(max(0.5, $t1 - $t0))")
 
 # kill_at DELAY CMD...: starts CMD, kills every process whose command line names the work folder
-# DELAY s later (SIGKILL, all at once, workers too); returns 0 if CMD had already finished.
+# DELAY s later (SIGKILL, all at once, workers too); returns 0 if CMD had already finished, and
+# then sets `took` to how long it ran.
 kill_at() {
   local delay=$1; shift
   "$@" > "$dir/last.log" 2>&1 &
-  local pid=$!
-  python3 -c "import time; time.sleep($delay)"
-  if ! kill -0 "$pid" 2> /dev/null; then
-    wait "$pid" || { echo "failed before the kill:"; tail -20 "$dir/last.log"; exit 1; }
-    return 0
-  fi
-  pkill -KILL -f -- "$dir/k" || true
-  wait "$pid" 2> /dev/null || true
-  return 1
+  local pid=$! t0
+  t0=$(date +%s.%N)
+  while kill -0 "$pid" 2> /dev/null; do
+    if awk -v now="$(date +%s.%N)" -v t0="$t0" -v d="$delay" 'BEGIN { exit !(now - t0 >= d) }'; then
+      pkill -KILL -f -- "$dir/k" || true
+      wait "$pid" 2> /dev/null || true
+      return 1
+    fi
+    sleep 0.02
+  done
+  wait "$pid" || { echo "failed before the kill:"; tail -20 "$dir/last.log"; exit 1; }
+  took=$(awk -v now="$(date +%s.%N)" -v t0="$t0" 'BEGIN { print now - t0 }')
+  return 0
 }
 
 # whole K: every file of work folder K is the reference's, a growing file that parses, or a temporary.
@@ -139,28 +144,31 @@ EOF
 }
 
 # Seeded moments in (0.1, 1.1) of the uninterrupted run's length: some land after it would have
-# ended, when the resumed run has little or nothing left to do.
-mapfile -t moments < <(python3 -c "
+# ended, when the resumed run has little or nothing left to do. A run that ends before its moment
+# (the machine was busier when the length was taken) shortens the length the next ones take.
+mapfile -t fractions < <(python3 -c "
 import random
 r = random.Random(37)
-for _ in range($kills): print(round((0.1 + r.random()) * $length, 2))")
+for _ in range($kills): print(round(0.1 + r.random(), 3))")
 n_killed=0
-for i in "${!moments[@]}"; do
+for i in "${!fractions[@]}"; do
   k="$dir/k$i"
   mkdir -p "$k"
-  if kill_at "${moments[$i]}" "${start[@]}" "$k/$out"; then
-    echo "moment $i (${moments[$i]} s): finished before the kill"
+  moment=$(awk -v f="${fractions[$i]}" -v l="$length" 'BEGIN { printf "%.2f", f * l }')
+  if kill_at "$moment" "${start[@]}" "$k/$out"; then
+    echo "moment $i ($moment s): finished before the kill, after $took s"
+    length=$took
   else
     n_killed=$((n_killed + 1))
     whole "$k" || exit 1
     # Resume, killed again half-way through what is left, then resumed to the end.
     again=("${resume[@]}" "$k/$out")
-    if ! kill_at "$(python3 -c "print(round(${moments[$i]} / 2, 2))")" "${again[@]}"; then
+    if ! kill_at "$(awk -v m="$moment" 'BEGIN { printf "%.2f", m / 2 }')" "${again[@]}"; then
       whole "$k" || exit 1
       "${again[@]}" > "$dir/resume.log" 2>&1 || { echo "resume failed:"; tail -20 "$dir/resume.log"; exit 1; }
     fi
   fi
-  same "$dir/ref" "$k" || { echo "moment $i (${moments[$i]} s)"; exit 1; }
+  same "$dir/ref" "$k" || { echo "moment $i ($moment s)"; exit 1; }
   rm -rf "$k"
 done
 [ "$n_killed" -ge $((kills / 2)) ] || { echo "only $n_killed of $kills moments killed the run"; exit 1; }
