@@ -151,16 +151,17 @@ void World::Step(int steps) {
     for (SimRobot* r : m.robots) r->PreStep(time_);
     m.world.stepSimulation(dt_, 0, dt_);
     time_ += dt_;
-    const std::string at = "physics blew up at t = " + std::to_string(time_) + " s: ";
+    auto blew_up = [this](const std::string& what) {
+      throw SimError("physics blew up at t = " + std::to_string(time_) + " s: " + what);
+    };
     for (SimRobot* r : m.robots) {
       r->PostStep(time_);
       const Eigen::VectorXd q = r->JointPositions(), qd = r->JointVelocities();
       for (int k = 0; k < q.size(); ++k) {
+        if (std::isfinite(q[k]) && std::isfinite(qd[k]) && std::abs(qd[k]) <= kRunawayJointSpeed) continue;
         const std::string joint = "robot joint " + r->arm().joints[static_cast<size_t>(r->arm().moving[k])]->name;
-        if (!std::isfinite(q[k]) || !std::isfinite(qd[k])) throw SimError(at + joint + " is not finite");
-        if (std::abs(qd[k]) > kRunawayJointSpeed) {
-          throw SimError(at + joint + " turns at " + std::to_string(qd[k]) + " rad/s (runaway energy)");
-        }
+        if (!std::isfinite(q[k]) || !std::isfinite(qd[k])) blew_up(joint + " is not finite");
+        blew_up(joint + " turns at " + std::to_string(qd[k]) + " rad/s (runaway energy)");
       }
     }
     for (size_t i = 0; i < m.fruits.size(); ++i) {
@@ -168,13 +169,10 @@ void World::Step(int steps) {
       if (!f.body->isActive()) continue;  // a sleeping fruit has not moved
       const Eigen::Vector3d com = ToEigen(f.body->getCenterOfMassPosition());
       const Eigen::Vector3d v = ToEigen(f.body->getLinearVelocity());
-      if (!com.allFinite() || !v.allFinite()) {
-        throw SimError(at + "fruit " + std::to_string(i) + "'s state is not finite");
-      }
+      if (!com.allFinite() || !v.allFinite()) blew_up("fruit " + std::to_string(i) + "'s state is not finite");
       const bool pushed = !f.force.isZero() || !f.torque.isZero();
       if (!pushed && v.norm() > kRunawayFruitSpeed) {
-        throw SimError(at + "fruit " + std::to_string(i) + " moves at " + std::to_string(v.norm()) +
-                       " m/s (runaway energy)");
+        blew_up("fruit " + std::to_string(i) + " moves at " + std::to_string(v.norm()) + " m/s (runaway energy)");
       }
       if (!f.attached) continue;  // a fallen fruit's stem carries no load
       const Eigen::Vector3d force_now = ToEigen(f.feedback.m_appliedForceBodyB);
