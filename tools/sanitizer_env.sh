@@ -8,4 +8,8 @@ export LSAN_OPTIONS="suppressions=$here/sanitizer/lsan.supp:print_suppressions=0
 # (a separate CMake project, Debian's python3); the many-episode workflows of run, pick and kill
 # (batches, shards, Slurm, browsers, a dozen kills) repeat the episodes the episode tests run
 # under the sanitizers, at a cost CI's time cannot hold, and run in the plain build's suite.
+# Two tests that run whole episodes through several Mesa contexts pass, but LeakSanitizer's scan
+# at their exit faults ("Tracer caught signal 11") on the driver's threads: they run under ASan
+# and UBSan without that scan.
+export POMONA_SAN_NO_LEAK_SCAN='^(HarvestEpisodeTest\.AnEpisodeGivesWhatItGivesAloneWhateverRanBefore|SteppedEpisodeTest\.TheLoopsOwnChoicesGiveRunEpisodesEpisode)$'
 export POMONA_SAN_SKIP='^(package\.install_and_consume|python\.|tools\.field_figures|cli\.batch\.|cli\.pick\.all_planned|cli\.kill_resume\.)'
