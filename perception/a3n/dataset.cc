@@ -40,7 +40,6 @@ std::string Name(int index) {
 }
 
 cv::Mat ReadImage(const fs::path& path, int expected_type) {
-  if (!fs::exists(path)) throw std::runtime_error("missing image " + path.string());
   const std::string bytes = ReadPngBytes(path.string());
   const cv::Mat m =
       cv::imdecode(cv::Mat(1, static_cast<int>(bytes.size()), CV_8U, const_cast<char*>(bytes.data())), cv::IMREAD_UNCHANGED);
@@ -68,20 +67,16 @@ DatasetReader::DatasetReader(const std::string& dir) : dir_(dir) {
   if (frames < 0) throw std::invalid_argument(manifest.string() + ": frames " + std::to_string(frames) + " is negative");
   // The finished frames are those whose labels exist (an interrupted run has fewer): what is in
   // the folder is read, so a manifest's count costs nothing until its frames are there.
-  std::vector<int> finished;
   std::error_code ec;
   for (const auto& entry : fs::directory_iterator(fs::path(dir) / "labels", ec)) {
-    const std::string stem = entry.path().stem().string();
-    if (entry.path().extension() != ".json" || stem.size() != 6 ||
+    const fs::path& p = entry.path();
+    const std::string stem = p.stem().string();
+    if (p.extension() != ".json" || stem.size() != 6 ||
         !std::all_of(stem.begin(), stem.end(), [](char c) { return c >= '0' && c <= '9'; })) {
       continue;
     }
     const int i = std::stoi(stem);
-    if (i < frames) finished.push_back(i);
-  }
-  std::sort(finished.begin(), finished.end());
-  for (const int i : finished) {
-    const fs::path p = fs::path(dir) / "labels" / (Name(i) + ".json");
+    if (i >= frames) continue;
     const json j = ReadJson(p);
     try {
       FrameLabel& f = labels_[i];
