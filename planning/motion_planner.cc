@@ -21,6 +21,7 @@
 #include <ompl/util/RandomNumbers.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <functional>
@@ -247,7 +248,8 @@ PlanResult MotionPlanner::PlanToConfigurations(const Vector6d& start,
     }
     planner->setProblemDefinition(pdef);
     planner->setup();
-    int iterations = 0;
+    // Atomic: the roadmap planners (PRM, PRMstar) ask the condition from two threads at once.
+    std::atomic<int> iterations{0};
     const int max_iterations = options.max_iterations;
     const ob::PlannerTerminationCondition ptc = ob::plannerOrTerminationCondition(
         ob::timedPlannerTerminationCondition(options.time_limit_s),

@@ -13,3 +13,6 @@ export LSAN_OPTIONS="suppressions=$here/sanitizer/lsan.supp:print_suppressions=0
 # and UBSan without that scan.
 export POMONA_SAN_NO_LEAK_SCAN='^(HarvestEpisodeTest\.AnEpisodeGivesWhatItGivesAloneWhateverRanBefore|SteppedEpisodeTest\.TheLoopsOwnChoicesGiveRunEpisodesEpisode)$'
 export POMONA_SAN_SKIP='^(package\.install_and_consume|python\.|tools\.field_figures|cli\.batch\.|cli\.pick\.all_planned|cli\.kill_resume\.)'
+# ThreadSanitizer (tools/sanitize --thread): the tests of the code that runs threads.
+export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$here/sanitizer/tsan.supp${TSAN_OPTIONS:+:$TSAN_OPTIONS}"
+export POMONA_TSAN_TESTS='^(CollisionWorldTest\.|MotionPlannerTest\.|SteppedEpisodeTest\.|HarvestEpisodeTest\.|A3n|ShardTest\.|RunFolderTest\.|cli\.batch\.(baseline|jobs|faults))'
