@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <unordered_map>
 
 #include "common/rng.h"
 #include "sim/mesh_builder.h"
@@ -30,6 +32,50 @@ Vector3d Perturb(const Vector3d& d, double sigma_deg, Rng& rng) {
       Eigen::AngleAxisd(rng.Uniform(0.0, 2.0 * M_PI), d) * AnyPerpendicular(d);
   return (Eigen::AngleAxisd(rng.Normal(0.0, sigma_deg * kDeg), axis) * d).normalized();
 }
+
+// Ids listed in every cell of a uniform grid that their bounding box touches, so that a placement
+// test looks only at what lies near the spot: generating a row then takes time in proportion to
+// its length, not to its square. A query box must hold every item that could fail the test.
+class Grid {
+ public:
+  void Insert(int id, const Vector3d& lo, const Vector3d& hi) {
+    ForCells(lo, hi, [&](std::int64_t key) {
+      cells_[key].push_back(id);
+      return false;
+    });
+  }
+  // True when f(id) is for an id in a cell the box [lo, hi] touches (an id may come twice).
+  template <class F>
+  bool Any(const Vector3d& lo, const Vector3d& hi, F f) const {
+    return ForCells(lo, hi, [&](std::int64_t key) {
+      const auto it = cells_.find(key);
+      return it != cells_.end() && std::any_of(it->second.begin(), it->second.end(), f);
+    });
+  }
+
+ private:
+  static constexpr double kCell = 0.25;  // metres: a few fruit across, a spur or a short segment
+  template <class F>
+  static bool ForCells(const Vector3d& lo, const Vector3d& hi, F f) {
+    const Eigen::Array3i a = (lo.array() / kCell).floor().cast<int>();
+    const Eigen::Array3i b = (hi.array() / kCell).floor().cast<int>();
+    for (int x = a.x(); x <= b.x(); ++x) {
+      for (int y = a.y(); y <= b.y(); ++y) {
+        for (int z = a.z(); z <= b.z(); ++z) {
+          // 21 bits a coordinate: +-262 km at this cell size, far beyond any orchard's range.
+          const std::int64_t key = (std::int64_t{x} & 0x1FFFFF) | ((std::int64_t{y} & 0x1FFFFF) << 21) |
+                                   ((std::int64_t{z} & 0x1FFFFF) << 42);
+          if (f(key)) return true;
+        }
+      }
+    }
+    return false;
+  }
+  std::unordered_map<std::int64_t, std::vector<int>> cells_;
+};
+
+// Rounding slack of the grid's query boxes.
+constexpr double kGridSlack = 1e-6;
 
 // A branch (leader or lateral) as a run of consecutive segments in Orchard::branches.
 struct Limb {
@@ -62,6 +108,9 @@ class Generator {
     const bool walled = c_.architecture != "tall_spindle";
     for (int i = 0; i < c_.trees; ++i) GrowTree(i);
     if (walled) BuildTrellis();
+    for (int k = 0; k < static_cast<int>(o_.branches.size()); ++k) IndexWood(kBranch, k);
+    for (int k = 0; k < static_cast<int>(o_.posts.size()); ++k) IndexWood(kPost, k);
+    for (int k = 0; k < static_cast<int>(o_.wires.size()); ++k) IndexWood(kWire, k);
     o_.fruits_requested = c_.fruit.per_tree * c_.trees;
     for (int i = 0; i < c_.trees; ++i) PlaceFruit(i);
     leaves_per_metre_ = LeavesPerMetre(c_.leaves.area_per_metre_m2);
@@ -206,32 +255,44 @@ class Generator {
     }
   }
 
-  // True when a sphere keeps `gap` from every wood, post, wire segment and every fruit.
-  bool SphereIsFree(const Vector3d& c, double r, double gap) const {
-    for (const auto* list : {&o_.branches, &o_.posts, &o_.wires}) {
-      for (const Segment& s : *list) {
-        if (SphereCapsuleGap(c, r, s) < gap) return false;
-      }
-    }
-    for (const Fruit& f : o_.fruits) {
-      if ((f.centre - c).norm() - f.radius - r < gap) return false;
-    }
-    return true;
+  // Wood in the grid: ids are kWoodLists x index + list.
+  enum WoodList { kBranch, kPost, kWire, kWoodLists };
+  const Segment& Wood(int id) const {
+    const std::vector<Segment>* lists[] = {&o_.branches, &o_.posts, &o_.wires};
+    return (*lists[id % kWoodLists])[id / kWoodLists];
+  }
+  void IndexWood(WoodList list, int index) {
+    const Segment& s = Wood(index * kWoodLists + list);
+    const Vector3d r = Vector3d::Constant(s.max_radius());
+    wood_grid_.Insert(index * kWoodLists + list, s.p0.cwiseMin(s.p1) - r, s.p0.cwiseMax(s.p1) + r);
   }
 
-  // True when the stem (anchor straight down to the fruit top) crosses no wood but its own spur.
-  bool StemIsFree(const Vector3d& anchor, const Vector3d& top, int own_spur) const {
-    const Segment stem{anchor, top, 0.0015, 0.0015, -1};
-    for (int i = 0; i < static_cast<int>(o_.branches.size()); ++i) {
-      if (i == own_spur) continue;
-      const Segment& s = o_.branches[i];
+  // True when a sphere keeps `gap` from every wood, post, wire segment and every fruit.
+  bool SphereIsFree(const Vector3d& c, double r, double gap) const {
+    const Vector3d lo = c - Vector3d::Constant(r + gap + kGridSlack);
+    const Vector3d hi = c + Vector3d::Constant(r + gap + kGridSlack);
+    if (wood_grid_.Any(lo, hi, [&](int id) { return SphereCapsuleGap(c, r, Wood(id)) < gap; })) return false;
+    return !fruit_grid_.Any(lo, hi, [&](int i) {
+      const Fruit& f = o_.fruits[i];
+      return (f.centre - c).norm() - f.radius - r < gap;
+    });
+  }
+
+  // True when the stem (anchor straight down to the fruit top) crosses no branch in the grid (its
+  // own spur is not yet there).
+  bool StemIsFree(const Vector3d& anchor, const Vector3d& top) const {
+    constexpr double kStemRadius = 0.0015;
+    const Vector3d slack = Vector3d::Constant(kStemRadius + kGridSlack);
+    return !wood_grid_.Any(anchor.cwiseMin(top) - slack, anchor.cwiseMax(top) + slack, [&](int id) {
+      if (id % kWoodLists != kBranch) return false;
+      const Segment& s = Wood(id);
       // Sample the stem; it is short, so a few points bound the gap closely.
       for (int k = 0; k <= 4; ++k) {
         const Vector3d p = anchor + (top - anchor) * (k / 4.0);
-        if (DistanceToAxis(s, p) < s.max_radius() + stem.r0) return false;
+        if (DistanceToAxis(s, p) < s.max_radius() + kStemRadius) return true;
       }
-    }
-    return true;
+      return false;
+    });
   }
 
   void PlaceFruit(int tree) {
@@ -289,13 +350,13 @@ class Generator {
         if (!SphereIsFree(centre, radius, fc.clearance_m)) continue;
         const Segment spur{a.p + out * (0.5 * a.radius), anchor, kSpurRadius, 0.75 * kSpurRadius,
                            tree};
-        o_.branches.push_back(spur);
-        const int spur_index = static_cast<int>(o_.branches.size()) - 1;
-        if (!StemIsFree(anchor, anchor - Vector3d::UnitZ() * stem_len, spur_index) ||
-            !SphereIsFree(centre, radius, fc.clearance_m)) {
-          o_.branches.pop_back();
+        // The stem clears all other wood, and the fruit its own spur too.
+        if (!StemIsFree(anchor, anchor - Vector3d::UnitZ() * stem_len) ||
+            SphereCapsuleGap(centre, radius, spur) < fc.clearance_m) {
           continue;
         }
+        o_.branches.push_back(spur);
+        IndexWood(kBranch, static_cast<int>(o_.branches.size()) - 1);
         Fruit f;
         f.id = static_cast<int>(o_.fruits.size()) + 1;
         f.tree = tree;
@@ -314,6 +375,8 @@ class Generator {
         f.colour_class = PickColour(rng.Uniform(0.0, colour_total));
         f.colour = SkinColour(f.colour_class, rng);
         o_.fruits.push_back(f);
+        fruit_grid_.Insert(static_cast<int>(o_.fruits.size()) - 1, centre - Vector3d::Constant(radius),
+                           centre + Vector3d::Constant(radius));
         cluster = (join && limb == prev_limb) ? cluster + 1 : 1;
         prev_limb = limb;
         prev_s = s;
@@ -350,13 +413,15 @@ class Generator {
   bool LeafIsFree(const Eigen::Isometry3d& X_WL, const Eigen::Vector3d& half) const {
     constexpr double kGap = 0.002;
     const double reach = half.norm() + kGap;
-    for (const Fruit& f : o_.fruits) {
-      if ((f.centre - X_WL.translation()).norm() > reach + f.radius) continue;
+    const Vector3d& centre = X_WL.translation();
+    const Vector3d slack = Vector3d::Constant(reach + kGridSlack);
+    return !fruit_grid_.Any(centre - slack, centre + slack, [&](int i) {
+      const Fruit& f = o_.fruits[i];
+      if ((f.centre - centre).norm() > reach + f.radius) return false;
       const Vector3d p = X_WL.inverse() * f.centre;  // fruit centre in the leaf frame
       const Vector3d closest = p.cwiseMax(-half).cwiseMin(half);
-      if ((p - closest).norm() < f.radius + kGap) return false;
-    }
-    return true;
+      return (p - closest).norm() < f.radius + kGap;
+    });
   }
 
   // Leaves on the canopy's wood (the segments GrowLeaves uses).
@@ -459,6 +524,8 @@ class Generator {
   double leaves_per_metre_ = 0.0;
   Orchard o_;
   std::vector<Limb> limbs_;
+  Grid wood_grid_;   // o_'s branches, posts and wires
+  Grid fruit_grid_;  // indices into o_.fruits
 };
 
 }  // namespace
