@@ -10,5 +10,6 @@ pomona_library(common SOURCES
   config.cc
   rng.cc
   scenario.cc
+  system_memory.cc
 )
 target_link_libraries(pomona_common PUBLIC Eigen3::Eigen yaml-cpp PRIVATE ${CMAKE_DL_LIBS})

@@ -9,6 +9,7 @@ pomona_library(sim PRIVATE_HEADERS world_impl.h SOURCES
   dataset_writer.cc
   image_io.cc
   labels.cc
+  memory_estimate.cc
   mesh_builder.cc
   orchard.cc
   orchard_export.cc

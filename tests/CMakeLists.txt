@@ -19,10 +19,11 @@ find_package(Threads REQUIRED)
 
 pomona_test(pomona_common_tests unit
   SOURCES common/atomic_file_test.cc common/config_test.cc common/png_file_test.cc common/grasp_geometry_test.cc common/rng_test.cc
+          common/system_memory_test.cc
   LIBS pomona::common)
 pomona_test(pomona_sim_unit_tests unit
   SOURCES sim/coco_rle_test.cc sim/colour_camera_test.cc sim/d435_noise_test.cc sim/lighting_test.cc
-          sim/orchard_generator_test.cc
+          sim/memory_estimate_test.cc sim/orchard_generator_test.cc
   LIBS pomona::sim)
 pomona_test(pomona_sim_tests integration
   SOURCES sim/dataset_writer_test.cc sim/orchard_export_test.cc sim/renderer_test.cc sim/sim_robot_test.cc
@@ -184,6 +185,10 @@ endforeach()
 add_test(NAME cli.full_disk COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/full_disk.sh ${POMONA}
          ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml ${CMAKE_CURRENT_BINARY_DIR}/cli_full_disk)
 set_tests_properties(cli.full_disk PROPERTIES LABELS integration TIMEOUT 900 SKIP_RETURN_CODE 77)
+# The largest scenario the ranges allow, refused up front with the memory it would need.
+add_test(NAME cli.limits.largest_refused COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/limits.sh ${POMONA}
+         ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml ${CMAKE_CURRENT_BINARY_DIR}/cli_limits)
+set_tests_properties(cli.limits.largest_refused PROPERTIES LABELS integration TIMEOUT 300)
 add_test(NAME cli.train_and_eval COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/train_eval.sh
          ${POMONA} ${PROJECT_SOURCE_DIR}/scenarios/quickstart.yaml ${CMAKE_CURRENT_BINARY_DIR}/cli_train_eval)
 add_test(NAME cli.run.bad_strategy COMMAND ${EXPECT} 2 "strategy.kind"

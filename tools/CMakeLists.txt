@@ -13,6 +13,7 @@ add_executable(pomona
   cmd_train.cc
   cmd_validate.cc
   main.cc
+  memory_check.cc
   progress.cc
   scenario_args.cc
 )

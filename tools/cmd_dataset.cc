@@ -18,6 +18,7 @@
 #include "episode/batch.h"
 #include "sim/dataset_writer.h"
 #include "tools/commands.h"
+#include "tools/memory_check.h"
 #include "tools/progress.h"
 #include "tools/scenario_args.h"
 #include "tools/stop_signals.h"
@@ -169,10 +170,11 @@ void AddDatasetCommand(CLI::App& app, int& code) {
       code = 0;
       return;
     }
+    const int jobs = CheckMemory(s, opts->scenario.path, opts->jobs);
     ProgressBar bar("dataset", "frames");
     const auto t0 = std::chrono::steady_clock::now();
     DatasetResult r;
-    if (opts->jobs <= 1) {
+    if (jobs <= 1) {
       r = WriteDataset(s, d, [&](int done, int total) { bar.Update(done, total); });
     } else {
       PrepareDataset(s, d);
@@ -180,7 +182,7 @@ void AddDatasetCommand(CLI::App& app, int& code) {
       bool finished = false;
       {
         const StopSignals signals;
-        finished = RunWorkers(s, d, opts->split, opts->jobs, bar);
+        finished = RunWorkers(s, d, opts->split, jobs, bar);
       }
       if (!finished) {
         std::fprintf(stderr, "\nstopped: %d of %d frames done in %s; `pomona dataset ... --resume` writes the rest\n",

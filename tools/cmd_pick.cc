@@ -7,6 +7,7 @@
 #include "sim/orchard_generator.h"
 #include "sim/renderer.h"
 #include "tools/commands.h"
+#include "tools/memory_check.h"
 #include "tools/scenario_args.h"
 
 namespace pomona {
@@ -35,6 +36,7 @@ void AddPickCommand(CLI::App& app, int& code) {
   sub->callback([opts, &code] {
     Scenario s = opts->scenario.Load();
     if (opts->oracle) s.perception.kind = PerceptionKind::kOracle;
+    CheckMemory(s, opts->scenario.path);
     Orchard orchard = GenerateOrchard(s.orchard, s.seed);
     std::vector<int> targets;  // empty: every fruit within reach
     if (opts->fruit != "all") {

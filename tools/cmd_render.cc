@@ -11,6 +11,7 @@
 #include "sim/orchard_generator.h"
 #include "sim/renderer.h"
 #include "tools/commands.h"
+#include "tools/memory_check.h"
 #include "tools/scenario_args.h"
 
 namespace pomona {
@@ -56,6 +57,7 @@ void AddRenderCommand(CLI::App& app, int& code) {
   sub->callback([opts, &code] {
     Scenario s = opts->scenario.Load();
     s.sensor.noise = opts->noise == "on";
+    CheckMemory(s, opts->scenario.path);
     if (!opts->look_at.empty() && opts->pose.empty()) {
       throw std::invalid_argument("--look-at needs --pose");
     }

@@ -19,6 +19,7 @@
 #include "sim/world.h"
 #include "tools/commands.h"
 #include "tools/harvest_sbatch.h"
+#include "tools/memory_check.h"
 #include "tools/scenario_args.h"
 #include "tools/stop_signals.h"
 
@@ -220,6 +221,8 @@ void AddRunCommand(CLI::App& app, int& code) {
       ReportValue(empty, expectations.back().key);  // an unknown key is bad input, before any work
     }
     MakePerception(s.perception, 0);  // an unavailable kind is bad input, before any work
+    const int cores = std::max(1u, std::thread::hardware_concurrency());
+    const int jobs = CheckMemory(s, o.resume.empty() ? o.scenario.path : out + "/run.json", o.jobs > 0 ? o.jobs : cores);
     PrepareOutputPath((fs::path(out) / "report.json").string());
     if (!o.record.empty()) PrepareOutputPath((fs::path(o.record) / "x").string());
     if (o.resume.empty()) {
@@ -234,8 +237,6 @@ void AddRunCommand(CLI::App& app, int& code) {
     for (int e : mine) {
       if (!folder.episodes.count(e)) pending.push_back(e);
     }
-    const int cores = std::max(1u, std::thread::hardware_concurrency());
-    const int jobs = o.jobs > 0 ? o.jobs : cores;
     std::fprintf(stderr, "run %s: %zu of %zu episodes to run%s, %d at a time, into %s\n", s.name.c_str(),
                  pending.size(), mine.size(), o.resume.empty() ? "" : " (resumed)", jobs, out.c_str());
 

@@ -2,6 +2,8 @@
 #include <iostream>
 
 #include "common/scenario.h"
+#include "common/system_memory.h"
+#include "sim/memory_estimate.h"
 #include "tools/commands.h"
 
 namespace pomona {
@@ -11,6 +13,7 @@ void AddValidateCommand(CLI::App& app, int& code) {
     std::vector<std::string> files;
     std::vector<std::string> sets;
     bool print = false;
+    bool memory = false;
   };
   auto opts = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand(
@@ -20,6 +23,8 @@ void AddValidateCommand(CLI::App& app, int& code) {
       ->type_name("KEY=VALUE")
       ->allow_extra_args(false);
   sub->add_flag("--print", opts->print, "print the effective scenario (defaults filled in)");
+  sub->add_flag("--memory", opts->memory,
+                "estimate the memory an episode needs (generates the first trees), against what is available");
   sub->callback([opts, &code] {
     int bad = 0;
     for (const std::string& file : opts->files) {
@@ -28,6 +33,10 @@ void AddValidateCommand(CLI::App& app, int& code) {
         std::printf("ok       %s (%s, %d %s trees, %d fruit per tree)\n", file.c_str(),
                     s.name.c_str(), s.orchard.trees, s.orchard.architecture.c_str(),
                     s.orchard.fruit.per_tree);
+        if (opts->memory) {
+          std::printf("         an episode needs %s; %s available\n", EstimateEpisodeMemory(s).Describe().c_str(),
+                      GiB(AvailableMemoryBytes()).c_str());
+        }
         if (opts->print) std::cout << DumpScenario(s) << "\n";
       } catch (const ConfigError& e) {
         std::fprintf(stderr, "invalid  %s\n", e.what());
