@@ -5,6 +5,7 @@ pomona_library(common SOURCES
   atomic_file.cc
   camera.cc
   grasp_geometry.cc
+  profile.cc
   robot.cc
   robot_model.cc
   config.cc

@@ -135,6 +135,7 @@ EpisodeResult RunEpisode(const Scenario& s, int index, std::unique_ptr<Renderer>
 EpisodeResult RunEpisodeOn(const Scenario& s, int index, Orchard orchard, Renderer& renderer,
                            const EpisodeOptions& options, PickLog* log_out) {
   const auto wall0 = std::chrono::steady_clock::now();
+  const StageTimes stages0 = ThreadStageTimes();
   EpisodeResult out;
   out.episode = index;
   out.seed = EpisodeSeed(s.seed, index);
@@ -224,6 +225,7 @@ EpisodeResult RunEpisodeOn(const Scenario& s, int index, Orchard orchard, Render
   }
   out.sim_time_s = scene.world.time();
   out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  for (size_t k = 0; k < kStages; ++k) out.wall_stage_s[k] = ThreadStageTimes()[k] - stages0[k];
   if (log_out) *log_out = logger.log();
   return out;
 }
@@ -300,6 +302,23 @@ FruitRecord FruitRecord::FromJson(const nlohmann::json& j) {
   return r;
 }
 
+nlohmann::json StagesToJson(const StageTimes& t, double wall_time_s) {
+  nlohmann::json j = nlohmann::json::object();
+  double counted = 0.0;
+  for (Stage s : EnumValues<Stage>()) {
+    j[ToString(s)] = t[static_cast<size_t>(s)];
+    if (s != Stage::kCollision) counted += t[static_cast<size_t>(s)];  // collision checks lie within others
+  }
+  j["other"] = std::max(0.0, wall_time_s - counted);
+  return j;
+}
+
+StageTimes StagesFromJson(const nlohmann::json& j) {
+  StageTimes t{};
+  for (Stage s : EnumValues<Stage>()) t[static_cast<size_t>(s)] = Get<double>(j, ToString(s));
+  return t;
+}
+
 nlohmann::json EpisodeResult::ToJson() const {
   nlohmann::json fruit = nlohmann::json::array();
   for (const FruitRecord& f : fruits) fruit.push_back(f.ToJson());
@@ -308,6 +327,7 @@ nlohmann::json EpisodeResult::ToJson() const {
           {"fruits", fruit},            {"false_positives", false_positives},
           {"branch_collisions", branch_collisions}, {"leaf_contacts", leaf_contacts},
           {"sim_time_s", sim_time_s},   {"wall_time_s", wall_time_s},
+          {"wall_stage_s", StagesToJson(wall_stage_s, wall_time_s)},
           {"hit_time_limit", hit_time_limit}, {"attempts", attempts}};
 }
 
@@ -324,6 +344,8 @@ EpisodeResult EpisodeResult::FromJson(const nlohmann::json& j) {
   r.leaf_contacts = Get<int>(j, "leaf_contacts");
   r.sim_time_s = Get<double>(j, "sim_time_s");
   r.wall_time_s = Get<double>(j, "wall_time_s");
+  // Rows written before the profile existed have none.
+  if (j.contains("wall_stage_s")) r.wall_stage_s = StagesFromJson(Get<nlohmann::json>(j, "wall_stage_s"));
   r.hit_time_limit = Get<bool>(j, "hit_time_limit");
   r.attempts = Get<nlohmann::json>(j, "attempts");
   return r;

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "common/outcome.h"
+#include "common/profile.h"
 #include "common/scenario.h"
 
 namespace pomona {
@@ -66,6 +67,7 @@ struct EpisodeResult {
   int leaf_contacts = 0;            // physics steps with any robot-leaf contact
   double sim_time_s = 0.0;
   double wall_time_s = 0.0;
+  StageTimes wall_stage_s{};        // the profile: wall time by stage (common/profile.h)
   bool hit_time_limit = false;
   nlohmann::json attempts = nlohmann::json::array();  // each try: fruit, status, detail, time
   nlohmann::json ToJson() const;
@@ -73,6 +75,13 @@ struct EpisodeResult {
   // missing or mistyped key.
   static EpisodeResult FromJson(const nlohmann::json& j);
 };
+
+// The profile as JSON: seconds by stage name (common/profile.h), and "other", what the wall time
+// holds beyond them (the scene's building, the tracker, the loop's own work). Collision checks are
+// counted within planning and the pick's own checks, so they are not taken from "other" again.
+nlohmann::json StagesToJson(const StageTimes& t, double wall_time_s);
+// Reads StagesToJson's object back; throws std::invalid_argument naming a missing stage.
+StageTimes StagesFromJson(const nlohmann::json& j);
 
 // Where a policy chooses the next pick in the harvest loop's place (EpisodeOptions::choose): the
 // open targets, the harvest loop's own choice, the latest frames and the tallies so far.

@@ -55,7 +55,8 @@ nlohmann::json HarvestReport(const Scenario& s, const std::vector<EpisodeResult>
   int total = 0, reachable = 0, detected = 0, harvested = 0, harvested_reachable = 0, harvested_detected = 0;
   int pre_grasp = 0, harvested_pre_grasp = 0;
   int false_positives = 0, branch_collisions = 0, leaf_contacts = 0;
-  double sim_time = 0.0, sq_centre = 0.0, sq_angle = 0.0;
+  double sim_time = 0.0, sq_centre = 0.0, sq_angle = 0.0, episode_wall = 0.0;
+  StageTimes stages{};
   std::vector<double> cycles;
   nlohmann::json outcomes = nlohmann::json::object();
   for (FruitOutcome o : EnumValues<FruitOutcome>()) outcomes[ToString(o)] = 0;
@@ -95,7 +96,12 @@ nlohmann::json HarvestReport(const Scenario& s, const std::vector<EpisodeResult>
     branch_collisions += e.branch_collisions;
     leaf_contacts += e.leaf_contacts;
     sim_time += e.sim_time_s;
+    episode_wall += e.wall_time_s;
+    for (size_t k = 0; k < kStages; ++k) stages[k] += e.wall_stage_s[k];
   }
+  // The profile: each stage's wall time per counted episode.
+  const double n = per_episode.empty() ? 1.0 : static_cast<double>(per_episode.size());
+  for (double& t : stages) t /= n;
   double mean_cycle = 0.0;
   for (double c : cycles) mean_cycle += c / cycles.size();
   const auto [ci_lo, ci_hi] = EpisodeBootstrap95(per_episode);
@@ -127,6 +133,7 @@ nlohmann::json HarvestReport(const Scenario& s, const std::vector<EpisodeResult>
           {"cycle_time_s", {{"mean", mean_cycle}, {"median", Median(cycles)}}},
           {"sim_time_s", sim_time},
           {"wall_time_s", wall_time_s},
+          {"wall_stage_s", StagesToJson(stages, episode_wall / n)},
           {"branch_collisions", branch_collisions},
           {"leaf_contacts", leaf_contacts},
           {"fruits", fruits}};
@@ -183,6 +190,14 @@ std::string SummaryTable(const nlohmann::json& r) {
   row("leaf contact steps", std::to_string(r["leaf_contacts"].get<int>()));
   row("time", num(r["sim_time_s"].get<double>(), "%.0f s simulated, ") +
                   num(r["wall_time_s"].get<double>(), "%.0f s wall"));
+  if (r.contains("wall_stage_s")) {  // reports written before the profile have none
+    const nlohmann::json& w = r["wall_stage_s"];
+    std::string stages;
+    for (const std::string& name : EnumNameList<Stage>()) {
+      stages += (stages.empty() ? "" : ", ") + name + " " + num(w.value(name, 0.0), "%.2f s");
+    }
+    row("wall time per episode", stages + ", other " + num(w.value("other", 0.0), "%.2f s"));
+  }
   return o.str();
 }
 

@@ -1,5 +1,6 @@
 #include "episode/sim_harvest_robot.h"
 
+#include "common/profile.h"
 #include "sim/d435_noise.h"
 #include "sim/labels.h"
 
@@ -18,6 +19,7 @@ RgbdFrame SimHarvestRobot::Capture(const std::string& camera) {
       frame.truth.push_back({l.id, l.centre_W, orchard_.fruits[l.id - 1].radius, l.grasp.approach_W});
     }
   }
+  const ScopedStage stage(Stage::kNoise);
   frame.depth = ApplyD435Noise(frame, s_.sensor, noise_);
   return frame;
 }

@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <iterator>
+#include <optional>
 #include <stdexcept>
 
 #include "common/grasp_geometry.h"
+#include "common/profile.h"
 #include "perception/point_cloud.h"
 #include "planning/pick_geometry.h"
 #include "planning/trajectory_timing.h"
@@ -131,6 +133,7 @@ std::vector<int> HarvestLoop::WithoutRobot(const RgbdFrame& frame, const Vector6
 
 void HarvestLoop::Observe(const RgbdFrame& frame, const Vector6d& q) {
   if (cb_.frame) cb_.frame(frame);
+  std::optional<ScopedStage> stage(Stage::kPerception);
   const std::vector<Detection> fruit = detector_.Detect(frame);
   // Obstacles: 1 cm points within the map's reach, of the pixels that are not the robot's own.
   const std::vector<int> obstacles = detector_.ObstaclePixels(frame, fruit, s_.map.ignore_foliage);
@@ -138,6 +141,7 @@ void HarvestLoop::Observe(const RgbdFrame& frame, const Vector6d& q) {
   auto points_of = [&](const std::vector<int>& px) {
     return Neighbourhood(VoxelDownsample(BackProject(frame, px), 0.01), shoulder_W_, s_.robot.reach_m + kMapMargin);
   };
+  stage.emplace(Stage::kMap);
   map_.Insert(points_of(pixels), frame.X_WC.translation());
   // For an estimator that reads them: the foliage the map leaves out (not the robot's).
   Points foliage;
@@ -154,6 +158,7 @@ void HarvestLoop::Observe(const RgbdFrame& frame, const Vector6d& q) {
   // sphere, not on any of the frame's fruit (their shaded rims fall outside the colour masks).
   // The map keeps every point: thin wood is mostly edge.
   Points mapped = map_.InOccupied(points_of(DepthConsistent(frame, pixels)));
+  stage.emplace(Stage::kPerception);
   std::vector<GraspInput> inputs;
   std::vector<Eigen::Vector3d> means;  // of each input's fruit points
   for (const Detection& d : fruit) {

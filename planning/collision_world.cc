@@ -8,6 +8,7 @@
 #include <set>
 #include <stdexcept>
 
+#include "common/profile.h"
 #include "common/rng.h"
 
 namespace pomona {
@@ -360,6 +361,7 @@ void CollisionWorld::AttachSphere(double radius, const Eigen::Vector3d& offset) 
 }
 
 bool CollisionWorld::IsValid(const Vector6d& q) const {
+  const ScopedStage stage(Stage::kCollision);
   for (int k = 0; k < 6; ++k) {
     if (q[k] < lower_[k] || q[k] > upper_[k]) return false;
   }

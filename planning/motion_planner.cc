@@ -27,6 +27,7 @@
 #include <functional>
 #include <stdexcept>
 
+#include "common/profile.h"
 #include "common/rng.h"
 
 namespace pomona {
@@ -130,6 +131,7 @@ PlannerOptions PlannerOptions::From(const PlannerConfig& c) {
 
 PlanResult MotionPlanner::PlanToPose(const Vector6d& start, const Eigen::Isometry3d& X_BT,
                                      const PlannerOptions& options) const {
+  const ScopedStage stage(Stage::kPlanning);
   const std::vector<Vector6d> goals = ik_.Solve(X_BT, start);
   if (goals.empty()) {
     PlanResult r;
@@ -163,6 +165,7 @@ std::optional<Vector6d> MotionPlanner::ValidNear(const Vector6d& q) const {
 PlanResult MotionPlanner::PlanToConfigurations(const Vector6d& start,
                                                const std::vector<Vector6d>& goals,
                                                const PlannerOptions& options) const {
+  const ScopedStage stage(Stage::kPlanning);
   PlanResult r;
   if (!world_.IsValid(start)) {
     // A start that is invalid by a hair (physics left the arm a little off where it was sent:
@@ -285,6 +288,7 @@ PlanResult MotionPlanner::PlanToConfigurations(const Vector6d& start,
 
 PlanResult MotionPlanner::CartesianSegment(const Vector6d& start, const Eigen::Isometry3d& X_BT,
                                            double step_m) const {
+  const ScopedStage stage(Stage::kPlanning);
   PlanResult r;
   const auto t0 = std::chrono::steady_clock::now();
   if (!world_.IsValid(start)) {

@@ -18,6 +18,7 @@
 #include <assimp/Importer.hpp>
 #include <assimp/scene.h>
 
+#include "common/profile.h"
 #include "sim/mesh_builder.h"
 
 namespace pomona {
@@ -1209,9 +1210,11 @@ RgbdFrame Renderer::Render(const CameraIntrinsics& k, const Eigen::Isometry3d& X
     Image<float> light;
     RgbdFrame frame = Render(k, X_WC, camera_name, &light);
     Rng rng = m.sensor_rng.Fork("frame");
+    const ScopedStage stage(Stage::kNoise);
     frame.rgb = ApplyColourSensor(light, frame.depth, k, m.sensor, m.motion, rng).rgb;
     return frame;
   }
+  const ScopedStage stage(Stage::kRendering);
   if (!m.has_scene) throw std::logic_error("renderer: Render before SetScene");
   if (k.width <= 0 || k.height <= 0) {
     throw std::invalid_argument("renderer: image size " + std::to_string(k.width) + " x " +

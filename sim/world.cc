@@ -2,6 +2,8 @@
 
 #include "sim/world_impl.h"
 
+#include "common/profile.h"
+
 #include "sim/sim_robot.h"
 
 #include <algorithm>
@@ -140,6 +142,7 @@ World::~World() = default;
 int World::fruit_count() const { return static_cast<int>(impl_->fruits.size()); }
 
 void World::Step(int steps) {
+  const ScopedStage stage(Stage::kPhysics);
   Impl& m = *impl_;
   for (int s = 0; s < steps; ++s) {
     for (auto& f : m.fruits) {

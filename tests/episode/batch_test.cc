@@ -42,7 +42,13 @@ TEST(EpisodeJsonTest, AResultReadsBackAsWritten) {
   f.hidden_fraction = 0.4;
   r.fruits = {f};
   r.attempts = nlohmann::json::array({{{"fruit", 7}}});
+  r.wall_time_s = 4.0;
+  r.wall_stage_s[static_cast<size_t>(Stage::kPhysics)] = 2.0;
+  r.wall_stage_s[static_cast<size_t>(Stage::kPlanning)] = 1.0;
+  r.wall_stage_s[static_cast<size_t>(Stage::kCollision)] = 0.5;  // within planning
   const nlohmann::json j = r.ToJson();
+  EXPECT_DOUBLE_EQ(j["wall_stage_s"]["other"].get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(j["wall_stage_s"]["collision_checks"].get<double>(), 0.5);
   const EpisodeResult dut = EpisodeResult::FromJson(j);
   EXPECT_EQ(dut.ToJson(), j);
   EXPECT_EQ(dut.seed, r.seed);
@@ -55,6 +61,9 @@ TEST(EpisodeJsonTest, AResultReadsBackAsWritten) {
   } catch (const std::invalid_argument& e) {
     EXPECT_EQ(std::string(e.what()), "missing key 'outcome'");
   }
+  nlohmann::json old = j;  // a row from before the profile: read, with none
+  old.erase("wall_stage_s");
+  EXPECT_EQ(EpisodeResult::FromJson(old).wall_stage_s, StageTimes{});
   broken = j;
   broken["status"] = "exploded";
   EXPECT_THROW(EpisodeResult::FromJson(broken), std::invalid_argument);

@@ -40,6 +40,16 @@ TEST(HarvestEpisodeTest, AShortEpisodeIsConsistentWithTheWorld) {
   EXPECT_GE(harvested, 3) << "measured 6 of 10";
   EXPECT_GT(r.sim_time_s, 5.0);
   EXPECT_FALSE(r.attempts.empty());
+  // The profile: every stage it ran took time, and the stages (collision checks lie within
+  // planning and the picks) add up to no more than the episode's wall time.
+  double stages = 0.0;
+  for (Stage st : {Stage::kPhysics, Stage::kRendering, Stage::kNoise, Stage::kPerception, Stage::kMap, Stage::kPlanning}) {
+    EXPECT_GT(r.wall_stage_s[static_cast<size_t>(st)], 0.0) << ToString(st);
+    stages += r.wall_stage_s[static_cast<size_t>(st)];
+  }
+  EXPECT_GT(r.wall_stage_s[static_cast<size_t>(Stage::kCollision)], 0.0);
+  EXPECT_LE(stages, r.wall_time_s);
+  EXPECT_GT(stages, 0.5 * r.wall_time_s);  // measured 83 % of it
 }
 
 // Episode 1 after episode 0 is episode 1 alone, to the planners' paths and the simulated times:
@@ -54,6 +64,7 @@ TEST(HarvestEpisodeTest, AnEpisodeGivesWhatItGivesAloneWhateverRanBefore) {
     static std::unique_ptr<Renderer> renderer;
     nlohmann::json j = RunEpisode(s, index, renderer).ToJson();
     j.erase("wall_time_s");  // wall-clock times differ from run to run
+    j.erase("wall_stage_s");
     for (nlohmann::json& a : j["attempts"]) a.erase("plan_wall_time_s");
     return j;
   };

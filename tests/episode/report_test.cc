@@ -26,7 +26,15 @@ TEST(HarvestReportTest, SumsEpisodesIntoRatesAndErrors) {
   a.sim_time_s = 10.0;
   b.sim_time_s = 5.0;
   a.branch_collisions = 1;
+  a.wall_time_s = 3.0, b.wall_time_s = 1.0;
+  a.wall_stage_s[static_cast<size_t>(Stage::kPhysics)] = 2.0;
+  b.wall_stage_s[static_cast<size_t>(Stage::kRendering)] = 0.5;
   const nlohmann::json r = HarvestReport(Scenario{}, {a, b}, 2.5);
+  // The profile is per episode: a mean of 2 s wall, 1 s physics, 0.25 s rendering, 0.75 s other.
+  EXPECT_DOUBLE_EQ(r["wall_stage_s"]["physics"].get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(r["wall_stage_s"]["rendering"].get<double>(), 0.25);
+  EXPECT_DOUBLE_EQ(r["wall_stage_s"]["other"].get<double>(), 0.75);
+  EXPECT_NE(SummaryTable(r).find("physics 1.00 s, rendering 0.25 s"), std::string::npos) << SummaryTable(r);
   EXPECT_EQ(r["episodes"], 2);
   EXPECT_EQ(r["fruits_total"], 5);
   EXPECT_EQ(r["fruits_reachable"], 3);

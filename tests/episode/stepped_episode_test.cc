@@ -21,6 +21,7 @@ Scenario Small() {
 nlohmann::json WithoutWallTimes(const EpisodeResult& r) {
   nlohmann::json j = r.ToJson();
   j.erase("wall_time_s");
+  j.erase("wall_stage_s");
   for (nlohmann::json& a : j["attempts"]) a.erase("plan_wall_time_s");
   return j;
 }

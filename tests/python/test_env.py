@@ -27,6 +27,7 @@ def small_env(**kwargs):
 def without_wall_times(row):
     row = dict(row)
     row.pop("wall_time_s")
+    row.pop("wall_stage_s")
     row["attempts"] = [{k: v for k, v in a.items() if k != "plan_wall_time_s"} for a in row["attempts"]]
     return row
 
