@@ -15,7 +15,7 @@ namespace {
 constexpr int kSampleTrees = 3;
 
 // Bytes per item at an episode's peak (resident set), measured on Debian 12 with Mesa's llvmpipe
-// by tools/bench/memory_estimate.sh from quickstart variants; docs/benchmarks.md#memory gives the
+// by tools/bench/memory_estimate from quickstart variants; docs/benchmarks.md#memory gives the
 // fit and the held-out check. Each item is a physics body and a render mesh: a fruit's sphere
 // mesh is the largest.
 constexpr double kLibrariesBytes = 316e6;  // the process with its libraries, an empty scene

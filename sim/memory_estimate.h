@@ -7,7 +7,7 @@
 // (each a physics body and a render mesh), the cameras' frames, the OctoMap's share of the wood's
 // surface in range, A3N's nets when it perceives, and the libraries loaded. The counts come from generating the first trees of
 // the orchard (all of it when small), scaled to the row; the cost of each item was measured
-// (tools/bench/memory_estimate.sh, docs/benchmarks.md#memory).
+// (tools/bench/memory_estimate, docs/benchmarks.md#memory).
 
 #include <cstdint>
 #include <string>
