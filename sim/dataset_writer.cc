@@ -166,6 +166,9 @@ void PrepareDataset(const Scenario& s, const DatasetOptions& opt) {
   for (const auto& [name, f] : opt.split) manifest["split"].push_back({name, f});
   if (opt.conditions != "nominal") manifest["conditions"] = opt.conditions;
   const fs::path manifest_path = dir / "dataset.json";
+  // A killed run's half-written dataset.json, annotations.json or grasps.json: this process owns
+  // the folder now (and a folder that held only such a temporary is as empty as before).
+  for (const char* name : {"dataset.json.", "annotations.json.", "grasps.json."}) RemoveTemporaries(dir.string(), name);
   if (fs::exists(manifest_path)) {
     json old = ReadJson(manifest_path);
     json a = old, b = manifest;

@@ -4,8 +4,8 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <map>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -93,13 +93,27 @@ TEST_F(DatasetWriterTest, ResumedRunEqualsAnUninterruptedOne) {
   part.frames = 5;
   EXPECT_THROW(WriteDataset(scenario_, part), std::invalid_argument);  // without --resume
   part.resume = true;
+  // What a kill -9 part-way through writing the manifest or the COCO files leaves: the resume
+  // removes it with the rest of the killed run's temporaries.
+  for (const char* f : {"dataset.json.tmp.4242", "annotations.json.tmp.4243", "grasps.json.tmp.4244"}) {
+    std::ofstream(fs::path(part.out) / f) << "{\"cut";
+  }
   const DatasetResult r = WriteDataset(scenario_, part);
+  for (const char* f : {"dataset.json.tmp.4242", "annotations.json.tmp.4243", "grasps.json.tmp.4244"}) {
+    EXPECT_FALSE(fs::exists(fs::path(part.out) / f)) << f;
+  }
   EXPECT_EQ(r.frames_skipped, 2);
   EXPECT_EQ(r.frames_written, 3);
   for (const char* f : {"annotations.json", "grasps.json", "rgb/000004.png", "depth/000003.png",
                         "masks/000001.png"}) {
     EXPECT_EQ(Slurp(fs::path(full.out) / f), Slurp(fs::path(part.out) / f)) << f;
   }
+  // A folder that holds only a temporary of a first run killed while writing its manifest is as
+  // empty as before it: the dataset starts there.
+  DatasetOptions first = Options("first", 1);
+  fs::create_directories(first.out);
+  std::ofstream(fs::path(first.out) / "dataset.json.tmp.4245") << "{";
+  EXPECT_EQ(WriteDataset(scenario_, first).frames_written, 1);
   // Resuming with another seed would mix two datasets.
   Scenario other = scenario_;
   other.seed += 1;

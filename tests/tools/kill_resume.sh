@@ -143,6 +143,14 @@ for rel in sorted(fa):
 EOF
 }
 
+# continue_in K: sets `again` to the command that carries on the work in folder K: --resume, or
+# for a run killed before its run.json was written (it had not begun: there is no run folder to
+# resume) the command it was started with.
+continue_in() {
+  again=("${resume[@]}" "$1/$out")
+  if [ "$what" = run ] && [ ! -f "$1/$out/run.json" ]; then again=("${start[@]}" "$1/$out"); fi
+}
+
 # Seeded moments in (0.1, 1.1) of the uninterrupted run's length: some land after it would have
 # ended, when the resumed run has little or nothing left to do. A run that ends before its moment
 # (the machine was busier when the length was taken) shortens the length the next ones take.
@@ -162,9 +170,10 @@ for i in "${!fractions[@]}"; do
     n_killed=$((n_killed + 1))
     whole "$k" || exit 1
     # Resume, killed again half-way through what is left, then resumed to the end.
-    again=("${resume[@]}" "$k/$out")
+    continue_in "$k"
     if ! kill_at "$(awk -v m="$moment" 'BEGIN { printf "%.2f", m / 2 }')" "${again[@]}"; then
       whole "$k" || exit 1
+      continue_in "$k"
       "${again[@]}" > "$dir/resume.log" 2>&1 || { echo "resume failed:"; tail -20 "$dir/resume.log"; exit 1; }
     fi
   fi
