@@ -44,12 +44,17 @@ namespace detail {
 // libtorch's archive reader trusts the bytes it reads: a damaged or crafted file can crash it
 // (seen by the model_file fuzz target). So a file is first read in a child process, and one that
 // ends that process is named as unusable instead of ending this one. Returns what ended the
-// child, or "" when it read the file or threw (the read that follows throws the same).
-inline std::string ReadInAChild(const std::function<void()>& read) {
+// child, or "" when it read the file or threw (the read that follows throws the same), or when
+// the child was given up on after `limit_ms` (then `gave_up` is set, where given).
+inline std::string ReadInAChild(const std::function<void()>& read, int limit_ms = 60000, bool* gave_up = nullptr) {
+  if (gave_up) *gave_up = false;
   const pid_t pid = ::fork();
   if (pid < 0) return "";  // no child to be had: the file is read here alone
   if (pid == 0) {
     for (int sig : {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT}) std::signal(sig, SIG_DFL);
+    // One thread: GNU OpenMP's pool does not survive fork(), and a child that handed work to it
+    // (building a net fills its weights in parallel) would wait for threads it does not have.
+    torch::set_num_threads(1);
     try {
       read();
     } catch (...) {
@@ -59,11 +64,12 @@ inline std::string ReadInAChild(const std::function<void()>& read) {
   }
   int status = 0;
   // A child stuck on a lock that another thread of this process held at the fork is given up
-  // on after a minute, and the file is read here.
+  // on, and the file is read here.
   for (int waited_ms = 0; ::waitpid(pid, &status, WNOHANG) == 0; waited_ms += 5) {
-    if (waited_ms > 60000) {
+    if (waited_ms > limit_ms) {
       ::kill(pid, SIGKILL);
       ::waitpid(pid, &status, 0);
+      if (gave_up) *gave_up = true;
       return "";
     }
     ::usleep(5000);

@@ -9,6 +9,7 @@
 #include "common/grasp_geometry.h"
 #include "perception/a3n/evaluation.h"
 #include "perception/a3n/grasp_net.h"
+#include "perception/a3n/model_file.h"
 #include "perception/a3n/rpn_net.h"
 #include "perception/a3n/training.h"
 #include "perception/point_cloud.h"
@@ -175,6 +176,23 @@ TEST(A3nModelFileTest, ArchivesThatCrashTheReaderAreNamedNotFatal) {
       EXPECT_NE(std::string(e.what()).find("is not a usable A3N RPN model"), std::string::npos) << e.what();
     }
   }
+}
+
+// The child that reads a model file first is forked from a process whose OpenMP pool is already
+// running (a net ran before): it must read on its own thread, not wait for the pool's threads,
+// which fork() leaves behind.
+TEST(A3nModelFileTest, TheCheckingChildReadsAfterTheThreadPoolHasRun) {
+  torch::set_num_threads(2);
+  EXPECT_GT(torch::ones({1 << 22}).mul(2.0).sum().item<double>(), 0.0);  // the pool runs
+  bool gave_up = true;
+  const std::string why = detail::ReadInAChild(
+      [] {
+        const torch::Tensor big = torch::zeros({1 << 22});  // filled in parallel when it may be
+        if (big.numel() != (1 << 22)) throw std::runtime_error("wrong size");
+      },
+      20000, &gave_up);
+  EXPECT_EQ(why, "");
+  EXPECT_FALSE(gave_up) << "the child waited for the parent's thread pool";
 }
 
 TEST(A3nModelFileTest, SaveLoadRoundTripsAndBadFilesAreNamed) {
