@@ -1,5 +1,6 @@
 #include "perception/a3n/a3n_perception.h"
 
+#include <dlfcn.h>
 #include <malloc.h>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/ximgproc/edge_filter.hpp>
@@ -19,7 +20,14 @@ namespace pomona::a3n {
 void TuneTorchForCpu(int threads) {
   mallopt(M_MMAP_MAX, 0);
   mallopt(M_TRIM_THRESHOLD, INT_MAX);
-  setenv("OPENBLAS_NUM_THREADS", "1", 0);
+  // libtorch's own pool runs the matrix products side by side; OpenBLAS's threads under each
+  // of them would put four threads on two cores, which spin and yield for half the network's
+  // time. OpenBLAS reads OPENBLAS_NUM_THREADS once, as it loads (before main), so a running
+  // process sets its count through the library's call, found at run time: libtorch may link
+  // another BLAS, which has no such call and needs none.
+  setenv("OPENBLAS_NUM_THREADS", "1", 0);  // for the processes this one starts
+  using SetThreads = void (*)(int);
+  if (auto* set = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) set(1);
   if (threads > 0) torch::set_num_threads(threads);
 }
 

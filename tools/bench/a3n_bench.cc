@@ -2,11 +2,10 @@
 // backbones, eager and channels-last), one training step, and the grasp net per fruit; see
 // docs/benchmarks.md for the figures.
 #include <benchmark/benchmark.h>
-#include <malloc.h>
 
-#include <climits>
 #include <thread>
 
+#include "perception/a3n/a3n_perception.h"
 #include "perception/a3n/grasp_net.h"
 #include "perception/a3n/rpn_net.h"
 
@@ -85,11 +84,7 @@ void GraspForward(benchmark::State& state) {
   torch::set_num_threads(2);
 }
 
-void Setup() {
-  mallopt(M_MMAP_MAX, 0);
-  mallopt(M_TRIM_THRESHOLD, INT_MAX);
-  torch::set_num_threads(2);
-}
+void Setup() { pomona::a3n::TuneTorchForCpu(2); }
 
 }  // namespace
 
