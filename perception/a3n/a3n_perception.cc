@@ -9,6 +9,7 @@
 #include <climits>
 #include <cmath>
 #include <cstdlib>
+#include <optional>
 #include <thread>
 
 #include "common/robot_model.h"
@@ -82,23 +83,47 @@ std::vector<Detection> A3nDetector::Detect(const RgbdFrame& frame) const {
                               .contiguous(torch::MemoryFormat::ChannelsLast);
   const RpnOutput out = impl_->net->forward(x);
   const double sx = static_cast<double>(w) / s, sy = static_cast<double>(h) / s;
-  std::vector<Detection> dets;
-  for (const RpnDetection& d : Decode(out, 0, impl_->net->anchors(), impl_->score_threshold)) {
+  // Each detection's box in the frame, and round it the margin the guided filter reads.
+  struct Candidate {
+    const RpnDetection* net;
+    torch::Tensor logits;  // contiguous
+    int x0, x1, y0, y1, ex0, ex1, ey0, ey1;
+  };
+  const std::vector<RpnDetection> decoded = Decode(out, 0, impl_->net->anchors(), impl_->score_threshold);
+  std::vector<Candidate> candidates;
+  cv::Rect reach;  // every candidate's box with its margin
+  const int pad = refine > 0 ? refine + 1 : 0;
+  for (const RpnDetection& d : decoded) {
+    Candidate c{&d, d.mask_logits.contiguous(), 0, 0, 0, 0, 0, 0, 0, 0};
+    c.x0 = std::clamp(static_cast<int>(d.x1 * sx), 0, w - 1), c.x1 = std::clamp(static_cast<int>(d.x2 * sx + 1), 0, w);
+    c.y0 = std::clamp(static_cast<int>(d.y1 * sy), 0, h - 1), c.y1 = std::clamp(static_cast<int>(d.y2 * sy + 1), 0, h);
+    if (c.x1 <= c.x0 || c.y1 <= c.y0) continue;
+    c.ex0 = std::max(0, c.x0 - pad), c.ex1 = std::min(w, c.x1 + pad);
+    c.ey0 = std::max(0, c.y0 - pad), c.ey1 = std::min(h, c.y1 + pad);
+    const cv::Rect r(c.ex0, c.ey0, c.ex1 - c.ex0, c.ey1 - c.ey0);
+    reach = candidates.empty() ? r : (reach | r);
+    candidates.push_back(std::move(c));
+  }
+  // The filter's guide is a per-pixel function of the colour, so it is converted once, over the
+  // part of the frame the candidates reach, instead of once for each overlapping crop.
+  cv::Mat guide;
+  if (refine > 0 && !candidates.empty()) {
+    rgb(reach).convertTo(guide, CV_32FC3, 1.0 / 255.0);
+    cv::cvtColor(guide, guide, cv::COLOR_RGB2Lab);
+    cv::multiply(guide, cv::Scalar(1.0 / 100.0, 1.0 / kChroma, 1.0 / kChroma), guide);
+  }
+  // One candidate's mask, or nothing: the work of each is its own, so the candidates are shared
+  // out among OpenCV's threads (the network's pool is idle by now) and kept in their order.
+  auto assemble = [&](const Candidate& c) -> std::optional<Detection> {
+    const int x0 = c.x0, x1 = c.x1, y0 = c.y0, y1 = c.y1, ex0 = c.ex0, ex1 = c.ex1, ey0 = c.ey0, ey1 = c.ey1;
     // The mask logits (prototype resolution, a quarter of the input) sampled bilinearly at the
     // frame's pixels inside the net's box only: that is the crop. The detection's box is the
     // net's (what it was trained to give: the visible mask's box), not the mask's extent.
-    const torch::Tensor m = d.mask_logits.contiguous();
-    const int mh = static_cast<int>(m.size(0)), mw = static_cast<int>(m.size(1));
-    const float* mp = m.data_ptr<float>();
+    const int mh = static_cast<int>(c.logits.size(0)), mw = static_cast<int>(c.logits.size(1));
+    const float* mp = c.logits.data_ptr<float>();
     auto at = [&](int u, int v) { return mp[std::clamp(v, 0, mh - 1) * mw + std::clamp(u, 0, mw - 1)]; };
     const double ku = static_cast<double>(mw) / w, kv = static_cast<double>(mh) / h;
-    const int x0 = std::clamp(static_cast<int>(d.x1 * sx), 0, w - 1), x1 = std::clamp(static_cast<int>(d.x2 * sx + 1), 0, w);
-    const int y0 = std::clamp(static_cast<int>(d.y1 * sy), 0, h - 1), y1 = std::clamp(static_cast<int>(d.y2 * sy + 1), 0, h);
-    if (x1 <= x0 || y1 <= y0) continue;
-    // The probabilities over the box and a margin round it that the guided filter reads.
-    const int pad = refine > 0 ? refine + 1 : 0;
-    const int ex0 = std::max(0, x0 - pad), ex1 = std::min(w, x1 + pad);
-    const int ey0 = std::max(0, y0 - pad), ey1 = std::min(h, y1 + pad);
+    // The probabilities over the box and its margin.
     cv::Mat prob(ey1 - ey0, ex1 - ex0, CV_32F);
     for (int y = ey0; y < ey1; ++y) {
       const double v = (y + 0.5) * kv - 0.5;
@@ -115,14 +140,14 @@ std::vector<Detection> A3nDetector::Detect(const RgbdFrame& frame) const {
       }
     }
     auto mask_of = [&](const cv::Mat& p, float threshold) {
-      std::vector<int> out;
+      std::vector<int> px;
       for (int y = y0; y < y1; ++y) {
         const float* row = p.ptr<float>(y - ey0);
         for (int x = x0; x < x1; ++x) {
-          if (row[x - ex0] >= threshold) out.push_back(y * w + x);
+          if (row[x - ex0] >= threshold) px.push_back(y * w + x);
         }
       }
-      return out;
+      return px;
     };
     // What a coarse mask spills onto beside the fruit lies at another depth: pixels more than
     // the largest apple's radius from the mask's median depth are left out, those without depth
@@ -141,24 +166,30 @@ std::vector<Detection> A3nDetector::Detect(const RgbdFrame& frame) const {
     };
     // Whether there is a fruit is the net's mask's call (min_pixels of it, before any trim).
     const std::vector<int> net_mask = mask_of(prob, kMaskThreshold);
-    if (static_cast<int>(net_mask.size()) < impl_->min_pixels) continue;
+    if (static_cast<int>(net_mask.size()) < impl_->min_pixels) return std::nullopt;
     Detection det;
-    det.score = d.score;
+    det.score = c.net->score;
     if (refine > 0) {
       // The edges of the colour image sharpen the quarter-resolution mask: the probabilities
       // through a guided filter with the frame's colours as the guide. A refined mask of fewer
       // than min_pixels (a sliver of a fruit behind leaves, which the filter can wash out) is
-      // not taken.
-      cv::Mat guide, refined;
-      rgb(cv::Rect(ex0, ey0, ex1 - ex0, ey1 - ey0)).convertTo(guide, CV_32FC3, 1.0 / 255.0);
-      cv::cvtColor(guide, guide, cv::COLOR_RGB2Lab);
-      cv::multiply(guide, cv::Scalar(1.0 / 100.0, 1.0 / kChroma, 1.0 / kChroma), guide);
-      cv::ximgproc::guidedFilter(guide, prob, refined, refine, kRefineEps);
+      // not taken. The crop is copied out so that the filter's borders are the crop's own.
+      cv::Mat refined;
+      const cv::Mat crop = guide(cv::Rect(ex0 - reach.x, ey0 - reach.y, ex1 - ex0, ey1 - ey0)).clone();
+      cv::ximgproc::guidedFilter(crop, prob, refined, refine, kRefineEps);
       det.pixels = depth_trimmed(mask_of(refined, kRefinedThreshold));
     }
     if (static_cast<int>(det.pixels.size()) < impl_->min_pixels) det.pixels = depth_trimmed(net_mask);
     det.box = {x0, y0, x1 - x0, y1 - y0};
-    dets.push_back(std::move(det));
+    return det;
+  };
+  std::vector<std::optional<Detection>> assembled(candidates.size());
+  cv::parallel_for_(cv::Range(0, static_cast<int>(candidates.size())), [&](const cv::Range& range) {
+    for (int k = range.start; k < range.end; ++k) assembled[static_cast<size_t>(k)] = assemble(candidates[static_cast<size_t>(k)]);
+  });
+  std::vector<Detection> dets;
+  for (auto& d : assembled) {
+    if (d) dets.push_back(std::move(*d));
   }
   return dets;
 }
@@ -188,9 +219,10 @@ GraspEstimate A3nGraspEstimator::Estimate(const GraspInput& in) {
   for (const auto& p : in.foliage_W) foliage_C.push_back(X_CW * p);
   const GraspPoints g = PrepareGraspPoints(fruit_C, env_C, impl_->net->config(), nullptr, foliage_C);
   if (!g.fruit.defined()) return e;
-  // One fruit is many tiny operations: on one libtorch thread it runs 4 - 6x faster than on two
-  // (3.4 against 16 - 21 ms). The thread count is per OS thread, so the net runs on a thread of
-  // its own and the caller's (the RPN's) stays as it is.
+  // The net's answer changes in its last bits with libtorch's thread count, and `run --jobs J`
+  // gives each worker its own share of the cores: so that an episode is the same whatever J,
+  // the net runs on one libtorch thread, always (2.4 ms against 2.2 on two). The count is per
+  // OS thread, so it runs on a thread of its own and the caller's (the RPN's) stays as it is.
   GraspOutput out;
   std::thread worker([&] {
     torch::set_num_threads(1);

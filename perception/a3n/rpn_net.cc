@@ -341,8 +341,21 @@ double InputToneGamma(double mean, double tone) {
 }
 
 Tensor Normalise(const Tensor& rgb, double tone) {
-  static const Tensor mean = torch::tensor({0.485f, 0.456f, 0.406f}).view({3, 1, 1});
-  static const Tensor spread = torch::tensor({0.229f, 0.224f, 0.225f}).view({3, 1, 1});
+  static constexpr float kMean[3] = {0.485f, 0.456f, 0.406f}, kSpread[3] = {0.229f, 0.224f, 0.225f};
+  if (tone <= 0 && rgb.is_contiguous() && rgb.dim() == 3 && rgb.size(2) == 3) {
+    // One pass, into the pixels' own order: the [3, H, W] result is laid out channels-last, as
+    // the network runs, and each value is the same float operations as the general path's.
+    const int64_t h = rgb.size(0), w = rgb.size(1);
+    Tensor x = torch::empty({h, w, 3}, torch::kFloat);
+    const std::uint8_t* in = rgb.data_ptr<std::uint8_t>();
+    float* out = x.data_ptr<float>();
+    for (int64_t i = 0; i < h * w * 3; i += 3) {
+      for (int c = 0; c < 3; ++c) out[i + c] = (static_cast<float>(in[i + c]) / 255.0f - kMean[c]) / kSpread[c];
+    }
+    return x.permute({2, 0, 1});
+  }
+  static const Tensor mean = torch::from_blob(const_cast<float*>(kMean), {3, 1, 1}, torch::kFloat).clone();
+  static const Tensor spread = torch::from_blob(const_cast<float*>(kSpread), {3, 1, 1}, torch::kFloat).clone();
   Tensor x = rgb.permute({2, 0, 1}).to(torch::kFloat) / 255.0;
   if (tone > 0) {
     // Rec. 601 luma of the 8-bit values, as the dataset's luminance figures are.

@@ -388,6 +388,58 @@ TEST(A3nCommittedWeightsTest, DetectFruitInRenderedFrames) {
   fs::remove_all(dir);
 }
 
+// `run --jobs J` gives each worker its share of the cores, so perception must not depend on
+// libtorch's thread count: the same detections, masks and grasps, to the bit, on one thread and
+// on two. The confidences may differ in float's last bit (libtorch splits some of the RPN's
+// sums by thread), 1e-6 of a score that is kept from 0.5.
+TEST(A3nCommittedWeightsTest, TheAnswersAreTheSameOnOneLibtorchThreadAndOnTwo) {
+  const std::string dir = QuickstartDataset("pomona_a3n_threads_ds", 4244, 1, "nominal");
+  const RgbdFrame frame = DatasetReader(dir).LoadFrame(0);
+  TuneTorchForCpu(0);
+  const int before = torch::get_num_threads();
+  A3nDetector detector(DefaultRpnModel(), 0.5, 40, PerceptionConfig{}.a3n_refine_px);
+  A3nGraspEstimator estimator(DefaultGraspModel());
+  struct Answer {
+    std::vector<Detection> detections;
+    std::vector<GraspEstimate> grasps;
+  };
+  auto answer = [&](int threads) {
+    torch::set_num_threads(threads);
+    Answer a;
+    a.detections = detector.Detect(frame);
+    for (const Detection& d : a.detections) {
+      GraspInput in;
+      in.frame = &frame;
+      in.detection = &d;
+      for (int p : d.pixels) {
+        const float z = frame.depth.data[static_cast<size_t>(p)];
+        if (z <= 0.0f) continue;
+        const CameraIntrinsics& k = frame.intrinsics;
+        const double u = p % frame.depth.width, v = p / frame.depth.width;
+        in.fruit_W.push_back(frame.X_WC * Eigen::Vector3d((u - k.cx) / k.fx * z, (v - k.cy) / k.fy * z, z));
+      }
+      a.grasps.push_back(estimator.Estimate(in));
+    }
+    return a;
+  };
+  const Answer one = answer(1), two = answer(2);
+  torch::set_num_threads(before);
+  ASSERT_GT(one.detections.size(), 5u);
+  ASSERT_EQ(one.detections.size(), two.detections.size());
+  int grasps = 0;
+  for (size_t i = 0; i < one.detections.size(); ++i) {
+    EXPECT_EQ(one.detections[i].box, two.detections[i].box);
+    EXPECT_NEAR(one.detections[i].score, two.detections[i].score, 1e-6);
+    EXPECT_EQ(one.detections[i].pixels, two.detections[i].pixels);
+    EXPECT_EQ(one.grasps[i].ok, two.grasps[i].ok);
+    grasps += one.grasps[i].ok;
+    EXPECT_EQ(one.grasps[i].centre_W, two.grasps[i].centre_W) << "detection " << i;
+    EXPECT_EQ(one.grasps[i].approach_W, two.grasps[i].approach_W) << "detection " << i;
+  }
+  EXPECT_GT(grasps, 5);
+  fs::remove_all(dir);
+}
+
 // A net that answers a centre 5 m from the points (what the committed one did on a few sparse,
 // degraded point sets): the estimator cuts it to kMaxCentreOffset along the same direction.
 TEST(A3nGraspEstimatorTest, ACentreFarFromThePointsIsCutToTheLongestBelievableOffset) {

@@ -276,6 +276,19 @@ TEST(A3nInputToneTest, DarkFramesAreLiftedToTheTargetAndBrightOnesAreUntouched) 
   EXPECT_THROW(c.Validate(), std::invalid_argument);
 }
 
+TEST(A3nInputToneTest, NormaliseIsTheImageNetFormulaLaidOutChannelsLast) {
+  // The detector's one-pass path against the formula in torch's own operations, to the bit.
+  torch::manual_seed(3);
+  const torch::Tensor img = torch::randint(0, 256, {12, 17, 3}, torch::kUInt8);
+  const torch::Tensor mean = torch::tensor({0.485f, 0.456f, 0.406f}).view({3, 1, 1});
+  const torch::Tensor spread = torch::tensor({0.229f, 0.224f, 0.225f}).view({3, 1, 1});
+  const torch::Tensor expected = (img.permute({2, 0, 1}).to(torch::kFloat) / 255.0 - mean) / spread;
+  const torch::Tensor x = Normalise(img);
+  ASSERT_EQ(x.sizes(), expected.sizes());
+  EXPECT_TRUE(torch::equal(x, expected));
+  EXPECT_TRUE(x.unsqueeze(0).is_contiguous(torch::MemoryFormat::ChannelsLast));
+}
+
 TEST(A3nGraspTest, EulerAnglesRoundTripAndTheOutputIsLimited) {
   for (double alpha : {-0.7, -0.2, 0.0, 0.3, 0.78}) {
     for (double beta : {-0.6, 0.0, 0.5}) {

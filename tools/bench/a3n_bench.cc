@@ -3,7 +3,6 @@
 // docs/benchmarks.md for the figures.
 #include <benchmark/benchmark.h>
 
-#include <thread>
 
 #include "perception/a3n/a3n_perception.h"
 #include "perception/a3n/grasp_net.h"
@@ -69,7 +68,8 @@ void TrainStep(benchmark::State& state, bool channels_last) {
   state.counters["images/s"] = benchmark::Counter(4.0 * state.iterations(), benchmark::Counter::kIsRate);
 }
 
-// One fruit at a time, as the harvest loop asks: two sets of 256 points.
+// One fruit at a time, as the harvest loop asks: two sets of 256 points; A3nGraspEstimator runs
+// it on the caller's libtorch threads, two.
 void GraspForward(benchmark::State& state) {
   torch::set_num_threads(static_cast<int>(state.range(0)));
   torch::manual_seed(1);
@@ -100,27 +100,6 @@ BENCHMARK_CAPTURE(Inference, resnet50_fused_channels_last, std::string("resnet50
 BENCHMARK_CAPTURE(TrainStep, channels_last, true)->Arg(416)->Unit(benchmark::kMillisecond)->Iterations(5);
 BENCHMARK_CAPTURE(TrainStep, eager, false)->Arg(416)->Unit(benchmark::kMillisecond)->Iterations(5);
 
-// As A3nGraspEstimator runs it: on a thread of its own set to one libtorch thread, while the
-// caller (and the RPN) keep two.
-void GraspForwardOwnThread(benchmark::State& state) {
-  torch::manual_seed(1);
-  pomona::a3n::GraspNet net(pomona::a3n::GraspConfig{});
-  net->eval();
-  const torch::Tensor f = torch::randn({1, 3, 256}), e = torch::randn({1, 3, 256});
-  for (auto _ : state) {
-    pomona::a3n::GraspOutput out;
-    std::thread t([&] {
-      torch::set_num_threads(1);
-      torch::NoGradGuard guard;
-      out = net->forward(f, e);
-    });
-    t.join();
-    benchmark::DoNotOptimize(out.euler.data_ptr());
-  }
-  state.counters["caller_threads"] = torch::get_num_threads();
-}
-
-BENCHMARK(GraspForwardOwnThread)->Unit(benchmark::kMillisecond);
 BENCHMARK(GraspForward)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
 int main(int argc, char** argv) {
