@@ -7,7 +7,9 @@
 #include "sim/sim_robot.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <map>
 #include <stdexcept>
 
 namespace pomona {
@@ -24,6 +26,9 @@ constexpr double kStemLoadTimeConstant = 0.01;
 // light wrist struck in a contact spins briefly several times faster.
 constexpr double kRunawayFruitSpeed = 50.0;   // m/s
 constexpr double kRunawayJointSpeed = 200.0;  // rad/s
+// m: the side of the grid cells whose leaves share one static compound (below): about a
+// gripper's reach, so that a robot link's bounds meet a few cells, each of some tens of leaves.
+constexpr double kLeafCell = 0.3;
 // rad: the torsion spring's stop, far beyond any twist threshold / stiffness in use.
 constexpr double kTwistLimit = 2.5;
 }  // namespace
@@ -58,13 +63,31 @@ World::World(const Orchard& orchard, const PhysicsConfig& physics) : impl_(new I
     m.AddStatic(new btCapsuleShapeZ(s.r0, s.length()), AlongSegment(s), kWire,
                 static_cast<int>(i));
   }
+  // Leaves as the boxes of a few hundred static compounds, one for each cell of a grid, not as
+  // thousands of bodies: Bullet walks every collision object several times a step (activation,
+  // islands, bounds, kinematic state), and there the leaves were nine in ten of them. A contact
+  // with a leaf names its compound (user index 2: the cell) and its box (the child index).
+  std::map<std::array<int, 3>, int> cell_of;
+  std::vector<btCompoundShape*> cells;
   for (size_t i = 0; i < orchard.leaves.size(); ++i) {
     const Leaf& l = orchard.leaves[i];
-    auto* box = new btBoxShape(btVector3(0.5 * l.length, 0.5 * l.width, 0.5 * l.thickness));
+    const Eigen::Vector3d at = l.X_WL.translation();
+    const std::array<int, 3> key{static_cast<int>(std::floor(at.x() / kLeafCell)),
+                                 static_cast<int>(std::floor(at.y() / kLeafCell)),
+                                 static_cast<int>(std::floor(at.z() / kLeafCell))};
+    const auto [it, fresh] = cell_of.try_emplace(key, static_cast<int>(cells.size()));
+    if (fresh) {
+      cells.push_back(static_cast<btCompoundShape*>(m.Keep(new btCompoundShape(true))));
+      m.leaf_cells.emplace_back();
+    }
+    auto* box = m.Keep(new btBoxShape(btVector3(0.5 * l.length, 0.5 * l.width, 0.5 * l.thickness)));
     box->setMargin(std::min(0.0004, 0.25 * l.thickness));  // the default 4 cm swamps a leaf
     const Eigen::Quaterniond q(l.X_WL.linear());
-    btTransform pose(btQuaternion(q.x(), q.y(), q.z(), q.w()), ToBt(l.X_WL.translation()));
-    m.AddStatic(box, pose, kLeaf, static_cast<int>(i));
+    cells[static_cast<size_t>(it->second)]->addChildShape(btTransform(btQuaternion(q.x(), q.y(), q.z(), q.w()), ToBt(at)), box);
+    m.leaf_cells[static_cast<size_t>(it->second)].push_back(static_cast<int>(i));
+  }
+  for (size_t c = 0; c < cells.size(); ++c) {
+    m.AddStatic(cells[c], btTransform::getIdentity(), kLeaf, static_cast<int>(c), /*keep=*/false);
   }
 
   m.fruits.resize(orchard.fruits.size());
@@ -295,25 +318,27 @@ ContactCounts World::CountContacts() const {
 
 World::Overlaps World::QuerySphere(const Eigen::Vector3d& centre, double radius) const {
   struct Collector : btCollisionWorld::ContactResultCallback {
+    explicit Collector(const std::vector<std::vector<int>>& cells) : leaf_cells(cells) {}
+    const std::vector<std::vector<int>>& leaf_cells;
     Overlaps hits;
-    btScalar addSingleResult(btManifoldPoint& cp, const btCollisionObjectWrapper* a, int, int,
-                             const btCollisionObjectWrapper* b, int, int) override {
+    btScalar addSingleResult(btManifoldPoint& cp, const btCollisionObjectWrapper* a, int, int index_a,
+                             const btCollisionObjectWrapper* b, int, int index_b) override {
       if (cp.getDistance() > 0.0) return 0;
-      const btCollisionObject* other =
-          a->getCollisionObject()->getUserIndex() == 0 ? b->getCollisionObject()
-                                                       : a->getCollisionObject();
+      const bool probe_is_a = a->getCollisionObject()->getUserIndex() == 0;
+      const btCollisionObject* other = probe_is_a ? b->getCollisionObject() : a->getCollisionObject();
       const int index = other->getUserIndex2();
+      const int child = probe_is_a ? index_b : index_a;  // a compound's part
       switch (other->getUserIndex()) {
         case kWood: hits.branches.push_back(index); break;
         case kPost: hits.posts.push_back(index); break;
         case kWire: hits.wires.push_back(index); break;
-        case kLeaf: hits.leaves.push_back(index); break;
+        case kLeaf: hits.leaves.push_back(leaf_cells[static_cast<size_t>(index)][static_cast<size_t>(child)]); break;
         case kFruit: hits.fruits.push_back(index); break;
         default: break;
       }
       return 0;
     }
-  } collector;
+  } collector(impl_->leaf_cells);
   collector.m_collisionFilterGroup = kGroupRobot;
   collector.m_collisionFilterMask = kGroupFruit | kGroupFixed | kGroupLeaf;
   btSphereShape sphere(radius);

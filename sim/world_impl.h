@@ -86,6 +86,7 @@ struct World::Impl {
   std::vector<std::unique_ptr<btRigidBody>> fruit_bodies;
   std::vector<std::unique_ptr<btGeneric6DofSpring2Constraint>> stems;
   std::vector<FruitBody> fruits;
+  std::vector<std::vector<int>> leaf_cells;  // the leaf compound of each cell: its boxes' leaf indices
 
   ~Impl() {
     for (auto& c : stems) world.removeConstraint(c.get());  // a no-op for broken stems
@@ -98,8 +99,9 @@ struct World::Impl {
     return shape;
   }
 
-  void AddStatic(btCollisionShape* shape, const btTransform& pose, ObjectKind kind, int index) {
-    btRigidBody::btRigidBodyConstructionInfo info(0.0, nullptr, Keep(shape));
+  // keep: whether this takes ownership of `shape` (false for one already kept).
+  void AddStatic(btCollisionShape* shape, const btTransform& pose, ObjectKind kind, int index, bool keep = true) {
+    btRigidBody::btRigidBodyConstructionInfo info(0.0, nullptr, keep ? Keep(shape) : shape);
     info.m_startWorldTransform = pose;
     info.m_friction = 0.8;
     auto body = std::make_unique<btRigidBody>(info);
