@@ -172,20 +172,22 @@ void HarvestLoop::Observe(const RgbdFrame& frame, const Vector6d& q) {
     means.push_back(mean / static_cast<double>(in.fruit_W.size()));
     inputs.push_back(std::move(in));
   }
-  auto estimate = [&](size_t k) {
-    inputs[k].obstacles_W = Neighbourhood(mapped, means[k], kNeighbourhood);
-    inputs[k].foliage_W = Neighbourhood(foliage, means[k], kNeighbourhood);
-    return estimator_.Estimate(inputs[k]);
+  auto estimate_all = [&] {
+    for (size_t k = 0; k < inputs.size(); ++k) {
+      inputs[k].obstacles_W = Neighbourhood(mapped, means[k], kNeighbourhood);
+      inputs[k].foliage_W = Neighbourhood(foliage, means[k], kNeighbourhood);
+    }
+    return estimator_.EstimateAll(inputs);
   };
   std::vector<Eigen::Vector3d> centres;
   std::vector<double> radii;
-  for (size_t k = 0; k < inputs.size(); ++k) {
-    const GraspEstimate e = estimate(k);
+  for (const GraspEstimate& e : estimate_all()) {
     if (e.ok) centres.push_back(e.centre_W), radii.push_back(e.radius);
   }
   mapped = OutsideSpheres(mapped, centres, radii, kOnFruit);
+  const std::vector<GraspEstimate> estimates = estimate_all();
   for (size_t k = 0; k < inputs.size(); ++k) {
-    GraspEstimate e = estimate(k);
+    GraspEstimate e = estimates[k];
     if (!e.ok || !InReach(e.centre_W)) continue;
     e.score = inputs[k].detection->score;
     const int id = tracker_.Update(e);

@@ -33,6 +33,13 @@ class GraspEstimator {
  public:
   virtual ~GraspEstimator() = default;
   virtual GraspEstimate Estimate(const GraspInput& input) = 0;
+  // The estimates of several fruit, in their order: Estimate on each, unless an estimator does
+  // them together faster (a network, batched).
+  virtual std::vector<GraspEstimate> EstimateAll(const std::vector<GraspInput>& inputs) {
+    std::vector<GraspEstimate> out;
+    for (const GraspInput& in : inputs) out.push_back(Estimate(in));
+    return out;
+  }
   // Whether it reads GraspInput::foliage_W (callers may leave it empty otherwise).
   virtual bool UsesFoliage() const { return false; }
 };

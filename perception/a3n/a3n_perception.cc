@@ -210,46 +210,69 @@ A3nGraspEstimator::~A3nGraspEstimator() = default;
 
 bool A3nGraspEstimator::UsesFoliage() const { return impl_->net->config().foliage_points > 0; }
 
-GraspEstimate A3nGraspEstimator::Estimate(const GraspInput& in) {
-  GraspEstimate e;
-  const Eigen::Isometry3d X_CW = in.frame->X_WC.inverse();
-  std::vector<Eigen::Vector3d> fruit_C, env_C, foliage_C;
-  for (const auto& p : in.fruit_W) fruit_C.push_back(X_CW * p);
-  for (const auto& p : in.obstacles_W) env_C.push_back(X_CW * p);
-  for (const auto& p : in.foliage_W) foliage_C.push_back(X_CW * p);
-  const GraspPoints g = PrepareGraspPoints(fruit_C, env_C, impl_->net->config(), nullptr, foliage_C);
-  if (!g.fruit.defined()) return e;
+GraspEstimate A3nGraspEstimator::Estimate(const GraspInput& in) { return EstimateAll({in})[0]; }
+
+std::vector<GraspEstimate> A3nGraspEstimator::EstimateAll(const std::vector<GraspInput>& inputs) {
+  std::vector<GraspEstimate> estimates(inputs.size());
+  std::vector<GraspPoints> points;
+  std::vector<size_t> of;  // the input of each prepared point set
+  for (size_t k = 0; k < inputs.size(); ++k) {
+    const GraspInput& in = inputs[k];
+    const Eigen::Isometry3d X_CW = in.frame->X_WC.inverse();
+    std::vector<Eigen::Vector3d> fruit_C, env_C, foliage_C;
+    for (const auto& p : in.fruit_W) fruit_C.push_back(X_CW * p);
+    for (const auto& p : in.obstacles_W) env_C.push_back(X_CW * p);
+    for (const auto& p : in.foliage_W) foliage_C.push_back(X_CW * p);
+    GraspPoints g = PrepareGraspPoints(fruit_C, env_C, impl_->net->config(), nullptr, foliage_C);
+    if (!g.fruit.defined()) continue;
+    points.push_back(std::move(g));
+    of.push_back(k);
+  }
+  if (points.empty()) return estimates;
+  std::vector<torch::Tensor> fruit, env, foliage;
+  for (const GraspPoints& g : points) {
+    fruit.push_back(g.fruit);
+    env.push_back(g.env);
+    if (g.foliage.defined()) foliage.push_back(g.foliage);
+  }
   // The net's answer changes in its last bits with libtorch's thread count, and `run --jobs J`
   // gives each worker its own share of the cores: so that an episode is the same whatever J,
-  // the net runs on one libtorch thread, always (2.4 ms against 2.2 on two). The count is per
-  // OS thread, so it runs on a thread of its own and the caller's (the RPN's) stays as it is.
+  // the net runs on one libtorch thread, always. The count is per OS thread, so it runs on a
+  // thread of its own and the caller's (the RPN's) stays as it is. A frame's fruit go through
+  // together: one fruit is many small operations (2.4 ms), a batch of them shares each one.
   GraspOutput out;
   std::thread worker([&] {
     torch::set_num_threads(1);
     torch::NoGradGuard guard;
-    out = impl_->net->forward(g.fruit.unsqueeze(0), g.env.unsqueeze(0),
-                              g.foliage.defined() ? g.foliage.unsqueeze(0) : torch::Tensor());
+    out = impl_->net->forward(torch::stack(fruit), torch::stack(env),
+                              foliage.empty() ? torch::Tensor() : torch::stack(foliage));
   });
   worker.join();
-  const torch::Tensor centre = out.centre_cm[0].contiguous(), euler = out.euler[0].contiguous();
-  const auto c = centre.accessor<float, 1>();
-  const auto a = euler.accessor<float, 1>();
-  const Eigen::Matrix3d R_CV = g.R_VC.transpose();
-  // The centre lies about a radius behind the centroid of the fruit's visible points; the net
-  // knows no such bound, and on a few far, sparse point sets with 40 % of them removed or
-  // replaced it answered metres (the held-out robustness table, 1.3 - 1.6 m). Longer offsets
-  // are cut to kMaxCentreOffset.
-  Eigen::Vector3d offset = Eigen::Vector3d(c[0], c[1], c[2]) * 0.01;
-  if (offset.norm() > kMaxCentreOffset) offset *= kMaxCentreOffset / offset.norm();
-  const Eigen::Vector3d centre_C = g.centroid_C + R_CV * offset;
-  e.ok = true;
-  e.centre_W = in.frame->X_WC * centre_C;
-  e.approach_W = (in.frame->X_WC.linear() * R_CV * ApproachFromEuler(a[0], a[1])).normalized();
-  double r = 0.0;
-  for (const auto& p : in.fruit_W) r += (p - e.centre_W).norm();
-  e.radius = r / static_cast<double>(in.fruit_W.size());
-  DescribeView(*in.frame, e);
-  return e;
+  const torch::Tensor centres = out.centre_cm.contiguous(), eulers = out.euler.contiguous();
+  const auto c = centres.accessor<float, 2>();
+  const auto a = eulers.accessor<float, 2>();
+  for (size_t j = 0; j < points.size(); ++j) {
+    const GraspPoints& g = points[j];
+    const GraspInput& in = inputs[of[j]];
+    GraspEstimate& e = estimates[of[j]];
+    const Eigen::Matrix3d R_CV = g.R_VC.transpose();
+    // The centre lies about a radius behind the centroid of the fruit's visible points; the net
+    // knows no such bound, and on a few far, sparse point sets with 40 % of them removed or
+    // replaced it answered metres (the held-out robustness table, 1.3 - 1.6 m). Longer offsets
+    // are cut to kMaxCentreOffset.
+    const auto jj = static_cast<int64_t>(j);
+    Eigen::Vector3d offset = Eigen::Vector3d(c[jj][0], c[jj][1], c[jj][2]) * 0.01;
+    if (offset.norm() > kMaxCentreOffset) offset *= kMaxCentreOffset / offset.norm();
+    const Eigen::Vector3d centre_C = g.centroid_C + R_CV * offset;
+    e.ok = true;
+    e.centre_W = in.frame->X_WC * centre_C;
+    e.approach_W = (in.frame->X_WC.linear() * R_CV * ApproachFromEuler(a[jj][0], a[jj][1])).normalized();
+    double r = 0.0;
+    for (const auto& p : in.fruit_W) r += (p - e.centre_W).norm();
+    e.radius = r / static_cast<double>(in.fruit_W.size());
+    DescribeView(*in.frame, e);
+  }
+  return estimates;
 }
 
 }  // namespace pomona::a3n

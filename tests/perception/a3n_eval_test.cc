@@ -388,6 +388,21 @@ TEST(A3nCommittedWeightsTest, DetectFruitInRenderedFrames) {
   fs::remove_all(dir);
 }
 
+// A detection's grasp input: its mask's pixels with depth, back-projected.
+GraspInput InputOf(const RgbdFrame& frame, const Detection& d) {
+  GraspInput in;
+  in.frame = &frame;
+  in.detection = &d;
+  for (int p : d.pixels) {
+    const float z = frame.depth.data[static_cast<size_t>(p)];
+    if (z <= 0.0f) continue;
+    const CameraIntrinsics& k = frame.intrinsics;
+    const double u = p % frame.depth.width, v = p / frame.depth.width;
+    in.fruit_W.push_back(frame.X_WC * Eigen::Vector3d((u - k.cx) / k.fx * z, (v - k.cy) / k.fy * z, z));
+  }
+  return in;
+}
+
 // `run --jobs J` gives each worker its share of the cores, so perception must not depend on
 // libtorch's thread count: the same detections, masks and grasps, to the bit, on one thread and
 // on two. The confidences may differ in float's last bit (libtorch splits some of the RPN's
@@ -408,17 +423,7 @@ TEST(A3nCommittedWeightsTest, TheAnswersAreTheSameOnOneLibtorchThreadAndOnTwo) {
     Answer a;
     a.detections = detector.Detect(frame);
     for (const Detection& d : a.detections) {
-      GraspInput in;
-      in.frame = &frame;
-      in.detection = &d;
-      for (int p : d.pixels) {
-        const float z = frame.depth.data[static_cast<size_t>(p)];
-        if (z <= 0.0f) continue;
-        const CameraIntrinsics& k = frame.intrinsics;
-        const double u = p % frame.depth.width, v = p / frame.depth.width;
-        in.fruit_W.push_back(frame.X_WC * Eigen::Vector3d((u - k.cx) / k.fx * z, (v - k.cy) / k.fy * z, z));
-      }
-      a.grasps.push_back(estimator.Estimate(in));
+      a.grasps.push_back(estimator.Estimate(InputOf(frame, d)));
     }
     return a;
   };
@@ -437,6 +442,38 @@ TEST(A3nCommittedWeightsTest, TheAnswersAreTheSameOnOneLibtorchThreadAndOnTwo) {
     EXPECT_EQ(one.grasps[i].approach_W, two.grasps[i].approach_W) << "detection " << i;
   }
   EXPECT_GT(grasps, 5);
+  fs::remove_all(dir);
+}
+
+// The harvest loop estimates a frame's fruit together, in one batch: each as it is alone (the
+// batch's matrix products may round differently: within 1e-4 cm and 1e-4 rad), a fruit with too
+// few points not estimated and the others unmoved by it, and the same answer every time.
+TEST(A3nCommittedWeightsTest, ABatchOfFruitIsEstimatedAsEachAlone) {
+  const std::string dir = QuickstartDataset("pomona_a3n_batch_ds", 4245, 1, "nominal");
+  const RgbdFrame frame = DatasetReader(dir).LoadFrame(0);
+  A3nDetector detector(DefaultRpnModel(), 0.5, 40, PerceptionConfig{}.a3n_refine_px);
+  A3nGraspEstimator estimator(DefaultGraspModel());
+  const std::vector<Detection> dets = detector.Detect(frame);
+  std::vector<GraspInput> inputs;
+  for (const Detection& d : dets) inputs.push_back(InputOf(frame, d));
+  ASSERT_GT(inputs.size(), 5u);
+  inputs[2].fruit_W.resize(3);  // too few to estimate
+  const std::vector<GraspEstimate> batch = estimator.EstimateAll(inputs);
+  ASSERT_EQ(batch.size(), inputs.size());
+  EXPECT_FALSE(batch[2].ok);
+  int ok = 0;
+  for (size_t k = 0; k < inputs.size(); ++k) {
+    const GraspEstimate alone = estimator.Estimate(inputs[k]);
+    ASSERT_EQ(batch[k].ok, alone.ok) << "fruit " << k;
+    if (!alone.ok) continue;
+    ++ok;
+    EXPECT_LT((batch[k].centre_W - alone.centre_W).norm(), 1e-6) << "fruit " << k;
+    EXPECT_LT((batch[k].approach_W - alone.approach_W).norm(), 1e-4) << "fruit " << k;
+    EXPECT_NEAR(batch[k].radius, alone.radius, 1e-6);
+  }
+  EXPECT_GT(ok, 5);
+  const std::vector<GraspEstimate> again = estimator.EstimateAll(inputs);
+  for (size_t k = 0; k < inputs.size(); ++k) EXPECT_EQ(again[k].centre_W, batch[k].centre_W);
   fs::remove_all(dir);
 }
 
