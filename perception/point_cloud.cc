@@ -82,23 +82,31 @@ Eigen::Vector3i CellOf(const Eigen::Vector3d& p, double cell) {
 }  // namespace
 
 Points WithoutSparseOutliers(const Points& points, double cell, double fraction, int min_count) {
-  std::vector<Eigen::Vector3i> cells;
-  cells.reserve(points.size());
-  std::unordered_map<std::int64_t, int> count;
+  // Every point of a cell has the same neighbourhood: it is counted once per cell.
+  std::vector<Eigen::Vector3i> cells;  // the distinct cells
+  std::vector<int> count;              // points in each
+  std::vector<size_t> cell_of;         // each point's cell
+  cell_of.reserve(points.size());
+  std::unordered_map<std::int64_t, size_t> index;
   for (const Eigen::Vector3d& p : points) {
-    const Eigen::Vector3i& c = cells.emplace_back(CellOf(p, cell));
-    ++count[CellKey(c.x(), c.y(), c.z())];
+    const Eigen::Vector3i c = CellOf(p, cell);
+    const auto [it, fresh] = index.emplace(CellKey(c.x(), c.y(), c.z()), cells.size());
+    if (fresh) cells.push_back(c), count.push_back(0);
+    ++count[it->second];
+    cell_of.push_back(it->second);
   }
-  std::vector<int> around(points.size(), 0);
-  for (size_t i = 0; i < points.size(); ++i) {
-    const Eigen::Vector3i& c = cells[i];
+  std::vector<int> around_cell(cells.size(), 0);
+  for (size_t k = 0; k < cells.size(); ++k) {
+    const Eigen::Vector3i& c = cells[k];
     for (int dx = -1; dx <= 1; ++dx)
       for (int dy = -1; dy <= 1; ++dy)
         for (int dz = -1; dz <= 1; ++dz) {
-          const auto it = count.find(CellKey(c.x() + dx, c.y() + dy, c.z() + dz));
-          if (it != count.end()) around[i] += it->second;
+          const auto it = index.find(CellKey(c.x() + dx, c.y() + dy, c.z() + dz));
+          if (it != index.end()) around_cell[k] += count[it->second];
         }
   }
+  std::vector<int> around(points.size());
+  for (size_t i = 0; i < points.size(); ++i) around[i] = around_cell[cell_of[i]];
   if (around.empty()) return {};
   std::vector<int> sorted = around;
   const size_t q = sorted.size() * 3 / 4;  // a surface point while outliers are under 3/4

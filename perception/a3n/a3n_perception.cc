@@ -91,7 +91,6 @@ std::vector<Detection> A3nDetector::Detect(const RgbdFrame& frame) const {
   };
   const std::vector<RpnDetection> decoded = Decode(out, 0, impl_->net->anchors(), impl_->score_threshold);
   std::vector<Candidate> candidates;
-  cv::Rect reach;  // every candidate's box with its margin
   const int pad = refine > 0 ? refine + 1 : 0;
   for (const RpnDetection& d : decoded) {
     Candidate c{&d, d.mask_logits.contiguous(), 0, 0, 0, 0, 0, 0, 0, 0};
@@ -100,20 +99,11 @@ std::vector<Detection> A3nDetector::Detect(const RgbdFrame& frame) const {
     if (c.x1 <= c.x0 || c.y1 <= c.y0) continue;
     c.ex0 = std::max(0, c.x0 - pad), c.ex1 = std::min(w, c.x1 + pad);
     c.ey0 = std::max(0, c.y0 - pad), c.ey1 = std::min(h, c.y1 + pad);
-    const cv::Rect r(c.ex0, c.ey0, c.ex1 - c.ex0, c.ey1 - c.ey0);
-    reach = candidates.empty() ? r : (reach | r);
     candidates.push_back(std::move(c));
   }
-  // The filter's guide is a per-pixel function of the colour, so it is converted once, over the
-  // part of the frame the candidates reach, instead of once for each overlapping crop.
-  cv::Mat guide;
-  if (refine > 0 && !candidates.empty()) {
-    rgb(reach).convertTo(guide, CV_32FC3, 1.0 / 255.0);
-    cv::cvtColor(guide, guide, cv::COLOR_RGB2Lab);
-    cv::multiply(guide, cv::Scalar(1.0 / 100.0, 1.0 / kChroma, 1.0 / kChroma), guide);
-  }
-  // One candidate's mask, or nothing: the work of each is its own, so the candidates are shared
-  // out among OpenCV's threads (the network's pool is idle by now) and kept in their order.
+  // One candidate's mask, or nothing: the work of each is its own (its crop of the frame, its
+  // guide, its filter), so the candidates are shared out among OpenCV's threads (the network's
+  // pool is idle by now) and kept in their order.
   auto assemble = [&](const Candidate& c) -> std::optional<Detection> {
     const int x0 = c.x0, x1 = c.x1, y0 = c.y0, y1 = c.y1, ex0 = c.ex0, ex1 = c.ex1, ey0 = c.ey0, ey1 = c.ey1;
     // The mask logits (prototype resolution, a quarter of the input) sampled bilinearly at the
@@ -173,10 +163,12 @@ std::vector<Detection> A3nDetector::Detect(const RgbdFrame& frame) const {
       // The edges of the colour image sharpen the quarter-resolution mask: the probabilities
       // through a guided filter with the frame's colours as the guide. A refined mask of fewer
       // than min_pixels (a sliver of a fruit behind leaves, which the filter can wash out) is
-      // not taken. The crop is copied out so that the filter's borders are the crop's own.
-      cv::Mat refined;
-      const cv::Mat crop = guide(cv::Rect(ex0 - reach.x, ey0 - reach.y, ex1 - ex0, ey1 - ey0)).clone();
-      cv::ximgproc::guidedFilter(crop, prob, refined, refine, kRefineEps);
+      // not taken.
+      cv::Mat guide, refined;
+      rgb(cv::Rect(ex0, ey0, ex1 - ex0, ey1 - ey0)).convertTo(guide, CV_32FC3, 1.0 / 255.0);
+      cv::cvtColor(guide, guide, cv::COLOR_RGB2Lab);
+      cv::multiply(guide, cv::Scalar(1.0 / 100.0, 1.0 / kChroma, 1.0 / kChroma), guide);
+      cv::ximgproc::guidedFilter(guide, prob, refined, refine, kRefineEps);
       det.pixels = depth_trimmed(mask_of(refined, kRefinedThreshold));
     }
     if (static_cast<int>(det.pixels.size()) < impl_->min_pixels) det.pixels = depth_trimmed(net_mask);
