@@ -221,26 +221,33 @@ std::vector<GraspEstimate> A3nGraspEstimator::EstimateAll(const std::vector<Gras
     of.push_back(k);
   }
   if (points.empty()) return estimates;
-  std::vector<torch::Tensor> fruit, env, foliage;
-  for (const GraspPoints& g : points) {
-    fruit.push_back(g.fruit);
-    env.push_back(g.env);
-    if (g.foliage.defined()) foliage.push_back(g.foliage);
-  }
   // The net's answer changes in its last bits with libtorch's thread count, and `run --jobs J`
   // gives each worker its own share of the cores: so that an episode is the same whatever J,
   // the net runs on one libtorch thread, always. The count is per OS thread, so it runs on a
   // thread of its own and the caller's (the RPN's) stays as it is. A frame's fruit go through
-  // together: one fruit is many small operations (2.4 ms), a batch of them shares each one.
-  GraspOutput out;
+  // in batches: one fruit is many small operations, which a batch shares (per fruit 2.7 ms
+  // alone, 2.0 ms in eights, no less in 32s: pomona_bench_a3n); up to 8, so that the
+  // activations held do not grow with the fruit in view.
+  constexpr size_t kBatch = 8;
+  std::vector<torch::Tensor> centre_cm, euler;
   std::thread worker([&] {
     torch::set_num_threads(1);
     torch::NoGradGuard guard;
-    out = impl_->net->forward(torch::stack(fruit), torch::stack(env),
-                              foliage.empty() ? torch::Tensor() : torch::stack(foliage));
+    for (size_t b = 0; b < points.size(); b += kBatch) {
+      std::vector<torch::Tensor> fruit, env, foliage;
+      for (size_t j = b; j < std::min(points.size(), b + kBatch); ++j) {
+        fruit.push_back(points[j].fruit);
+        env.push_back(points[j].env);
+        if (points[j].foliage.defined()) foliage.push_back(points[j].foliage);
+      }
+      const GraspOutput out = impl_->net->forward(torch::stack(fruit), torch::stack(env),
+                                                  foliage.empty() ? torch::Tensor() : torch::stack(foliage));
+      centre_cm.push_back(out.centre_cm);
+      euler.push_back(out.euler);
+    }
   });
   worker.join();
-  const torch::Tensor centres = out.centre_cm.contiguous(), eulers = out.euler.contiguous();
+  const torch::Tensor centres = torch::cat(centre_cm).contiguous(), eulers = torch::cat(euler).contiguous();
   const auto c = centres.accessor<float, 2>();
   const auto a = eulers.accessor<float, 2>();
   for (size_t j = 0; j < points.size(); ++j) {

@@ -445,7 +445,7 @@ TEST(A3nCommittedWeightsTest, TheAnswersAreTheSameOnOneLibtorchThreadAndOnTwo) {
   fs::remove_all(dir);
 }
 
-// The harvest loop estimates a frame's fruit together, in one batch: each as it is alone (the
+// The harvest loop estimates a frame's fruit together, in batches: each as it is alone (the
 // batch's matrix products may round differently: within 1e-4 cm and 1e-4 rad), a fruit with too
 // few points not estimated and the others unmoved by it, and the same answer every time.
 TEST(A3nCommittedWeightsTest, ABatchOfFruitIsEstimatedAsEachAlone) {
@@ -456,7 +456,7 @@ TEST(A3nCommittedWeightsTest, ABatchOfFruitIsEstimatedAsEachAlone) {
   const std::vector<Detection> dets = detector.Detect(frame);
   std::vector<GraspInput> inputs;
   for (const Detection& d : dets) inputs.push_back(InputOf(frame, d));
-  ASSERT_GT(inputs.size(), 5u);
+  ASSERT_GT(inputs.size(), 8u);  // more than one batch
   inputs[2].fruit_W.resize(3);  // too few to estimate
   const std::vector<GraspEstimate> batch = estimator.EstimateAll(inputs);
   ASSERT_EQ(batch.size(), inputs.size());

@@ -68,19 +68,21 @@ void TrainStep(benchmark::State& state, bool channels_last) {
   state.counters["images/s"] = benchmark::Counter(4.0 * state.iterations(), benchmark::Counter::kIsRate);
 }
 
-// One fruit at a time, as the harvest loop asks: two sets of 256 points; A3nGraspEstimator runs
-// it on the caller's libtorch threads, two.
+// The grasp net on `fruit` fruit at once (two sets of 256 points each), on `threads` libtorch
+// threads (A3nGraspEstimator: one thread, a frame's fruit in batches of up to 8).
 void GraspForward(benchmark::State& state) {
   torch::set_num_threads(static_cast<int>(state.range(0)));
+  const int64_t fruit = state.range(1);
   torch::manual_seed(1);
   pomona::a3n::GraspNet net(pomona::a3n::GraspConfig{});
   net->eval();
   torch::NoGradGuard guard;
-  const torch::Tensor f = torch::randn({1, 3, 256}), e = torch::randn({1, 3, 256});
+  const torch::Tensor f = torch::randn({fruit, 3, 256}), e = torch::randn({fruit, 3, 256});
   for (auto _ : state) {
     auto out = net->forward(f, e);
     benchmark::DoNotOptimize(out.euler.data_ptr());
   }
+  state.SetItemsProcessed(fruit * static_cast<int64_t>(state.iterations()));  // fruit per second
   torch::set_num_threads(2);
 }
 
@@ -100,7 +102,8 @@ BENCHMARK_CAPTURE(Inference, resnet50_fused_channels_last, std::string("resnet50
 BENCHMARK_CAPTURE(TrainStep, channels_last, true)->Arg(416)->Unit(benchmark::kMillisecond)->Iterations(5);
 BENCHMARK_CAPTURE(TrainStep, eager, false)->Arg(416)->Unit(benchmark::kMillisecond)->Iterations(5);
 
-BENCHMARK(GraspForward)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+BENCHMARK(GraspForward)->ArgNames({"threads", "fruit"})->Args({1, 1})->Args({2, 1})->Args({1, 4})->Args({1, 8})
+    ->Args({1, 32})->Unit(benchmark::kMillisecond);
 
 int main(int argc, char** argv) {
   Setup();
