@@ -172,11 +172,10 @@ void HarvestLoop::Observe(const RgbdFrame& frame, const Vector6d& q) {
     means.push_back(mean / static_cast<double>(in.fruit_W.size()));
     inputs.push_back(std::move(in));
   }
+  for (size_t k = 0; k < inputs.size(); ++k) inputs[k].foliage_W = Neighbourhood(foliage, means[k], kNeighbourhood);
+  // The obstacles change between the two passes (below); the foliage does not.
   auto estimate_all = [&] {
-    for (size_t k = 0; k < inputs.size(); ++k) {
-      inputs[k].obstacles_W = Neighbourhood(mapped, means[k], kNeighbourhood);
-      inputs[k].foliage_W = Neighbourhood(foliage, means[k], kNeighbourhood);
-    }
+    for (size_t k = 0; k < inputs.size(); ++k) inputs[k].obstacles_W = Neighbourhood(mapped, means[k], kNeighbourhood);
     return estimator_.EstimateAll(inputs);
   };
   std::vector<Eigen::Vector3d> centres;

@@ -47,7 +47,7 @@ class A3nGraspEstimator : public GraspEstimator {
   explicit A3nGraspEstimator(const std::string& model_path);
   ~A3nGraspEstimator() override;
   GraspEstimate Estimate(const GraspInput& input) override;
-  // One forward pass over the batch of every input's points.
+  // A forward pass for each batch of up to 8 inputs' points.
   std::vector<GraspEstimate> EstimateAll(const std::vector<GraspInput>& inputs) override;
   bool UsesFoliage() const override;  // a net with a foliage subnet
 

@@ -3,7 +3,6 @@
 // docs/benchmarks.md for the figures.
 #include <benchmark/benchmark.h>
 
-
 #include "perception/a3n/a3n_perception.h"
 #include "perception/a3n/grasp_net.h"
 #include "perception/a3n/rpn_net.h"
