@@ -6,6 +6,7 @@ pomona_library(a3n SOURCES
   evaluation.cc
   grasp_train.cc
   grasp_net.cc
+  model_file.cc
   rpn_net.cc
   rpn_train.cc
   training.cc

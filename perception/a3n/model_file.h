@@ -7,12 +7,6 @@
 
 #include "common/atomic_file.h"
 
-#include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <csignal>
-#include <cstring>
 #include <fstream>
 #include <functional>
 #include <new>
@@ -32,66 +26,50 @@ void SaveFileAtomic(const std::string& path, Save&& save) {
   WriteFileAtomic(path, bytes.str());
 }
 
+// The archive of `net` and its config, as SaveModelFile writes it, in memory.
+std::string ModelArchiveBytes(torch::nn::Module& net, const std::string& config_json);
+
 inline void SaveModelFile(torch::nn::Module& net, const std::string& config_json, const std::string& path) {
-  torch::serialize::OutputArchive archive;
-  net.save(archive);
-  archive.write("a3n_config", c10::IValue(config_json));
-  SaveFileAtomic(path, [&](std::ostream& out) { archive.save_to(out); });
+  WriteFileAtomic(path, ModelArchiveBytes(net, config_json));
 }
 
 namespace detail {
 
-// libtorch's archive reader trusts the bytes it reads: a damaged or crafted file can crash it
-// (seen by the model_file fuzz target). So a file is first read in a child process, and one that
-// ends that process is named as unusable instead of ending this one. Returns what ended the
-// child, or "" when it read the file or threw (the read that follows throws the same), or when
-// the child was given up on after `limit_ms` (then `gave_up` is set, where given).
-inline std::string ReadInAChild(const std::function<void()>& read, int limit_ms = 60000, bool* gave_up = nullptr) {
-  if (gave_up) *gave_up = false;
-  const pid_t pid = ::fork();
-  if (pid < 0) return "";  // no child to be had: the file is read here alone
-  if (pid == 0) {
-    for (int sig : {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT}) std::signal(sig, SIG_DFL);
-    // One thread: GNU OpenMP's pool does not survive fork(), and a child that handed work to it
-    // (building a net fills its weights in parallel) would wait for threads it does not have.
-    torch::set_num_threads(1);
-    try {
-      read();
-    } catch (...) {
-      ::_exit(3);
-    }
-    ::_exit(0);
-  }
-  int status = 0;
-  // A child stuck on a lock that another thread of this process held at the fork is given up
-  // on, and the file is read here.
-  for (int waited_ms = 0; ::waitpid(pid, &status, WNOHANG) == 0; waited_ms += 5) {
-    if (waited_ms > limit_ms) {
-      ::kill(pid, SIGKILL);
-      ::waitpid(pid, &status, 0);
-      if (gave_up) *gave_up = true;
-      return "";
-    }
-    ::usleep(5000);
-  }
-  if (WIFSIGNALED(status)) return std::string("reading it crashed the reader (") + ::strsignal(WTERMSIG(status)) + ")";
-  if (WIFEXITED(status) && WEXITSTATUS(status) != 0 && WEXITSTATUS(status) != 3) {
-    return "reading it failed (exit " + std::to_string(WEXITSTATUS(status)) + ")";
-  }
-  return "";
-}
+// What came of running `read` in a child process.
+struct ChildRead {
+  enum class Outcome {
+    kRead,     // `text` is what read() returned
+    kThrew,    // `text` is the message of what read() threw
+    kCrashed,  // `text` says what ended the child (a signal, an exit status)
+    kNoChild,  // no child could be had, or it was given up on after the time limit: read here
+  };
+  Outcome outcome = Outcome::kNoChild;
+  std::string text;
+};
+
+// libtorch's archive reader trusts the bytes it reads: a damaged or crafted file can crash it, or
+// read memory it does not own and go on (seen by the model_file fuzz target; which of the two
+// happens can change from one process to the next). So a file's bytes are parsed only in a child
+// process, and the child hands back what `read` returns through a pipe. A child still running
+// after `limit_ms` (stuck on a lock another thread of this process held at the fork) is killed.
+ChildRead ReadInAChild(const std::function<std::string()>& read, int limit_ms = 60000);
+
+// The message of the exception in flight, for a model file that cannot be used.
+std::string WhyUnusable();
 
 }  // namespace detail
 
 // Net is a torch module holder constructible from Config; Config::FromJson rejects another
 // kind's config. Throws std::runtime_error naming the file and `what` (e.g. "RPN").
+//
+// The file is read in a child (detail::ReadInAChild), which sends back the net as libtorch's own
+// writer puts it out; this process reads only those bytes. The file itself is read here only
+// when no child answers.
 template <class Net, class Config>
 Net LoadModelFile(const std::string& path, const std::string& what) {
   if (!std::ifstream(path).good()) throw std::runtime_error("model file not found: " + path);
   const std::string fail = "model file " + path + " is not a usable A3N " + what + " model: ";
-  auto read = [&] {
-    torch::serialize::InputArchive archive;
-    archive.load_from(path);
+  auto load = [&](torch::serialize::InputArchive& archive) {
     c10::IValue config;
     if (!archive.try_read("a3n_config", config) || !config.isString()) {
       throw std::runtime_error("no A3N config inside");
@@ -101,15 +79,27 @@ Net LoadModelFile(const std::string& path, const std::string& what) {
     net->eval();
     return net;
   };
-  if (const std::string why = detail::ReadInAChild([&] { read(); }); !why.empty()) throw std::runtime_error(fail + why);
+  const detail::ChildRead child = detail::ReadInAChild([&] {
+    torch::serialize::InputArchive archive;
+    archive.load_from(path);
+    Net net = load(archive);
+    return ModelArchiveBytes(*net, net->config().ToJson());
+  });
+  using Outcome = detail::ChildRead::Outcome;
+  if (child.outcome == Outcome::kThrew || child.outcome == Outcome::kCrashed) {
+    throw std::runtime_error(fail + child.text);
+  }
   try {
-    return read();
-  } catch (const c10::Error& e) {
-    throw std::runtime_error(fail + e.what_without_backtrace());
-  } catch (const std::bad_alloc&) {
-    throw std::runtime_error(fail + "it asks for more memory than there is (a damaged archive)");
-  } catch (const std::exception& e) {
-    throw std::runtime_error(fail + e.what());
+    torch::serialize::InputArchive archive;
+    if (child.outcome == Outcome::kRead) {
+      std::istringstream bytes(child.text);
+      archive.load_from(bytes);
+    } else {
+      archive.load_from(path);
+    }
+    return load(archive);
+  } catch (...) {
+    throw std::runtime_error(fail + detail::WhyUnusable());
   }
 }
 

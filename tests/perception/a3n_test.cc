@@ -2,7 +2,10 @@
 
 #include <Eigen/LU>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 
@@ -178,21 +181,48 @@ TEST(A3nModelFileTest, ArchivesThatCrashTheReaderAreNamedNotFatal) {
   }
 }
 
-// The child that reads a model file first is forked from a process whose OpenMP pool is already
+// The child that reads a model file is forked from a process whose OpenMP pool is already
 // running (a net ran before): it must read on its own thread, not wait for the pool's threads,
 // which fork() leaves behind.
 TEST(A3nModelFileTest, TheCheckingChildReadsAfterTheThreadPoolHasRun) {
   torch::set_num_threads(2);
   EXPECT_GT(torch::ones({1 << 22}).mul(2.0).sum().item<double>(), 0.0);  // the pool runs
-  bool gave_up = true;
-  const std::string why = detail::ReadInAChild(
+  const detail::ChildRead got = detail::ReadInAChild(
       [] {
         const torch::Tensor big = torch::zeros({1 << 22});  // filled in parallel when it may be
-        if (big.numel() != (1 << 22)) throw std::runtime_error("wrong size");
+        return std::to_string(big.numel());
       },
-      20000, &gave_up);
-  EXPECT_EQ(why, "");
-  EXPECT_FALSE(gave_up) << "the child waited for the parent's thread pool";
+      20000);
+  EXPECT_EQ(got.outcome, detail::ChildRead::Outcome::kRead) << "the child waited for the parent's thread pool";
+  EXPECT_EQ(got.text, std::to_string(1 << 22));
+}
+
+// What the child returns comes back whole however large (a pipe holds 64 kB); what it throws
+// comes back as its message; a child that crashes or hangs is named, and ends nothing here.
+TEST(A3nModelFileTest, TheChildsAnswerItsErrorItsCrashAndItsSilenceAreToldApart) {
+  using Outcome = detail::ChildRead::Outcome;
+  std::string big(5 << 20, '\0');
+  for (size_t i = 0; i < big.size(); ++i) big[i] = static_cast<char>((i * 2654435761u) >> 13);
+  const detail::ChildRead answer = detail::ReadInAChild([&] { return big; });
+  EXPECT_EQ(answer.outcome, Outcome::kRead);
+  EXPECT_TRUE(answer.text == big) << answer.text.size() << " bytes came back of " << big.size();
+
+  const detail::ChildRead threw = detail::ReadInAChild([]() -> std::string { throw std::runtime_error("bad header"); });
+  EXPECT_EQ(threw.outcome, Outcome::kThrew);
+  EXPECT_EQ(threw.text, "bad header");
+
+  const detail::ChildRead crashed = detail::ReadInAChild([]() -> std::string {
+    std::raise(SIGSEGV);
+    return "";
+  });
+  EXPECT_EQ(crashed.outcome, Outcome::kCrashed);
+  EXPECT_NE(crashed.text.find("crashed the reader"), std::string::npos) << crashed.text;
+
+  const detail::ChildRead hung = detail::ReadInAChild([]() -> std::string {
+    ::pause();
+    return "";
+  }, 200);
+  EXPECT_EQ(hung.outcome, Outcome::kNoChild);
 }
 
 TEST(A3nModelFileTest, SaveLoadRoundTripsAndBadFilesAreNamed) {
