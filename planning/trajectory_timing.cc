@@ -113,6 +113,39 @@ bool AccelerationBounds(const VectorXd& dq, const VectorXd& ddq, const VectorXd&
   return lo <= hi;
 }
 
+// The largest squared path speed u at which AccelerationBounds holds. Each joint's bounds are
+// linear in u (lo_j = -a_j / |q'_j| - r_j u, hi_j = a_j / |q'_j| - r_j u with r_j = q''_j / q'_j),
+// and all hold at u = 0, so the feasible u form an interval whose end is the first u at which
+// some lo_i meets some hi_j, or a joint with q'_j = 0 reaches its limit through q''_j u alone.
+// The result is kept a hair (1e-12 relative) inside, so that the bounds hold there in rounding.
+double LargestFeasibleSpeed(const VectorXd& dq, const VectorXd& ddq, const VectorXd& amax) {
+  double u = std::numeric_limits<double>::infinity();
+  const int n = static_cast<int>(dq.size());
+  for (int i = 0; i < n; ++i) {
+    if (std::abs(dq[i]) < kEps) {
+      if (ddq[i] != 0.0) u = std::min(u, amax[i] / std::abs(ddq[i]));
+      continue;
+    }
+    for (int j = 0; j < n; ++j) {
+      if (j == i || std::abs(dq[j]) < kEps) continue;
+      const double closing = ddq[j] / dq[j] - ddq[i] / dq[i];
+      if (closing > 0.0) u = std::min(u, (amax[i] / std::abs(dq[i]) + amax[j] / std::abs(dq[j])) / closing);
+    }
+  }
+  return u * (1.0 - 1e-12);
+}
+
+// Bisection for the largest u in [lo, hi] with ok(u), for ok true at lo and monotone, to a
+// relative 1e-10 of the bracket's top: far below anything a timing at 240 Hz resolves.
+template <class Ok>
+double LargestOk(double lo, double hi, Ok&& ok) {
+  while (hi - lo > 1e-10 * hi) {
+    const double m = 0.5 * (lo + hi);
+    (ok(m) ? lo : hi) = m;
+  }
+  return lo;
+}
+
 }  // namespace
 
 JointTrajectory TimeOptimalTrajectory(const std::vector<VectorXd>& waypoints, const VectorXd& vmax,
@@ -149,15 +182,7 @@ JointTrajectory TimeOptimalTrajectory(const std::vector<VectorXd>& waypoints, co
     for (int j = 0; j < n; ++j) {
       if (std::abs(dq[k][j]) > kEps) u = std::min(u, std::pow(vmax[j] / std::abs(dq[k][j]), 2));
     }
-    double lo, hi, a = 0.0, b = u;
-    if (!AccelerationBounds(dq[k], ddq[k], amax, b, lo, hi)) {
-      for (int it = 0; it < 60; ++it) {
-        const double m = 0.5 * (a + b);
-        (AccelerationBounds(dq[k], ddq[k], amax, m, lo, hi) ? a : b) = m;
-      }
-      u = a;
-    }
-    umax[k] = u;
+    umax[k] = std::min(u, LargestFeasibleSpeed(dq[k], ddq[k], amax));
   }
   // Backward pass at maximum deceleration: the largest u at each point from which the end can
   // still be reached at rest.
@@ -165,31 +190,49 @@ JointTrajectory TimeOptimalTrajectory(const std::vector<VectorXd>& waypoints, co
   U[N] = 0.0;
   for (int k = N - 1; k >= 0; --k) {
     // Decelerate as hard as allowed at both ends of the step (its path acceleration is
-    // constant); feasible when that reaches U[k + 1] or less.
-    auto feasible = [&](double u) {
+    // constant): the squared speed that reaches the far end, or infinity where no acceleration
+    // is allowed. Feasible when that is U[k + 1] or less.
+    constexpr double kNone = std::numeric_limits<double>::infinity();
+    auto arrival = [&](double u) {
       double lo, hi;
-      if (!AccelerationBounds(dq[k], ddq[k], amax, u, lo, hi)) return false;
+      if (!AccelerationBounds(dq[k], ddq[k], amax, u, lo, hi)) return kNone;
       double x = lo;
       for (int it = 0; it < 3; ++it) {
         double lo1, hi1;
         if (!AccelerationBounds(dq[k + 1], ddq[k + 1], amax, std::max(0.0, u + 2.0 * ds * x), lo1, hi1)) {
-          return false;
+          return kNone;
         }
         x = std::max(lo, lo1);
-        if (x > std::min(hi, hi1)) return false;
+        if (x > std::min(hi, hi1)) return kNone;
       }
-      return u + 2.0 * ds * x <= U[k + 1] + 1e-12;
+      return u + 2.0 * ds * x;
     };
-    if (feasible(umax[k])) {
+    auto feasible = [&](double u) { return arrival(u) <= U[k + 1] + 1e-12; };
+    const double top = arrival(umax[k]);
+    if (top <= U[k + 1] + 1e-12) {
       U[k] = umax[k];
       continue;
     }
-    double a = 0.0, b = umax[k];
-    for (int it = 0; it < 60; ++it) {
-      const double m = 0.5 * (a + b);
-      (feasible(m) ? a : b) = m;
+    // Arriving at U[k + 1] or slower is the usual answer's neighbourhood: start there when it is
+    // feasible. Within one set of active limits the arrival is linear in u, so the secant
+    // through the bracket's ends usually lands on the answer: a bracket of 1e-9 round it leaves
+    // the bisection a few steps.
+    double lo = std::min(U[k + 1], umax[k]), hi = umax[k];
+    const double low = arrival(lo);
+    if (low > U[k + 1] + 1e-12) {
+      lo = 0.0;
+    } else if (top < kNone && top > low) {
+      const double guess = lo + (U[k + 1] - low) * (hi - lo) / (top - low);
+      for (const double edge : {guess * (1 - 1e-9), guess * (1 + 1e-9)}) {
+        if (edge <= lo || edge >= hi) continue;
+        if (!feasible(edge)) {
+          hi = edge;
+          break;
+        }
+        lo = edge;
+      }
     }
-    U[k] = a;
+    U[k] = LargestOk(lo, hi, feasible);
   }
   // Forward pass at maximum acceleration, kept under the backward curve.
   std::vector<double> u(N + 1);

@@ -20,3 +20,6 @@ target_link_libraries(pomona_bench_a3n PRIVATE pomona::a3n benchmark::benchmark)
 add_executable(pomona_bench_soak soak_bench.cc)
 target_compile_definitions(pomona_bench_soak PRIVATE POMONA_SOURCE_DIR="${POMONA_SOURCE_DIR}")
 target_link_libraries(pomona_bench_soak PRIVATE pomona::episode)
+
+add_executable(pomona_bench_trajectory trajectory_bench.cc)
+target_link_libraries(pomona_bench_trajectory PRIVATE pomona::planning benchmark::benchmark)
