@@ -3,13 +3,18 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <chrono>
 #include <csignal>
+#include <cstdint>
 #include <cstring>
+#include <deque>
+#include <mutex>
+#include <vector>
 
 namespace pomona::a3n {
 
@@ -23,6 +28,114 @@ std::string ModelArchiveBytes(torch::nn::Module& net, const std::string& config_
 }
 
 namespace detail {
+
+namespace {
+
+void PutSize(std::string& out, std::uint64_t n) { out.append(reinterpret_cast<const char*>(&n), sizeof n); }
+
+std::uint64_t TakeSize(const std::string& in, size_t& at) {
+  std::uint64_t n = 0;
+  if (in.size() - at < sizeof n) throw std::runtime_error("the checking child's answer is cut short");
+  std::memcpy(&n, in.data() + at, sizeof n);
+  at += sizeof n;
+  if (n > in.size() - at) throw std::runtime_error("the checking child's answer is cut short");
+  return n;
+}
+
+// Parameters, then buffers, each with its name.
+std::vector<std::pair<std::string, torch::Tensor>> Weights(torch::nn::Module& net) {
+  std::vector<std::pair<std::string, torch::Tensor>> out;
+  for (const auto& p : net.named_parameters(true)) out.emplace_back(p.key(), p.value());
+  for (const auto& b : net.named_buffers(true)) out.emplace_back(b.key(), b.value());
+  return out;
+}
+
+}  // namespace
+
+std::string PackWeights(torch::nn::Module& net, const std::string& config_json) {
+  std::string out;
+  PutSize(out, config_json.size());
+  out += config_json;
+  for (const auto& [name, tensor] : Weights(net)) {
+    const torch::Tensor t = tensor.contiguous();
+    PutSize(out, name.size());
+    out += name;
+    PutSize(out, t.nbytes());
+    out.append(static_cast<const char*>(t.data_ptr()), t.nbytes());
+  }
+  return out;
+}
+
+std::string PackedConfig(const std::string& packed) {
+  size_t at = 0;
+  const std::uint64_t n = TakeSize(packed, at);
+  return packed.substr(at, n);
+}
+
+void UnpackWeights(const std::string& packed, torch::nn::Module& net) {
+  size_t at = 0;
+  at += TakeSize(packed, at);  // the config
+  torch::NoGradGuard no_grad;
+  for (const auto& [name, tensor] : Weights(net)) {
+    const std::uint64_t name_size = TakeSize(packed, at);
+    const bool same_name = packed.compare(at, name_size, name) == 0 && name_size == name.size();
+    at += name_size;
+    const std::uint64_t bytes = TakeSize(packed, at);
+    if (!same_name || bytes != tensor.nbytes() || !tensor.is_contiguous()) {
+      throw std::runtime_error("the checking child's answer does not fit the net at " + name);
+    }
+    std::memcpy(tensor.data_ptr(), packed.data() + at, bytes);
+    at += bytes;
+  }
+  if (at != packed.size()) throw std::runtime_error("the checking child's answer holds more than the net");
+}
+
+namespace {
+
+constexpr size_t kRecalledFiles = 4;
+
+struct Recalled {
+  std::mutex mutex;
+  std::deque<std::pair<FileStamp, std::string>> packs;  // the newest last
+};
+
+Recalled& Recall() {
+  static Recalled r;
+  return r;
+}
+
+}  // namespace
+
+FileStamp StampOf(const std::string& path) {
+  FileStamp s;
+  s.path = path;
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return s;  // inode 0: never recalled
+  s.device = st.st_dev;
+  s.inode = st.st_ino;
+  s.size = static_cast<std::uint64_t>(st.st_size);
+  s.modified_ns = static_cast<std::int64_t>(st.st_mtim.tv_sec) * 1000000000 + st.st_mtim.tv_nsec;
+  return s;
+}
+
+std::optional<std::string> RecalledPack(const FileStamp& stamp) {
+  Recalled& r = Recall();
+  const std::lock_guard<std::mutex> lock(r.mutex);
+  for (const auto& [s, packed] : r.packs) {
+    if (stamp.inode != 0 && s == stamp) return packed;
+  }
+  return std::nullopt;
+}
+
+void RememberPack(const FileStamp& stamp, const std::string& packed) {
+  Recalled& r = Recall();
+  const std::lock_guard<std::mutex> lock(r.mutex);
+  for (auto it = r.packs.begin(); it != r.packs.end();) {
+    it = it->first.path == stamp.path ? r.packs.erase(it) : it + 1;
+  }
+  r.packs.emplace_back(stamp, packed);
+  if (r.packs.size() > kRecalledFiles) r.packs.pop_front();
+}
 
 std::string WhyUnusable() {
   try {

@@ -7,9 +7,11 @@
 
 #include "common/atomic_file.h"
 
+#include <cstdint>
 #include <fstream>
 #include <functional>
 #include <new>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -28,6 +30,33 @@ void SaveFileAtomic(const std::string& path, Save&& save) {
 
 // The archive of `net` and its config, as SaveModelFile writes it, in memory.
 std::string ModelArchiveBytes(torch::nn::Module& net, const std::string& config_json);
+
+namespace detail {
+
+// A net as the checking child hands it over: its config JSON, then each parameter's and
+// buffer's name and bytes in the module's own order. The other side builds the net from the
+// config and copies the bytes in, checking each name and size.
+std::string PackWeights(torch::nn::Module& net, const std::string& config_json);
+std::string PackedConfig(const std::string& packed);
+void UnpackWeights(const std::string& packed, torch::nn::Module& net);
+
+// What the checking child handed over for the file at `path`, kept for the next load of the same
+// file in this process (an episode loads its nets afresh): found only while the path names the
+// same file (device and inode: a file written atomically is a new one), of the same size and
+// modification time, as when it was read. The last few files are kept.
+struct FileStamp {
+  std::string path;
+  std::uint64_t device = 0, inode = 0, size = 0;
+  std::int64_t modified_ns = 0;
+  bool operator==(const FileStamp& o) const {
+    return path == o.path && device == o.device && inode == o.inode && size == o.size && modified_ns == o.modified_ns;
+  }
+};
+FileStamp StampOf(const std::string& path);
+std::optional<std::string> RecalledPack(const FileStamp& stamp);
+void RememberPack(const FileStamp& stamp, const std::string& packed);
+
+}  // namespace detail
 
 inline void SaveModelFile(torch::nn::Module& net, const std::string& config_json, const std::string& path) {
   WriteFileAtomic(path, ModelArchiveBytes(net, config_json));
@@ -62,9 +91,9 @@ std::string WhyUnusable();
 // Net is a torch module holder constructible from Config; Config::FromJson rejects another
 // kind's config. Throws std::runtime_error naming the file and `what` (e.g. "RPN").
 //
-// The file is read in a child (detail::ReadInAChild), which sends back the net as libtorch's own
-// writer puts it out; this process reads only those bytes. The file itself is read here only
-// when no child answers.
+// The file is read in a child (detail::ReadInAChild), which sends back the net's config and
+// weights (detail::PackWeights); this process never parses the file's bytes. It reads the file
+// itself only when no child answers. A file read before, unchanged since, is not read again.
 template <class Net, class Config>
 Net LoadModelFile(const std::string& path, const std::string& what) {
   if (!std::ifstream(path).good()) throw std::runtime_error("model file not found: " + path);
@@ -79,25 +108,32 @@ Net LoadModelFile(const std::string& path, const std::string& what) {
     net->eval();
     return net;
   };
-  const detail::ChildRead child = detail::ReadInAChild([&] {
-    torch::serialize::InputArchive archive;
-    archive.load_from(path);
-    Net net = load(archive);
-    return ModelArchiveBytes(*net, net->config().ToJson());
-  });
-  using Outcome = detail::ChildRead::Outcome;
-  if (child.outcome == Outcome::kThrew || child.outcome == Outcome::kCrashed) {
-    throw std::runtime_error(fail + child.text);
+  const detail::FileStamp stamp = detail::StampOf(path);
+  std::optional<std::string> packed = detail::RecalledPack(stamp);
+  if (!packed) {
+    detail::ChildRead child = detail::ReadInAChild([&] {
+      torch::serialize::InputArchive archive;
+      archive.load_from(path);
+      Net net = load(archive);
+      return detail::PackWeights(*net, net->config().ToJson());
+    });
+    using Outcome = detail::ChildRead::Outcome;
+    if (child.outcome == Outcome::kThrew || child.outcome == Outcome::kCrashed) {
+      throw std::runtime_error(fail + child.text);
+    }
+    if (child.outcome == Outcome::kRead) packed = std::move(child.text);
   }
   try {
-    torch::serialize::InputArchive archive;
-    if (child.outcome == Outcome::kRead) {
-      std::istringstream bytes(child.text);
-      archive.load_from(bytes);
-    } else {
+    if (!packed) {
+      torch::serialize::InputArchive archive;
       archive.load_from(path);
+      return load(archive);
     }
-    return load(archive);
+    Net net(Config::FromJson(detail::PackedConfig(*packed)));
+    detail::UnpackWeights(*packed, *net);
+    net->eval();
+    detail::RememberPack(stamp, *packed);
+    return net;
   } catch (...) {
     throw std::runtime_error(fail + detail::WhyUnusable());
   }

@@ -227,6 +227,35 @@ TEST(A3nModelFileTest, TheChildsAnswerItsErrorItsCrashAndItsSilenceAreToldApart)
   EXPECT_EQ(hung.outcome, Outcome::kNoChild);
 }
 
+// A file loaded before is not read again while it is the same file; one written over it is.
+TEST(A3nModelFileTest, ALoadedFileIsRecalledUntilItIsWrittenAgain) {
+  const fs::path d = TempDir("recall");
+  const std::string path = (d / "rpn.pt").string();
+  RpnConfig c;
+  c.width = 0.35;
+  c.input_size = 64;
+  c.neck_channels = 16;
+  torch::NoGradGuard guard;
+  const torch::Tensor x = torch::randn({1, 3, 64, 64});
+  auto saved = [&](int seed) {
+    torch::manual_seed(seed);
+    RpnNet net(c);
+    net->eval();
+    SaveRpn(net, path);
+    return net->forward(x).protos;
+  };
+  const torch::Tensor first = saved(5);
+  EXPECT_FALSE(detail::RecalledPack(detail::StampOf(path)).has_value());
+  EXPECT_TRUE(torch::equal(LoadRpn(path)->forward(x).protos, first));
+  EXPECT_TRUE(detail::RecalledPack(detail::StampOf(path)).has_value());
+  EXPECT_TRUE(torch::equal(LoadRpn(path)->forward(x).protos, first));  // recalled: the same net
+
+  const torch::Tensor second = saved(6);
+  ASSERT_FALSE(torch::allclose(first, second));
+  EXPECT_FALSE(detail::RecalledPack(detail::StampOf(path)).has_value()) << "a new file under the old name";
+  EXPECT_TRUE(torch::equal(LoadRpn(path)->forward(x).protos, second));
+}
+
 TEST(A3nModelFileTest, SaveLoadRoundTripsAndBadFilesAreNamed) {
   const fs::path d = TempDir("files");
   RpnConfig c;
