@@ -3,7 +3,6 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
-#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -13,6 +12,9 @@
 #include <cstdint>
 #include <cstring>
 #include <deque>
+#include <fstream>
+#include <iterator>
+#include <string_view>
 #include <mutex>
 #include <vector>
 
@@ -109,12 +111,11 @@ Recalled& Recall() {
 FileStamp StampOf(const std::string& path) {
   FileStamp s;
   s.path = path;
-  struct stat st {};
-  if (::stat(path.c_str(), &st) != 0) return s;  // inode 0: never recalled
-  s.device = st.st_dev;
-  s.inode = st.st_ino;
-  s.size = static_cast<std::uint64_t>(st.st_size);
-  s.modified_ns = static_cast<std::int64_t>(st.st_mtim.tv_sec) * 1000000000 + st.st_mtim.tv_nsec;
+  std::ifstream in(path, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  s.read = !in.bad();
+  s.size = bytes.size();
+  s.hash = std::hash<std::string_view>()(bytes);
   return s;
 }
 
@@ -122,7 +123,7 @@ std::optional<std::string> RecalledPack(const FileStamp& stamp) {
   Recalled& r = Recall();
   const std::lock_guard<std::mutex> lock(r.mutex);
   for (const auto& [s, packed] : r.packs) {
-    if (stamp.inode != 0 && s == stamp) return packed;
+    if (s == stamp) return packed;
   }
   return std::nullopt;
 }

@@ -41,16 +41,14 @@ std::string PackedConfig(const std::string& packed);
 void UnpackWeights(const std::string& packed, torch::nn::Module& net);
 
 // What the checking child handed over for the file at `path`, kept for the next load of the same
-// file in this process (an episode loads its nets afresh): found only while the path names the
-// same file (device and inode: a file written atomically is a new one), of the same size and
-// modification time, as when it was read. The last few files are kept.
+// file in this process (an episode loads its nets afresh): found only while the file holds the
+// same bytes (its size and a 64-bit hash of them) as when it was read. Reading and hashing the
+// bytes parses nothing. The last few files are kept.
 struct FileStamp {
   std::string path;
-  std::uint64_t device = 0, inode = 0, size = 0;
-  std::int64_t modified_ns = 0;
-  bool operator==(const FileStamp& o) const {
-    return path == o.path && device == o.device && inode == o.inode && size == o.size && modified_ns == o.modified_ns;
-  }
+  std::uint64_t size = 0, hash = 0;
+  bool read = false;  // false: the file could not be read, and is never recalled
+  bool operator==(const FileStamp& o) const { return read && o.read && path == o.path && size == o.size && hash == o.hash; }
 };
 FileStamp StampOf(const std::string& path);
 std::optional<std::string> RecalledPack(const FileStamp& stamp);
