@@ -14,20 +14,11 @@
 #include <deque>
 #include <fstream>
 #include <iterator>
-#include <string_view>
 #include <mutex>
+#include <string_view>
 #include <vector>
 
 namespace pomona::a3n {
-
-std::string ModelArchiveBytes(torch::nn::Module& net, const std::string& config_json) {
-  torch::serialize::OutputArchive archive;
-  net.save(archive);
-  archive.write("a3n_config", c10::IValue(config_json));
-  std::ostringstream bytes;
-  archive.save_to(bytes);
-  return bytes.str();
-}
 
 namespace detail {
 
@@ -113,7 +104,7 @@ FileStamp StampOf(const std::string& path) {
   s.path = path;
   std::ifstream in(path, std::ios::binary);
   const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  s.read = !in.bad();
+  s.read = in.is_open() && !in.bad();
   s.size = bytes.size();
   s.hash = std::hash<std::string_view>()(bytes);
   return s;

@@ -28,9 +28,6 @@ void SaveFileAtomic(const std::string& path, Save&& save) {
   WriteFileAtomic(path, bytes.str());
 }
 
-// The archive of `net` and its config, as SaveModelFile writes it, in memory.
-std::string ModelArchiveBytes(torch::nn::Module& net, const std::string& config_json);
-
 namespace detail {
 
 // A net as the checking child hands it over: its config JSON, then each parameter's and
@@ -57,7 +54,10 @@ void RememberPack(const FileStamp& stamp, const std::string& packed);
 }  // namespace detail
 
 inline void SaveModelFile(torch::nn::Module& net, const std::string& config_json, const std::string& path) {
-  WriteFileAtomic(path, ModelArchiveBytes(net, config_json));
+  torch::serialize::OutputArchive archive;
+  net.save(archive);
+  archive.write("a3n_config", c10::IValue(config_json));
+  SaveFileAtomic(path, [&](std::ostream& out) { archive.save_to(out); });
 }
 
 namespace detail {
