@@ -145,6 +145,12 @@ std::string WhyUnusable() {
 
 namespace {
 
+// Set in sanitized builds (weak: absent elsewhere): what runs as a sanitizer ends the process.
+extern "C" void __sanitizer_set_death_callback(void (*callback)()) __attribute__((weak));
+
+// A child that a sanitizer ended for a memory error the reader made exits with this.
+constexpr int kMemoryErrorExit = 86;
+
 // The answer's first byte says what follows: what read() returned, or what it threw.
 constexpr char kReturned = 'R';
 constexpr char kThrown = 'T';
@@ -161,6 +167,9 @@ bool WriteAll(int fd, const std::string& bytes) {
 
 [[noreturn]] void AnswerAndExit(int fd, const std::function<std::string()>& read) {
   for (int sig : {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT}) std::signal(sig, SIG_DFL);
+  // A damaged archive can make the reader read past a buffer without crashing; a sanitizer that
+  // catches it ends this child alone, as a crash would, not what forked it (a fuzzing run).
+  if (__sanitizer_set_death_callback) __sanitizer_set_death_callback([] { ::_exit(kMemoryErrorExit); });
   // One thread: GNU OpenMP's pool does not survive fork(), and a child that handed work to it
   // (building a net fills its weights in parallel) would wait for threads it does not have.
   torch::set_num_threads(1);
@@ -217,6 +226,9 @@ ChildRead ReadInAChild(const std::function<std::string()>& read, int limit_ms) {
   if (!ended) return {};
   if (WIFSIGNALED(status)) {
     return {ChildRead::Outcome::kCrashed, std::string("reading it crashed the reader (") + ::strsignal(WTERMSIG(status)) + ")"};
+  }
+  if (WIFEXITED(status) && WEXITSTATUS(status) == kMemoryErrorExit) {
+    return {ChildRead::Outcome::kCrashed, "reading it crashed the reader (a memory error)"};
   }
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || answer.empty()) {
     return {ChildRead::Outcome::kCrashed, "reading it failed (exit " + std::to_string(WEXITSTATUS(status)) + ")"};
