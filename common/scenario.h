@@ -490,6 +490,17 @@ struct MapConfig {
   }
 };
 
+// Who steps a fruit hanging free on its stem (attached, pushed by nothing, nothing near it):
+// its own pendulum integrator with the stem's springs (sim/stem_pendulum.h), or the engine's
+// solver like every other body. Either way it is simulated every step; the solver takes a fruit
+// back before anything can touch it.
+enum class HangingFruit { kPendulum, kSolver };
+template <>
+struct EnumNames<HangingFruit> {
+  static constexpr std::pair<HangingFruit, const char*> kNames[] = {{HangingFruit::kPendulum, "pendulum"},
+                                                                    {HangingFruit::kSolver, "solver"}};
+};
+
 struct PhysicsConfig {
   double rate_hz = 240.0;
   // Sequential-impulse iterations per step. Fewer leave the three fingers' contacts and the
@@ -498,6 +509,7 @@ struct PhysicsConfig {
   double gravity_mps2 = 9.81;
   // Let bodies at rest sleep (Bullet deactivation); contacts and applied forces wake them.
   bool sleeping = true;
+  HangingFruit hanging_fruit = HangingFruit::kPendulum;
 
   template <class V>
   void Visit(V& v) {
@@ -505,6 +517,7 @@ struct PhysicsConfig {
     v.Field("solver_iterations", solver_iterations, Range{1, 500});
     v.Field("gravity_mps2", gravity_mps2, Range{0.0, 100.0});
     v.Field("sleeping", sleeping);
+    v.Field("hanging_fruit", hanging_fruit);
   }
 };
 

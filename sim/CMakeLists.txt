@@ -16,6 +16,7 @@ pomona_library(sim PRIVATE_HEADERS world_impl.h SOURCES
   orchard_generator.cc
   renderer.cc
   sim_robot.cc
+  stem_pendulum.cc
   world.cc
 )
 target_include_directories(pomona_sim PRIVATE ${BULLET_INCLUDE_DIRS})

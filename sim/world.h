@@ -12,6 +12,13 @@
 //     (max(N, 0) / N_pull)^2 + (T / T_twist)^2 + (M / M_bend)^2 >= 1,
 // with the three thresholds sampled per fruit. A straight pull needs N_pull on its own; lifting
 // (bending) and twisting share the budget, so a lift-and-twist pick detaches with less force.
+//
+// Hanging free (attached, no applied wrench, its stem short of its stops, nothing within a few
+// millimetres plus two steps' travel, no robot part, fallen fruit or robot base near its
+// bounds), a fruit is stepped by its own pendulum integrator with the stem's springs
+// (sim/stem_pendulum.h) instead of the solver, which costs a fraction of a solver island; it is
+// handed back to the solver, with its state, before anything can touch it
+// (physics.hanging_fruit: solver keeps every fruit in the solver).
 
 #include <Eigen/Geometry>
 #include <functional>
@@ -79,6 +86,8 @@ class World {
   Eigen::Quaterniond FruitOrientation(int i) const;
   Eigen::Vector3d FruitVelocity(int i) const;
   bool IsAttached(int i) const;
+  // Whether fruit i hangs free and is stepped as a pendulum now, moving or at rest (see below).
+  bool IsPendulum(int i) const;
   const StemLoad& stem_load(int i) const;
   // The largest tension, twist and bending moment stem i has carried (each its own maximum).
   const StemLoad& stem_peak(int i) const;

@@ -12,6 +12,7 @@
 #include <memory>
 #include <vector>
 
+#include "sim/stem_pendulum.h"
 #include "sim/world.h"
 
 namespace pomona {
@@ -72,6 +73,17 @@ struct World::Impl {
     Eigen::Vector3d torque_lp = Eigen::Vector3d::Zero();  // and its torque about the anchor
     Eigen::Vector3d force = Eigen::Vector3d::Zero();
     Eigen::Vector3d torque = Eigen::Vector3d::Zero();
+    // Who steps it (physics.hanging_fruit): the solver, or, while it hangs free, its pendulum;
+    // a pendulum at rest as long as the solver would let it sleep stops until woken.
+    enum class Mode { kSolver, kPendulum, kResting } mode = Mode::kSolver;
+    bool swings = false;  // springs on both swing and twist: a pendulum can step it
+    StemPendulum pendulum;
+    StemPendulum::State state;
+    double radius = 0.0;
+    double bend_limit = 0.0;  // rad
+    double rest_s = 0.0;      // as a pendulum: how long it has moved slower than the sleeping thresholds
+    std::vector<int> near_wood;   // indices into Impl::wood: what its reach meets
+    std::vector<int> near_fruit;  // fruit whose reach meets its own
   };
 
   btDefaultCollisionConfiguration config;
@@ -86,6 +98,20 @@ struct World::Impl {
   std::vector<std::unique_ptr<btRigidBody>> fruit_bodies;
   std::vector<std::unique_ptr<btGeneric6DofSpring2Constraint>> stems;
   std::vector<FruitBody> fruits;
+  std::vector<Segment> wood;  // branches, posts and wires as capsules (a post's cylinder lies inside its capsule)
+  bool sleeping = true;
+  bool pendulums = true;
+  std::vector<char> free_next;  // HandOver's scratch
+
+  // Hanging fruit as pendulums (sim/world.cc). ToSolver and ToPendulum hand fruit f over with
+  // its state; Place writes its pendulum's state into its body; HangsFree says whether it may be
+  // a pendulum (`share` of its stops, `gap_scale` times the gap); HandOver, after each step,
+  // hands every fruit to whoever steps it next.
+  void ToSolver(FruitBody& f);
+  void ToPendulum(FruitBody& f);
+  void Place(FruitBody& f);
+  bool HangsFree(const FruitBody& f, double dt, double share, double gap_scale) const;
+  void HandOver(double dt);
   std::vector<std::vector<int>> leaf_cells;  // the leaf compound of each cell: its boxes' leaf indices
 
   ~Impl() {

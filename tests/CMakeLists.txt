@@ -23,7 +23,7 @@ pomona_test(pomona_common_tests unit
   LIBS pomona::common)
 pomona_test(pomona_sim_unit_tests unit
   SOURCES sim/coco_rle_test.cc sim/colour_camera_test.cc sim/d435_noise_test.cc sim/lighting_test.cc
-          sim/memory_estimate_test.cc sim/orchard_generator_test.cc
+          sim/memory_estimate_test.cc sim/orchard_generator_test.cc sim/stem_pendulum_test.cc
   LIBS pomona::sim)
 pomona_test(pomona_sim_tests integration
   SOURCES sim/dataset_writer_test.cc sim/orchard_export_test.cc sim/renderer_test.cc sim/sim_robot_test.cc

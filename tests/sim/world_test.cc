@@ -265,6 +265,92 @@ TEST_F(WorldTest, LeavesAreCollidersForRobotParts) {
   EXPECT_FALSE(dut.QuerySphere(orchard_.trees[0].base + Vector3d(0, 0, 0.3), 0.01).branches.empty());
 }
 
+// Fruit i pushed sideways (along `dir`) by `force` N for 0.2 s, then let go: the offset of its
+// centre from where it hung, along dir, every step of the next `seconds`; `pendulum_steps`
+// counts the steps it spent as a pendulum.
+std::vector<double> SwingAfterPush(const Orchard& orchard, const PhysicsConfig& physics, int i, const Vector3d& dir,
+                                   double force, double seconds, int* pendulum_steps) {
+  World w(orchard, physics);
+  w.Step(24);
+  const Vector3d rest = w.FruitPosition(i);
+  w.SetFruitWrench(i, force * dir, Vector3d::Zero());
+  w.Step(48);
+  w.SetFruitWrench(i, Vector3d::Zero(), Vector3d::Zero());
+  std::vector<double> out;
+  for (int k = 0; k < static_cast<int>(seconds / w.dt()); ++k) {
+    w.Step();
+    out.push_back((w.FruitPosition(i) - rest).dot(dir));
+    if (pendulum_steps && w.IsPendulum(i)) ++*pendulum_steps;
+  }
+  return out;
+}
+
+// Let go after a push, a free fruit swings as a damped pendulum on its stem with the period and
+// the decay of the small-angle theory: restoring k + m g l and inertia I0 + m l^2 about the
+// anchor, damped at half of critical (half period pi / (wn sqrt(0.75)), each swing 0.163 of the
+// one before). (The solver's joint swings 25 - 55 % slower: docs/physics.md.)
+TEST_F(WorldTest, AFreeFruitSwingsAsItsStemsSpringsSay) {
+  for (int i = 0; i < 6; ++i) {
+    const Fruit& f = orchard_.fruits[i];
+    const double l = (f.stem_anchor - f.centre).norm();
+    int pendulum_steps = 0;
+    const std::vector<double> x = SwingAfterPush(orchard_, scenario_.physics, i, Outward(i),
+                                                 0.08 * f.bend_threshold_nm / (f.stem_length + f.radius), 1.0,
+                                                 &pendulum_steps);
+    EXPECT_GT(pendulum_steps, 0.9 * static_cast<double>(x.size())) << "fruit " << i;
+    std::vector<double> crossings, extremes;
+    for (size_t k = 1; k + 1 < x.size(); ++k) {
+      if ((x[k - 1] > 0) != (x[k] > 0)) crossings.push_back((k - 1 + x[k - 1] / (x[k - 1] - x[k])) / scenario_.physics.rate_hz);
+      if (std::abs(x[k]) > std::abs(x[k - 1]) && std::abs(x[k]) >= std::abs(x[k + 1])) extremes.push_back(x[k]);
+    }
+    ASSERT_GE(crossings.size(), 2u) << "fruit " << i;
+    ASSERT_GE(extremes.size(), 2u) << "fruit " << i;
+    const double inertia = 0.4 * f.mass * f.radius * f.radius + f.mass * l * l;
+    const double wn = std::sqrt((f.bend_stiffness_nm_per_rad + f.mass * scenario_.physics.gravity_mps2 * l) / inertia);
+    EXPECT_NEAR(crossings[1] - crossings[0], M_PI / (wn * std::sqrt(0.75)), 0.02 * M_PI / wn) << "fruit " << i;
+    EXPECT_NEAR(-extremes[1] / extremes[0], std::exp(-M_PI * 0.5 / std::sqrt(0.75)), 0.02) << "fruit " << i;
+  }
+}
+
+// A fruit on a limp stem (no bending spring) let go 30 degrees out swings down as a pendulum
+// towards a branch that lies 3 mm beside the bottom of its arc: it is handed to the solver
+// before it reaches the wood (no step as a pendulum overlaps anything), the solver takes the
+// knock and keeps the fruit, which comes to rest 3 mm from the wood (within twice the gap).
+TEST_F(WorldTest, APendulumGoesBackToTheSolverBeforeItTouchesAnything) {
+  Orchard o;
+  Fruit f = orchard_.fruits[0];
+  const double l = (f.stem_anchor - f.centre).norm();
+  f.bend_stiffness_nm_per_rad = 0.0;
+  f.stem_anchor = Vector3d(0, 0, 2.0);
+  f.centre = f.stem_anchor + l * Vector3d(std::sin(M_PI / 6), 0, -std::cos(M_PI / 6));
+  o.fruits = {f};
+  Segment wood;
+  wood.r0 = wood.r1 = 0.01;
+  wood.p0 = f.stem_anchor + Vector3d(-f.radius - 0.003 - wood.r0, -0.3, -l);
+  wood.p1 = wood.p0 + Vector3d(0, 0.6, 0);
+  o.branches = {wood};
+  World w(o, scenario_.physics);
+  int to_solver = 0, to_pendulum = 0, knocks = 0;
+  bool was = w.IsPendulum(0);
+  EXPECT_FALSE(was);
+  for (int k = 0; k < 480; ++k) {
+    w.Step();
+    const bool now = w.IsPendulum(0);
+    to_solver += was && !now;
+    to_pendulum += !was && now;
+    was = now;
+    knocks += w.CountContacts().fruit_wood;
+    if (!now) continue;
+    const World::Overlaps hit = w.QuerySphere(w.FruitPosition(0), f.radius);
+    EXPECT_TRUE(hit.branches.empty()) << "step " << k;
+  }
+  EXPECT_TRUE(w.IsAttached(0));
+  EXPECT_GE(to_solver, 1);
+  EXPECT_EQ(to_pendulum, 1);  // after the first step
+  EXPECT_GT(knocks, 0);       // the wood was in its way
+  EXPECT_FALSE(w.IsPendulum(0));
+}
+
 TEST_F(WorldTest, RejectsBadInput) {
   PhysicsConfig bad = scenario_.physics;
   bad.rate_hz = 0.0;
