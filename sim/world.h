@@ -86,7 +86,7 @@ class World {
   Eigen::Quaterniond FruitOrientation(int i) const;
   Eigen::Vector3d FruitVelocity(int i) const;
   bool IsAttached(int i) const;
-  // Whether fruit i hangs free and is stepped as a pendulum now, moving or at rest (see below).
+  // Whether fruit i hangs free and is stepped as a pendulum now, moving or at rest (see above).
   bool IsPendulum(int i) const;
   const StemLoad& stem_load(int i) const;
   // The largest tension, twist and bending moment stem i has carried (each its own maximum).
