@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "common/atomic_file.h"
+#include "episode/json_read.h"
 #include "episode/version.h"
 
 extern char** environ;
@@ -45,15 +46,16 @@ nlohmann::json RunManifest::ToJson() const {
 RunManifest RunManifest::FromJson(const nlohmann::json& j) {
   RunManifest m;
   try {
-    m.name = j.at("name").get<std::string>();
-    m.seed = j.at("seed").get<std::uint64_t>();
-    m.episodes = j.at("episodes").get<int>();
-    m.shard = j.at("shard").get<int>();
-    m.shards = j.at("shards").get<int>();
-    m.version = j.at("version").get<std::string>();
-    m.scenario = j.at("scenario").get<std::string>();
-    m.record = j.value("record", "");
-  } catch (const nlohmann::json::exception& e) {
+    if (!j.is_object()) throw std::invalid_argument("not a JSON object");
+    m.name = JsonGet<std::string>(j, "name");
+    m.seed = JsonGet<std::uint64_t>(j, "seed");
+    m.episodes = JsonGet<int>(j, "episodes");
+    m.shard = JsonGet<int>(j, "shard");
+    m.shards = JsonGet<int>(j, "shards");
+    m.version = JsonGet<std::string>(j, "version");
+    m.scenario = JsonGet<std::string>(j, "scenario");
+    m.record = j.contains("record") ? JsonGet<std::string>(j, "record") : "";
+  } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(std::string("run manifest: ") + e.what());
   }
   ShardEpisodes(m.episodes, m.shard, m.shards);

@@ -8,6 +8,7 @@
 
 #include "common/grasp_geometry.h"
 #include "common/rng.h"
+#include "episode/json_read.h"
 #include "episode/judge.h"
 #include "episode/make_perception.h"
 #include "episode/pick_logger.h"
@@ -260,16 +261,9 @@ nlohmann::json FruitRecord::ToJson() const {
 
 namespace {
 
-// j[key] as T; std::invalid_argument naming the key when it is missing or of another type.
 template <typename T>
 T Get(const nlohmann::json& j, const char* key) {
-  const auto it = j.find(key);
-  if (it == j.end()) throw std::invalid_argument(std::string("missing key '") + key + "'");
-  try {
-    return it->get<T>();
-  } catch (const nlohmann::json::exception&) {
-    throw std::invalid_argument(std::string("key '") + key + "' has the wrong type: " + it->dump());
-  }
+  return JsonGet<T>(j, key);
 }
 
 template <typename E>

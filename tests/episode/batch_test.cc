@@ -26,6 +26,25 @@ TEST(ShardTest, ShardsPartitionTheEpisodes) {
   }
 }
 
+// A count that is not a whole number of the field's size (1.8e117 episodes, a fractional shard,
+// a negative seed) is named, not cast: the cast of such a double to int is undefined.
+TEST(RunManifestTest, CountsThatAreNotWholeNumbersInRangeAreNamed) {
+  const nlohmann::json good = {{"name", "q"}, {"seed", 7}, {"episodes", 2}, {"shard", 1},
+                               {"shards", 1}, {"version", "v"}, {"scenario", "name: q"}};
+  EXPECT_EQ(RunManifest::FromJson(good).episodes, 2);
+  for (const auto& [key, value] : std::vector<std::pair<std::string, nlohmann::json>>{
+           {"episodes", 1.77778e117}, {"episodes", 3000000000LL}, {"shard", 1.5}, {"seed", -1}, {"shards", "2"}}) {
+    nlohmann::json bad = good;
+    bad[key] = value;
+    try {
+      RunManifest::FromJson(bad);
+      ADD_FAILURE() << key << " = " << value.dump() << " was read";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("'" + key + "'"), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(EpisodeJsonTest, AResultReadsBackAsWritten) {
   EpisodeResult r;
   r.episode = 3;
