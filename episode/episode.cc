@@ -261,14 +261,10 @@ nlohmann::json FruitRecord::ToJson() const {
 
 namespace {
 
-template <typename T>
-T Get(const nlohmann::json& j, const char* key) {
-  return JsonGet<T>(j, key);
-}
 
 template <typename E>
 E GetEnum(const nlohmann::json& j, const char* key) {
-  const std::string name = Get<std::string>(j, key);
+  const std::string name = JsonGet<std::string>(j, key);
   E e{};
   if (!ParseEnum(name, e)) throw std::invalid_argument(std::string("key '") + key + "': unknown value '" + name + "'");
   return e;
@@ -279,20 +275,20 @@ E GetEnum(const nlohmann::json& j, const char* key) {
 FruitRecord FruitRecord::FromJson(const nlohmann::json& j) {
   if (!j.is_object()) throw std::invalid_argument("a fruit is not a JSON object");
   FruitRecord r;
-  r.id = Get<int>(j, "id");
-  r.episode = Get<int>(j, "episode");
+  r.id = JsonGet<int>(j, "id");
+  r.episode = JsonGet<int>(j, "episode");
   r.outcome = GetEnum<FruitOutcome>(j, "outcome");
-  r.detail = Get<std::string>(j, "detail");
-  r.reachable = Get<bool>(j, "reachable");
-  r.pre_grasp_reachable = Get<bool>(j, "pre_grasp_reachable");
-  r.detected = Get<bool>(j, "detected");
-  r.in_bin = Get<bool>(j, "in_bin");
-  r.centre_error_cm = Get<double>(j, "centre_error_cm");
-  r.orientation_error_deg = Get<double>(j, "orientation_error_deg");
-  r.distance_m = Get<double>(j, "distance_m");
-  r.height_m = Get<double>(j, "height_m");
-  r.hidden_fraction = Get<double>(j, "occlusion");
-  r.cycle_time_s = Get<double>(j, "cycle_time_s");
+  r.detail = JsonGet<std::string>(j, "detail");
+  r.reachable = JsonGet<bool>(j, "reachable");
+  r.pre_grasp_reachable = JsonGet<bool>(j, "pre_grasp_reachable");
+  r.detected = JsonGet<bool>(j, "detected");
+  r.in_bin = JsonGet<bool>(j, "in_bin");
+  r.centre_error_cm = JsonGet<double>(j, "centre_error_cm");
+  r.orientation_error_deg = JsonGet<double>(j, "orientation_error_deg");
+  r.distance_m = JsonGet<double>(j, "distance_m");
+  r.height_m = JsonGet<double>(j, "height_m");
+  r.hidden_fraction = JsonGet<double>(j, "occlusion");
+  r.cycle_time_s = JsonGet<double>(j, "cycle_time_s");
   return r;
 }
 
@@ -309,7 +305,7 @@ nlohmann::json StagesToJson(const StageTimes& t, double wall_time_s) {
 
 StageTimes StagesFromJson(const nlohmann::json& j) {
   StageTimes t{};
-  for (Stage s : EnumValues<Stage>()) t[static_cast<size_t>(s)] = Get<double>(j, ToString(s));
+  for (Stage s : EnumValues<Stage>()) t[static_cast<size_t>(s)] = JsonGet<double>(j, ToString(s));
   return t;
 }
 
@@ -328,20 +324,20 @@ nlohmann::json EpisodeResult::ToJson() const {
 EpisodeResult EpisodeResult::FromJson(const nlohmann::json& j) {
   if (!j.is_object()) throw std::invalid_argument("an episode is not a JSON object");
   EpisodeResult r;
-  r.episode = Get<int>(j, "episode");
-  r.seed = Get<std::uint64_t>(j, "seed");
+  r.episode = JsonGet<int>(j, "episode");
+  r.seed = JsonGet<std::uint64_t>(j, "seed");
   r.status = GetEnum<EpisodeStatus>(j, "status");
-  r.reason = Get<std::string>(j, "reason");
-  for (const nlohmann::json& f : Get<nlohmann::json>(j, "fruits")) r.fruits.push_back(FruitRecord::FromJson(f));
-  r.false_positives = Get<int>(j, "false_positives");
-  r.branch_collisions = Get<int>(j, "branch_collisions");
-  r.leaf_contacts = Get<int>(j, "leaf_contacts");
-  r.sim_time_s = Get<double>(j, "sim_time_s");
-  r.wall_time_s = Get<double>(j, "wall_time_s");
+  r.reason = JsonGet<std::string>(j, "reason");
+  for (const nlohmann::json& f : JsonGet<nlohmann::json>(j, "fruits")) r.fruits.push_back(FruitRecord::FromJson(f));
+  r.false_positives = JsonGet<int>(j, "false_positives");
+  r.branch_collisions = JsonGet<int>(j, "branch_collisions");
+  r.leaf_contacts = JsonGet<int>(j, "leaf_contacts");
+  r.sim_time_s = JsonGet<double>(j, "sim_time_s");
+  r.wall_time_s = JsonGet<double>(j, "wall_time_s");
   // Rows written before the profile existed have none.
-  if (j.contains("wall_stage_s")) r.wall_stage_s = StagesFromJson(Get<nlohmann::json>(j, "wall_stage_s"));
-  r.hit_time_limit = Get<bool>(j, "hit_time_limit");
-  r.attempts = Get<nlohmann::json>(j, "attempts");
+  if (j.contains("wall_stage_s")) r.wall_stage_s = StagesFromJson(JsonGet<nlohmann::json>(j, "wall_stage_s"));
+  r.hit_time_limit = JsonGet<bool>(j, "hit_time_limit");
+  r.attempts = JsonGet<nlohmann::json>(j, "attempts");
   return r;
 }
 

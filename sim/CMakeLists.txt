@@ -1,6 +1,6 @@
 # The simulator: orchard generation, the Bullet world, the robot in it, rendering, D435 noise,
 # labels, datasets and exports. Bullet stays behind world_impl.h.
-pomona_library(sim PRIVATE_HEADERS world_impl.h SOURCES
+pomona_library(sim PRIVATE_HEADERS grid.h world_impl.h SOURCES
   backdrop.cc
   camera_rig.cc
   coco_rle.cc

@@ -4,6 +4,7 @@
 
 #include "common/profile.h"
 
+#include "sim/grid.h"
 #include "sim/sim_robot.h"
 
 #include <algorithm>
@@ -45,45 +46,33 @@ constexpr double kPendulumReturnShare = 0.7;
 constexpr double kNeighbourMargin = 0.05;
 
 // For each fruit, what its reach (the ball about its anchor that the fruit sweeps) meets, with
-// `margin` to spare: the wood within it and the fruit whose reach meets its own. A grid of the
-// anchors keeps this linear in the fruit and wood.
+// `margin` to spare: the wood within it and the fruit whose reach meets its own.
 void FindNeighbours(std::vector<World::Impl::FruitBody>& fruits, const std::vector<Segment>& wood, double margin) {
   auto reach = [](const World::Impl::FruitBody& f) { return f.pendulum.offset.norm() + f.radius; };
-  double cell = 0.25;
-  for (const auto& f : fruits) cell = std::max(cell, 2.0 * reach(f) + margin);
-  std::map<std::array<int, 3>, std::vector<int>> grid;
-  auto key = [cell](const Eigen::Vector3d& p) {
-    return std::array<int, 3>{static_cast<int>(std::floor(p.x() / cell)), static_cast<int>(std::floor(p.y() / cell)),
-                              static_cast<int>(std::floor(p.z() / cell))};
-  };
-  for (size_t i = 0; i < fruits.size(); ++i) grid[key(fruits[i].pendulum.anchor)].push_back(static_cast<int>(i));
-  // The fruit in the cells that box [lo, hi] meets.
-  auto visit = [&](const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, const auto& fn) {
-    const std::array<int, 3> a = key(lo), b = key(hi);
-    for (int x = a[0]; x <= b[0]; ++x)
-      for (int y = a[1]; y <= b[1]; ++y)
-        for (int z = a[2]; z <= b[2]; ++z) {
-          const auto it = grid.find({x, y, z});
-          if (it == grid.end()) continue;
-          for (int i : it->second) fn(i);
-        }
-  };
+  double most = 0.0;
+  Grid anchors;
+  for (size_t i = 0; i < fruits.size(); ++i) {
+    most = std::max(most, reach(fruits[i]));
+    anchors.Insert(static_cast<int>(i), fruits[i].pendulum.anchor, fruits[i].pendulum.anchor);
+  }
   for (size_t w = 0; w < wood.size(); ++w) {
     const Segment& s = wood[w];
-    const Eigen::Vector3d pad = Eigen::Vector3d::Constant(s.max_radius() + cell);
-    visit(s.p0.cwiseMin(s.p1) - pad, s.p0.cwiseMax(s.p1) + pad, [&](int i) {
+    const Eigen::Vector3d pad = Eigen::Vector3d::Constant(s.max_radius() + most + margin);
+    anchors.Any(s.p0.cwiseMin(s.p1) - pad, s.p0.cwiseMax(s.p1) + pad, [&](int i) {
       auto& f = fruits[static_cast<size_t>(i)];
       if (SphereCapsuleGap(f.pendulum.anchor, reach(f) + margin, s) < 0.0) f.near_wood.push_back(static_cast<int>(w));
+      return false;
     });
   }
+  const Eigen::Vector3d pad = Eigen::Vector3d::Constant(2.0 * most + margin);
   for (size_t i = 0; i < fruits.size(); ++i) {
     auto& f = fruits[i];
-    const Eigen::Vector3d pad = Eigen::Vector3d::Constant(cell);
-    visit(f.pendulum.anchor - pad, f.pendulum.anchor + pad, [&](int j) {
+    anchors.Any(f.pendulum.anchor - pad, f.pendulum.anchor + pad, [&](int j) {
       const auto& g = fruits[static_cast<size_t>(j)];
       if (static_cast<size_t>(j) != i && (f.pendulum.anchor - g.pendulum.anchor).norm() < reach(f) + reach(g) + margin) {
         f.near_fruit.push_back(j);
       }
+      return false;
     });
     std::sort(f.near_fruit.begin(), f.near_fruit.end());
   }

@@ -26,8 +26,8 @@ TEST(ShardTest, ShardsPartitionTheEpisodes) {
   }
 }
 
-// A count that is not a whole number of the field's size (1.8e117 episodes, a fractional shard,
-// a negative seed) is named, not cast: the cast of such a double to int is undefined.
+// A count that is not a whole number fitting its field (too large, fractional, negative for an
+// unsigned seed, a string) is named, not cast: casting such a double to int is undefined.
 TEST(RunManifestTest, CountsThatAreNotWholeNumbersInRangeAreNamed) {
   const nlohmann::json good = {{"name", "q"}, {"seed", 7}, {"episodes", 2}, {"shard", 1},
                                {"shards", 1}, {"version", "v"}, {"scenario", "name: q"}};
