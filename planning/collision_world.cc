@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <map>
+#include <optional>
 #include <set>
 #include <stdexcept>
 
@@ -116,9 +117,9 @@ struct CollisionWorld::Impl {
   std::vector<std::pair<int, int>> self_pairs;  // checked
   std::vector<std::pair<int, int>> excluded;
   std::shared_ptr<octomap::OcTree> octree;
-  Geometry octree_geometry;
+  std::optional<fcl::CollisionObjectd> tree;  // the octree as FCL sees it, when it holds a voxel
   VoxelCounts voxels;
-  std::vector<std::pair<Geometry, Eigen::Isometry3d>> boxes;
+  std::vector<fcl::CollisionObjectd> boxes;  // the fixed obstacles, placed once
   Part attached;
   double padding = 0.0, self_padding = 0.0;
 
@@ -176,7 +177,10 @@ struct CollisionWorld::Impl {
     return out;
   }
 
+  // FCL goes straight to the narrow phase for two primitives; shapes whose bounds are apart
+  // (most pairs in any configuration) cannot touch, so the bounds are compared first.
   bool Collide(const fcl::CollisionObjectd& a, const fcl::CollisionObjectd& b) const {
+    if (!a.getAABB().overlap(b.getAABB())) return false;
     fcl::CollisionRequestd request;
     fcl::CollisionResultd result;
     fcl::collide(&a, &b, request, result);
@@ -185,15 +189,12 @@ struct CollisionWorld::Impl {
 
   bool HitsObstacles(const std::vector<fcl::CollisionObjectd>& objs) const {
     for (const fcl::CollisionObjectd& o : objs) {
-      if (octree_geometry) {
+      if (tree) {
         const fcl::AABBd& box = o.getAABB();
-        if (voxels.Any(box.min_, box.max_)) {
-          fcl::CollisionObjectd tree(octree_geometry, fcl::Transform3d::Identity());
-          if (Collide(o, tree)) return true;
-        }
+        if (voxels.Any(box.min_, box.max_) && Collide(o, *tree)) return true;
       }
-      for (const auto& [geometry, X] : boxes) {
-        if (Collide(o, fcl::CollisionObjectd(geometry, fcl::Transform3d(X.matrix())))) return true;
+      for (const fcl::CollisionObjectd& b : boxes) {
+        if (Collide(o, b)) return true;
       }
     }
     return false;
@@ -335,11 +336,12 @@ void CollisionWorld::SetObstaclePoints(const std::vector<Eigen::Vector3d>& point
   }
   impl_->voxels.Build(centres, resolution);
   impl_->octree = tree;
-  impl_->octree_geometry = tree->size() > 0 ? std::make_shared<fcl::OcTreed>(tree) : nullptr;
+  impl_->tree.reset();
+  if (tree->size() > 0) impl_->tree.emplace(std::make_shared<fcl::OcTreed>(tree), fcl::Transform3d::Identity());
 }
 
 void CollisionWorld::AddShape(const CollisionShape& shape) {
-  if (Geometry g = MakeGeometry(shape, 0.0)) impl_->boxes.emplace_back(g, shape.X_LS);
+  if (Geometry g = MakeGeometry(shape, 0.0)) impl_->boxes.emplace_back(g, fcl::Transform3d(shape.X_LS.matrix()));
 }
 
 void CollisionWorld::AddRobotSurroundings(const RobotBase& base, double arm_height) {
@@ -408,8 +410,8 @@ double CollisionWorld::Clearance(const Vector6d& q) const {
         fcl::distance(&o, &other, request, result);
         best = std::min(best, std::max(0.0, result.min_distance));
       };
-      if (m.octree_geometry) measure(fcl::CollisionObjectd(m.octree_geometry, fcl::Transform3d::Identity()));
-      for (const auto& [geometry, X] : m.boxes) measure(fcl::CollisionObjectd(geometry, fcl::Transform3d(X.matrix())));
+      if (m.tree) measure(*m.tree);
+      for (const fcl::CollisionObjectd& b : m.boxes) measure(b);
     }
   }
   return best;

@@ -1,5 +1,6 @@
-// Collision checks per second for the UR5 against a 2 cm octree of one tree's wood (points
-// sampled on its branches), one core.
+// Collision checks per second for the UR5 against an octree of the scenario's wood (points
+// sampled on its branches, at the map's resolution), the robot's base and the ground, set up as
+// an episode's planner has them; one core.
 //
 //   build/bin/pomona_bench_collision [SCENARIO] [--benchmark_* flags]
 
@@ -21,8 +22,11 @@ void BM_IsValid(benchmark::State& state) {
   const pomona::Scenario s = pomona::LoadScenario(g_scenario);
   const pomona::Orchard orchard = pomona::GenerateOrchard(s.orchard, s.seed);
   const pomona::RobotModel model = pomona::LoadUrdfFile(pomona::Ur5UrdfPath());
-  pomona::CollisionWorld world(model, 0.01);
-  world.SetObstaclePoints(pomona::ObstaclePointsInBase(orchard, pomona::ArmBasePose(s), 0.01), 0.02);
+  const Eigen::Isometry3d X_WB = pomona::ArmBasePose(s);
+  pomona::CollisionWorld world(model, s.planner.padding_m, "tool0", s.gripper.open_angle_rad);
+  world.AddRobotSurroundings(pomona::RobotBaseShapes(X_WB.translation().z(), pomona::MastMount(s)),
+                             X_WB.translation().z());
+  world.SetObstaclePoints(pomona::ObstaclePointsInBase(orchard, X_WB, 0.5 * s.map.resolution), s.map.resolution);
   pomona::Rng rng(3, "collision_bench");
   std::vector<pomona::Vector6d> qs;
   for (int i = 0; i < 4096; ++i) {
