@@ -45,22 +45,34 @@ kept() {
   if grep -q '\.tmp' <<< "$now"; then echo "a temporary was left: $(grep '\.tmp' <<< "$now")"; exit 1; fi
 }
 
-# A run's report: the episodes are recorded, then report.json finds no room.
-"$pomona" run "$scenario" "${run_args[@]}" --episodes 2 --out "$dir/ref_run" > /dev/null 2>&1
+# A run's report: the episodes are recorded, then report.json finds no room. The retry's report
+# is the one the run wrote when it had room (whether two runs agree is cli.run.deterministic's).
 "$pomona" run "$scenario" "${run_args[@]}" --episodes 2 --out "$mnt/run" > /dev/null 2>&1
-rm "$mnt/run/report.json"
+mv "$mnt/run/report.json" "$dir/report_with_room.json"
 snapshot "$mnt/run" > "$dir/before"
 fill 0
 expect_full "$dir/run.log" "$pomona" run --resume "$mnt/run"
 kept "$dir/before" "$mnt/run"
 unfill
 "$pomona" run --resume "$mnt/run" > /dev/null 2>&1
-python3 - "$dir/ref_run/report.json" "$mnt/run/report.json" <<'EOF'
+python3 - "$dir/report_with_room.json" "$mnt/run/report.json" "$mnt/run/episodes.jsonl" <<'EOF'
 import json, sys
 strip = lambda x: {k: strip(v) for k, v in x.items() if "wall" not in k} if isinstance(x, dict) else \
     [strip(v) for v in x] if isinstance(x, list) else x
-a, b = (strip(json.load(open(p))) for p in sys.argv[1:])
-sys.exit(0 if a == b else "the retried run's report differs from an uninterrupted run's")
+def differences(x, y, where=""):
+    if isinstance(x, dict) and isinstance(y, dict):
+        return [d for k in sorted(set(x) | set(y)) for d in differences(x.get(k), y.get(k), where + "/" + k)]
+    if isinstance(x, list) and isinstance(y, list) and len(x) == len(y):
+        return [d for i, (u, v) in enumerate(zip(x, y)) for d in differences(u, v, where + "/" + str(i))]
+    return [] if x == y else [f"{where}: {x!r} against {y!r}"]
+a, b = (strip(json.load(open(p))) for p in sys.argv[1:3])
+if a != b:
+    # Which figures differ, and how the episodes ended.
+    print("\n".join(differences(a, b)[:12]))
+    for line in open(sys.argv[3]):
+        e = json.loads(line)
+        print(f"episode {e['episode']}: {e['status']} {e['reason']}")
+    sys.exit("the retried run's report differs from the one it wrote with room")
 EOF
 rm -rf "$mnt/run"
 
