@@ -28,7 +28,9 @@ pomona_test(pomona_sim_unit_tests unit
 pomona_test(pomona_sim_tests integration
   SOURCES sim/dataset_writer_test.cc sim/orchard_export_test.cc sim/renderer_test.cc sim/sim_robot_test.cc
           sim/world_test.cc
-  LIBS pomona::sim pomona::planning assimp::assimp PkgConfig::TINYXML2)
+  LIBS pomona::sim pomona::planning assimp::assimp PkgConfig::TINYXML2 ${BULLET_LIBRARIES})
+# The robot tests look into the world's Bullet objects (sim/world_impl.h) to measure gaps.
+target_include_directories(pomona_sim_tests PRIVATE ${BULLET_INCLUDE_DIRS})
 pomona_test(pomona_planning_tests unit
   SOURCES planning/collision_world_test.cc planning/motion_planner_test.cc planning/pick_geometry_test.cc
           planning/trajectory_timing_test.cc planning/urdf_loader_test.cc planning/ur5_ik_test.cc

@@ -4,6 +4,9 @@
 
 #include "planning/ur5_ik.h"
 #include "planning/urdf_loader.h"
+#include "sim/world_impl.h"
+
+#include <limits>
 
 namespace pomona {
 namespace {
@@ -203,6 +206,55 @@ TEST_F(SimRobotTest, AGuardCannotSoftenAFingertipsFirstStrikeAtSpeed) {
   EXPECT_FALSE(PushForward(dut, world, 30.0, 0.5));
   EXPECT_GT(dut.contacts().max_wood_impulse, 0.5);
   EXPECT_EQ(dut.contacts().worst_part.rfind("finger0", 0), 0u) << dut.contacts().worst_part;
+}
+
+// The nearest any robot part comes to fruit i's shape (negative: they overlap), among the
+// points Bullet reports within its contact threshold; +inf when none is that near.
+double RobotGap(World& world, int i) {
+  struct Nearest : btCollisionWorld::ContactResultCallback {
+    double gap = std::numeric_limits<double>::infinity();
+    btScalar addSingleResult(btManifoldPoint& cp, const btCollisionObjectWrapper*, int, int,
+                             const btCollisionObjectWrapper*, int, int) override {
+      gap = std::min(gap, static_cast<double>(cp.getDistance()));
+      return 0;
+    }
+  } nearest;
+  World::Impl& w = world.impl();
+  btCollisionObject* fruit = w.fruits[static_cast<size_t>(i)].body;
+  const btCollisionObjectArray& all = w.world.getCollisionObjectArray();
+  for (int k = 0; k < all.size(); ++k) {
+    if (all[k]->getUserIndex() == kRobot) w.world.contactPairTest(fruit, all[k], nearest);
+  }
+  return nearest.gap;
+}
+
+TEST_F(SimRobotTest, AHangingFruitGoesToTheSolverBeforeTheHandReachesIt) {
+  // A fruit hanging free 18 cm beyond the palm; the hand moves 25 cm forward into it.
+  Orchard o = FruitInTheHand(HomeTool(), 0.037);
+  o.fruits[0].centre += 0.18 * HomeTool().linear().col(2);
+  o.fruits[0].stem_anchor += 0.18 * HomeTool().linear().col(2);
+  const StemConfig stems;  // a stem that swings and twists, as the orchard's do
+  o.fruits[0].bend_limit_rad = stems.bend_limit_deg * M_PI / 180.0;
+  o.fruits[0].bend_stiffness_nm_per_rad = stems.bend_stiffness_nm_per_rad;
+  o.fruits[0].twist_stiffness_nm_per_rad = stems.twist_stiffness_nm_per_rad;
+  World world(o, physics_);
+  SimRobot dut(world, model_, X_WB_, GripperConfig{}, home_);
+  world.Step(30);
+  ASSERT_TRUE(world.IsPendulum(0));
+  double gap_at_hand_over = -1.0, nearest_as_pendulum = 1e9, nearest = 1e9;
+  world.SetStepObserver([&](double) {
+    const double gap = RobotGap(world, 0);
+    nearest = std::min(nearest, gap);
+    if (world.IsPendulum(0)) {
+      nearest_as_pendulum = std::min(nearest_as_pendulum, gap);
+    } else if (gap_at_hand_over < 0.0) {
+      gap_at_hand_over = gap;
+    }
+  });
+  PushForward(dut, world);
+  EXPECT_GT(gap_at_hand_over, 0.005);  // handed over with room to spare (+inf: beyond what Bullet reports)
+  EXPECT_GT(nearest_as_pendulum, 0.0);  // nothing ever overlaps a pendulum
+  EXPECT_LT(nearest, 0.001);            // and the hand did reach the fruit, in the solver
 }
 
 TEST_F(SimRobotTest, GripperClosesOnAFruitAndHoldsIt) {
