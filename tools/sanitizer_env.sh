@@ -11,9 +11,9 @@ export LSAN_OPTIONS="suppressions=$here/sanitizer/lsan.supp:print_suppressions=0
 # limits test caps the address space (ulimit -v), which AddressSanitizer's shadow memory exceeds.
 # Two tests that run whole episodes through several Mesa contexts pass, but LeakSanitizer's scan
 # at their exit faults ("Tracer caught signal 11") on the driver's threads: they run under ASan
-# and UBSan without that scan. So do the full-disk test, whose eight rendering processes (run
-# workers, datasets, a recording) make that fault likely in one of them under CI's load, and
-# `pomona pick` to JSON, whose one process met it on two tries in a row.
+# and UBSan without that scan. So do the full-disk test (eight processes that render: run
+# workers, datasets, a recording) and `pomona pick` to JSON (one process that renders a whole
+# pick), where the same fault strikes often enough to outlast the retries.
 export POMONA_SAN_NO_LEAK_SCAN='^(HarvestEpisodeTest\.AnEpisodeGivesWhatItGivesAloneWhateverRanBefore|SteppedEpisodeTest\.TheLoopsOwnChoicesGiveRunEpisodesEpisode|cli\.full_disk|cli\.pick\.json)$'
 export POMONA_SAN_SKIP='^(package\.install_and_consume|python\.|tools\.field_figures|cli\.batch\.|cli\.pick\.all_planned|cli\.kill_resume\.|cli\.limits\.)'
 # ThreadSanitizer (tools/sanitize --thread): the tests of the code that runs threads.
