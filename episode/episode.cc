@@ -261,7 +261,6 @@ nlohmann::json FruitRecord::ToJson() const {
 
 namespace {
 
-
 template <typename E>
 E GetEnum(const nlohmann::json& j, const char* key) {
   const std::string name = JsonGet<std::string>(j, key);
