@@ -187,7 +187,12 @@ void main() {
 }
 )";
 
-const char* kFs = R"(#version 330 core
+// The colour pass's fragment shader, without its first lines: ColourProgram prefixes the version
+// and the switches (u_field, u_shadows, u_occlusion, u_linear) as constants, one program for each
+// combination in use. The rasteriser runs every branch of a shader whose condition it cannot
+// decide when compiling, so a switch left as a uniform would cost every pixel the field scene's
+// surfaces, ambient occlusion and all, in every frame.
+const char* kFsBody = R"(
 in vec3 v_world;
 in vec3 v_normal;
 in vec3 v_albedo;
@@ -205,10 +210,6 @@ uniform float u_ambient;
 uniform float u_exposure;
 uniform vec3 u_gain;
 uniform vec3 u_cam_pos;
-uniform int u_shadows;
-uniform int u_linear;
-uniform int u_field;
-uniform int u_occlusion;
 uniform int u_ground;
 uniform sampler2DShadow u_shadow_map;
 uniform sampler3D u_ao;
@@ -499,7 +500,8 @@ struct Renderer::Impl {
   EGLContext context = EGL_NO_CONTEXT;
   std::string renderer_name;
 
-  GLuint static_prog = 0, fruit_prog = 0, static_shadow_prog = 0, fruit_shadow_prog = 0, sky_prog = 0;
+  GLuint static_shadow_prog = 0, fruit_shadow_prog = 0, sky_prog = 0;
+  std::map<int, GLuint> colour_progs;  // by ColourProgram's key
   GLuint sky_vao = 0;
   GLuint backdrop_vao = 0, backdrop_vbo = 0;
   GLsizei backdrop_vertices = 0;
@@ -550,6 +552,7 @@ struct Renderer::Impl {
   void RenderShadowMap();
   void ComputeAmbientOcclusion();
   void SetUniforms(GLuint prog, const Eigen::Vector3f& cam, bool linear);
+  GLuint ColourProgram(bool fruit, bool linear);
   void DrawScene(GLuint sprog, GLuint fprog, const Mat4& view, const Mat4& proj, bool with_robot);
   void UploadInstances() {
     glBindBuffer(GL_ARRAY_BUFFER, instance_vbo);
@@ -616,8 +619,6 @@ void Renderer::Impl::CreateContext() {
 Renderer::Renderer() : impl_(new Impl) {
   Impl& m = *impl_;
   m.CreateContext();
-  m.static_prog = Link(kStaticVs, kFs);
-  m.fruit_prog = Link(kFruitVs, kFs);
   m.static_shadow_prog = Link(kStaticVs, kShadowFs);
   m.fruit_shadow_prog = Link(kFruitVs, kShadowFs);
   m.sky_prog = Link(kSkyVs, kSkyFs);
@@ -722,9 +723,8 @@ Renderer::~Renderer() {
   glDeleteBuffers(6, buffers);
   const GLuint vaos[] = {m.static_vao, m.fruit_vao, m.robot_vao, m.sky_vao, m.backdrop_vao};
   glDeleteVertexArrays(5, vaos);
-  for (GLuint p : {m.static_prog, m.fruit_prog, m.static_shadow_prog, m.fruit_shadow_prog, m.sky_prog}) {
-    glDeleteProgram(p);
-  }
+  for (GLuint p : {m.static_shadow_prog, m.fruit_shadow_prog, m.sky_prog}) glDeleteProgram(p);
+  for (const auto& [key, p] : m.colour_progs) glDeleteProgram(p);
   eglMakeCurrent(m.display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
   eglDestroyContext(m.display, m.context);
 }
@@ -1177,6 +1177,22 @@ void Renderer::Impl::RenderShadowMap() {
   shadow_dirty = false;
 }
 
+GLuint Renderer::Impl::ColourProgram(bool fruit, bool linear) {
+  const bool field = lighting.field_scene, occlusion = field && lighting.ambient_occlusion;
+  const int key = fruit | field << 1 | occlusion << 2 | linear << 3 | lighting.shadows << 4;
+  GLuint& p = colour_progs[key];
+  if (p == 0) {
+    auto flag = [](const char* name, bool on) {
+      return std::string("const int ") + name + (on ? " = 1;\n" : " = 0;\n");
+    };
+    const std::string fs = "#version 330 core\n" + flag("u_field", field) +
+                           flag("u_occlusion", occlusion) + flag("u_linear", linear) +
+                           flag("u_shadows", lighting.shadows) + kFsBody;
+    p = Link(fruit ? kFruitVs : kStaticVs, fs.c_str());
+  }
+  return p;
+}
+
 void Renderer::Impl::SetUniforms(GLuint p, const Eigen::Vector3f& cam, bool linear) {
   glUseProgram(p);
   const Eigen::Vector3f sun = lighting.sun_direction.normalized().cast<float>();
@@ -1248,12 +1264,13 @@ RgbdFrame Renderer::Render(const CameraIntrinsics& k, const Eigen::Isometry3d& X
   const Mat4 view = X_WC.inverse().matrix().cast<float>();
   const Mat4 proj = Projection(k);
   const Eigen::Vector3f cam = X_WC.translation().cast<float>();
-  for (GLuint p : {m.static_prog, m.fruit_prog}) m.SetUniforms(p, cam, hdr);
+  const GLuint static_prog = m.ColourProgram(false, hdr), fruit_prog = m.ColourProgram(true, hdr);
+  for (GLuint p : {static_prog, fruit_prog}) m.SetUniforms(p, cam, hdr);
   glActiveTexture(GL_TEXTURE1);
   glBindTexture(GL_TEXTURE_3D, m.ao_tex);
   glActiveTexture(GL_TEXTURE0);
   glBindTexture(GL_TEXTURE_2D, m.shadow_tex);
-  m.DrawScene(m.static_prog, m.fruit_prog, view, proj, true);
+  m.DrawScene(static_prog, fruit_prog, view, proj, true);
   if (m.lighting.sky != SkyModel::kFlat) {
     // After the scene, at the far plane: only the pixels nothing covered run the sky's shader.
     m.SetUniforms(m.sky_prog, cam, hdr);
