@@ -10,6 +10,8 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <functional>
+#include <set>
 #include <stdexcept>
 #include <string>
 
@@ -187,11 +189,13 @@ void main() {
 }
 )";
 
-// The colour pass's fragment shader, without its first lines: ColourProgram prefixes the version
-// and the switches (u_field, u_shadows, u_occlusion, u_linear) as constants, one program for each
-// combination in use. The rasteriser runs every branch of a shader whose condition it cannot
-// decide when compiling, so a switch left as a uniform would cost every pixel the field scene's
-// surfaces, ambient occlusion and all, in every frame.
+// The colour pass's fragment shader, without its first lines: ColourProgram prefixes the version,
+// the switches (u_field, u_shadows, u_occlusion, u_linear) and the surface drawn (u_material: 1 for
+// apples, else the instance id of wood, leaves, trellis, ground, robot or backdrop) as constants,
+// one program for each combination in use, and every draw holds one material. The rasteriser runs
+// every branch of a shader whose condition it cannot decide when compiling, so a switch or a
+// material read at run time would cost every pixel every surface's shading, the field scene's
+// included, in every frame.
 const char* kFsBody = R"(
 in vec3 v_world;
 in vec3 v_normal;
@@ -282,7 +286,7 @@ void main() {
   if (!gl_FrontFacing) n = -n;
   vec3 albedo = v_albedo;
   float shininess = 0.0, sharpness = 40.0;
-  if (v_id >= 1u && v_id <= 59999u) {
+  if (u_material == 1u) {
     // Apples: a blush over the ground colour on one side, faint lenticel speckle, some gloss.
     float a = float(v_id) * 2.39996;
     vec3 blush_dir = normalize(vec3(cos(a), sin(a), 0.4));
@@ -295,11 +299,11 @@ void main() {
       shininess = 0.45;
       sharpness = 80.0;
     }
-  } else if (v_id == 60002u) {
+  } else if (u_material == 60002u) {
     if (u_field == 1 && v_surface.z > 0.5 && !field_leaf(albedo)) discard;
     if (!gl_FrontFacing) albedo = albedo * 1.2 + vec3(0.06, 0.07, 0.02);  // paler underside
     shininess = 0.08;
-  } else if (v_id == 60003u && u_field == 1) {
+  } else if (u_material == 60003u && u_field == 1) {
     if (v_surface.z > 2.5) {
       // Treated timber posts: grain along the post, weathering to grey in patches.
       float grain = value_noise(vec2(dot(v_world.xy, vec2(70.0)), v_world.z * 3.0));
@@ -311,13 +315,13 @@ void main() {
       shininess = 0.9;
       sharpness = 120.0;
     }
-  } else if (v_id == 60004u) {
+  } else if (u_material == 60004u) {
     albedo *= 0.75 + 0.5 * value_noise(v_world.xy * 6.0) * value_noise(v_world.xy * 1.3 + 7.0);
     if (u_field == 1) {
       albedo = ground_cover(albedo);
       if (u_ground == 2) shininess = 0.5;
     }
-  } else if (v_id == 60001u) {
+  } else if (u_material == 60001u) {
     albedo *= 0.8 + 0.4 * value_noise(vec2(v_world.z * 40.0, dot(v_world.xy, vec2(30.0))));
     if (u_field == 1) albedo *= 0.75 + 0.5 * value_noise(vec2(v_world.z * 180.0, dot(v_world.xy, vec2(90.0))));
   }
@@ -514,7 +518,14 @@ struct Renderer::Impl {
   Eigen::Vector3d backdrop_extent = Eigen::Vector3d::Zero();  // added to the shadow map's box
   GLuint static_vao = 0, static_vbo = 0;
   GLuint fruit_vao = 0, fruit_vbo = 0, fruit_ibo = 0, instance_vbo = 0;
-  GLsizei static_vertices = 0, fruit_mesh_indices = 0;
+  // A vertex buffer's runs of one material each (an instance id; 1 for apples).
+  struct Range {
+    GLint first = 0;
+    GLsizei count = 0;
+    std::uint16_t material = 0;
+  };
+  std::vector<Range> static_ranges, backdrop_ranges;
+  GLsizei fruit_mesh_indices = 0, fruit_sphere_indices = 0;  // the stem's follow the sphere's
   GLuint robot_vao = 0, robot_vbo = 0;
   struct RobotPart {
     std::string link;
@@ -552,8 +563,10 @@ struct Renderer::Impl {
   void RenderShadowMap();
   void ComputeAmbientOcclusion();
   void SetUniforms(GLuint prog, const Eigen::Vector3f& cam, bool linear);
-  GLuint ColourProgram(bool fruit, bool linear);
-  void DrawScene(GLuint sprog, GLuint fprog, const Mat4& view, const Mat4& proj, bool with_robot);
+  GLuint ColourProgram(bool fruit, std::uint16_t material, bool linear);
+  // The program for a draw of fruit (or static) vertices of one material.
+  using ProgramFor = std::function<GLuint(bool fruit, std::uint16_t material)>;
+  void DrawScene(const ProgramFor& program, const Mat4& view, const Mat4& proj, bool with_robot);
   void UploadInstances() {
     glBindBuffer(GL_ARRAY_BUFFER, instance_vbo);
     glBufferData(GL_ARRAY_BUFFER, instances.size() * sizeof(FruitInstance), instances.data(),
@@ -651,6 +664,7 @@ Renderer::Renderer() : impl_(new Impl) {
              Eigen::Vector3f::Ones());
   std::vector<FruitVertex> verts;
   std::vector<std::uint32_t> idx = sphere.indices;
+  m.fruit_sphere_indices = static_cast<GLsizei>(idx.size());
   for (size_t i = 0; i < sphere.positions.size(); ++i) {
     const auto& p = sphere.positions[i];
     const auto& n = sphere.normals[i];
@@ -794,6 +808,17 @@ void AppendStatic(std::vector<StaticVertex>& out, const TriangleMesh& m, std::ui
   }
 }
 
+// AppendStatic, noting the run of vertices it added.
+template <typename Range>
+void AppendStatic(std::vector<StaticVertex>& out, const TriangleMesh& m, std::uint16_t id,
+                  std::vector<Range>& ranges) {
+  const auto first = static_cast<GLint>(out.size());
+  AppendStatic(out, m, id);
+  if (out.size() > static_cast<size_t>(first)) {
+    ranges.push_back({first, static_cast<GLsizei>(out.size() - first), id});
+  }
+}
+
 }  // namespace
 
 namespace {
@@ -910,11 +935,11 @@ void Renderer::SetScene(const Orchard& orchard) {
   }
   const OrchardMeshes parts = BuildOrchardMeshes(orchard);
   std::vector<StaticVertex> verts;
-  AppendStatic(verts, parts.wood, instance::kWood);
-  AppendStatic(verts, parts.leaves, instance::kLeaf);
-  AppendStatic(verts, parts.trellis, instance::kTrellis);
-  AppendStatic(verts, parts.ground, instance::kGround);
-  m.static_vertices = static_cast<GLsizei>(verts.size());
+  m.static_ranges.clear();
+  AppendStatic(verts, parts.wood, instance::kWood, m.static_ranges);
+  AppendStatic(verts, parts.leaves, instance::kLeaf, m.static_ranges);
+  AppendStatic(verts, parts.trellis, instance::kTrellis, m.static_ranges);
+  AppendStatic(verts, parts.ground, instance::kGround, m.static_ranges);
   UploadStatic(m.static_vao, m.static_vbo, verts);
 
   m.base_instances.clear();
@@ -937,6 +962,7 @@ void Renderer::SetScene(const Orchard& orchard) {
   m.foliage = FoliageOf(orchard);
   m.backdrop_foliage.clear();
   m.backdrop_vertices = 0;
+  m.backdrop_ranges.clear();
   m.backdrop_extent.setZero();
   m.ao_dirty = true;
   m.has_scene = true;
@@ -953,8 +979,9 @@ void Renderer::SetBackdrop(const Backdrop& backdrop) {
   Impl& m = *impl_;
   m.MakeCurrent();
   std::vector<StaticVertex> verts;
-  AppendStatic(verts, backdrop.rows, instance::kBackdrop);
-  AppendStatic(verts, backdrop.ground, instance::kGround);
+  m.backdrop_ranges.clear();
+  AppendStatic(verts, backdrop.rows, instance::kBackdrop, m.backdrop_ranges);
+  AppendStatic(verts, backdrop.ground, instance::kGround, m.backdrop_ranges);
   m.triangles = m.triangles - m.backdrop_vertices / 3 + verts.size() / 3;
   m.backdrop_vertices = static_cast<GLsizei>(verts.size());
   UploadStatic(m.backdrop_vao, m.backdrop_vbo, verts);
@@ -1113,37 +1140,50 @@ void Renderer::Impl::EnsureFramebuffer(int w, int h, bool linear) {
   fbo_linear = linear;
 }
 
-void Renderer::Impl::DrawScene(GLuint sprog, GLuint fprog, const Mat4& view, const Mat4& proj,
+void Renderer::Impl::DrawScene(const ProgramFor& program, const Mat4& view, const Mat4& proj,
                                bool with_robot) {
-  glUseProgram(sprog);
-  SetMat(sprog, "u_view", view);
-  SetMat(sprog, "u_proj", proj);
-  SetMat(sprog, "u_light_vp", light_vp);
-  SetMat(sprog, "u_model", Mat4::Identity());
-  glBindVertexArray(static_vao);
-  glDrawArrays(GL_TRIANGLES, 0, static_vertices);
-  if (lighting.field_scene && backdrop_vertices > 0) {
-    glBindVertexArray(backdrop_vao);
-    glDrawArrays(GL_TRIANGLES, 0, backdrop_vertices);
-  }
+  GLuint current = 0;
+  auto use = [&](bool fruit, std::uint16_t material) {
+    const GLuint p = program(fruit, material);
+    if (p == current) return p;
+    glUseProgram(p);
+    SetMat(p, "u_view", view);
+    SetMat(p, "u_proj", proj);
+    SetMat(p, "u_light_vp", light_vp);
+    SetMat(p, "u_model", Mat4::Identity());
+    if (fruit) glUniform1f(glGetUniformLocation(p, "u_stem_radius"), kStemRadius);
+    current = p;
+    return p;
+  };
+  auto draw = [&](GLuint vao, const std::vector<Range>& ranges) {
+    glBindVertexArray(vao);
+    for (const Range& r : ranges) {
+      use(false, r.material);
+      glDrawArrays(GL_TRIANGLES, r.first, r.count);
+    }
+  };
+  draw(static_vao, static_ranges);
+  if (lighting.field_scene) draw(backdrop_vao, backdrop_ranges);
   if (with_robot && !robot_parts.empty()) {
     glBindVertexArray(robot_vao);
+    const GLuint p = use(false, instance::kRobot);
     for (const RobotPart& part : robot_parts) {
       const auto it = robot_pose.find(part.link);
       if (it == robot_pose.end()) continue;
-      SetMat(sprog, "u_model", it->second.matrix().cast<float>());
+      SetMat(p, "u_model", it->second.matrix().cast<float>());
       glDrawArrays(GL_TRIANGLES, part.first, part.count);
     }
   }
   if (!instances.empty()) {
-    glUseProgram(fprog);
-    SetMat(fprog, "u_view", view);
-    SetMat(fprog, "u_proj", proj);
-    SetMat(fprog, "u_light_vp", light_vp);
-    glUniform1f(glGetUniformLocation(fprog, "u_stem_radius"), kStemRadius);
+    // The apples, then their stems (wood).
     glBindVertexArray(fruit_vao);
-    glDrawElementsInstanced(GL_TRIANGLES, fruit_mesh_indices, GL_UNSIGNED_INT, nullptr,
-                            static_cast<GLsizei>(instances.size()));
+    const auto n = static_cast<GLsizei>(instances.size());
+    use(true, 1);
+    glDrawElementsInstanced(GL_TRIANGLES, fruit_sphere_indices, GL_UNSIGNED_INT, nullptr, n);
+    use(true, instance::kWood);
+    glDrawElementsInstanced(GL_TRIANGLES, fruit_mesh_indices - fruit_sphere_indices,
+                            GL_UNSIGNED_INT,
+                            reinterpret_cast<const void*>(fruit_sphere_indices * sizeof(std::uint32_t)), n);
   }
   glBindVertexArray(0);
 }
@@ -1173,13 +1213,15 @@ void Renderer::Impl::RenderShadowMap() {
   glViewport(0, 0, kShadowSize, kShadowSize);
   glClear(GL_DEPTH_BUFFER_BIT);
   glFrontFace(GL_CCW);
-  DrawScene(static_shadow_prog, fruit_shadow_prog, light_vp, Mat4::Identity(), false);
+  DrawScene([this](bool fruit, std::uint16_t) { return fruit ? fruit_shadow_prog : static_shadow_prog; },
+            light_vp, Mat4::Identity(), false);
   shadow_dirty = false;
 }
 
-GLuint Renderer::Impl::ColourProgram(bool fruit, bool linear) {
+GLuint Renderer::Impl::ColourProgram(bool fruit, std::uint16_t material, bool linear) {
   const bool field = lighting.field_scene, occlusion = field && lighting.ambient_occlusion;
-  const int key = fruit | field << 1 | occlusion << 2 | linear << 3 | lighting.shadows << 4;
+  const int key = fruit | field << 1 | occlusion << 2 | linear << 3 | lighting.shadows << 4 |
+                  material << 5;
   GLuint& p = colour_progs[key];
   if (p == 0) {
     auto flag = [](const char* name, bool on) {
@@ -1187,7 +1229,8 @@ GLuint Renderer::Impl::ColourProgram(bool fruit, bool linear) {
     };
     const std::string fs = "#version 330 core\n" + flag("u_field", field) +
                            flag("u_occlusion", occlusion) + flag("u_linear", linear) +
-                           flag("u_shadows", lighting.shadows) + kFsBody;
+                           flag("u_shadows", lighting.shadows) + "const uint u_material = " +
+                           std::to_string(material) + "u;\n" + kFsBody;
     p = Link(fruit ? kFruitVs : kStaticVs, fs.c_str());
   }
   return p;
@@ -1264,13 +1307,18 @@ RgbdFrame Renderer::Render(const CameraIntrinsics& k, const Eigen::Isometry3d& X
   const Mat4 view = X_WC.inverse().matrix().cast<float>();
   const Mat4 proj = Projection(k);
   const Eigen::Vector3f cam = X_WC.translation().cast<float>();
-  const GLuint static_prog = m.ColourProgram(false, hdr), fruit_prog = m.ColourProgram(true, hdr);
-  for (GLuint p : {static_prog, fruit_prog}) m.SetUniforms(p, cam, hdr);
   glActiveTexture(GL_TEXTURE1);
   glBindTexture(GL_TEXTURE_3D, m.ao_tex);
   glActiveTexture(GL_TEXTURE0);
   glBindTexture(GL_TEXTURE_2D, m.shadow_tex);
-  m.DrawScene(static_prog, fruit_prog, view, proj, true);
+  std::set<GLuint> ready;  // the programs whose lighting is set for this frame
+  m.DrawScene(
+      [&](bool fruit, std::uint16_t material) {
+        const GLuint p = m.ColourProgram(fruit, material, hdr);
+        if (ready.insert(p).second) m.SetUniforms(p, cam, hdr);
+        return p;
+      },
+      view, proj, true);
   if (m.lighting.sky != SkyModel::kFlat) {
     // After the scene, at the far plane: only the pixels nothing covered run the sky's shader.
     m.SetUniforms(m.sky_prog, cam, hdr);
