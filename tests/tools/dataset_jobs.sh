@@ -18,6 +18,11 @@ wait_for_frames() {
 "$pomona" "${args[@]}" --out "$work/three" --jobs 3 > /dev/null
 diff -r "$work/one" "$work/three"
 [ ! -e "$work/three/workers" ] || { echo "the workers' folder was left"; exit 1; }
+# The field mix too: a worker meets the conditions in another order than one process does, and
+# compiles its renderer's programs in that order.
+"$pomona" "${args[@]}" --conditions field --out "$work/field_one" > /dev/null
+"$pomona" "${args[@]}" --conditions field --out "$work/field_three" --jobs 3 > /dev/null
+diff -r "$work/field_one" "$work/field_three"
 
 # Killed part-way: SIGKILL to the coordinator once some frames are done; its workers end with it.
 "$pomona" "${args[@]}" --out "$work/killed" --jobs 2 > /dev/null 2>&1 &
@@ -48,4 +53,4 @@ if pgrep -f -- "--out $work/stopped" > /dev/null; then echo "a worker was left r
 "$pomona" "${args[@]}" --out "$work/stopped" --jobs 2 --resume > /dev/null
 rm -rf "$work/stopped/workers"
 diff -r "$work/one" "$work/stopped"
-echo "dataset --jobs: identical for J = 1, 3, after SIGKILL and resume, after SIGINT and resume"
+echo "dataset --jobs: identical for J = 1, 3 (nominal and field mix), after SIGKILL and resume, after SIGINT and resume"
