@@ -30,6 +30,9 @@ constexpr int kShadowSize = 2048;
 constexpr float kNear = 0.03f, kFar = 30.0f;
 constexpr int kSphereRings = 8;
 constexpr float kStemRadius = 0.0013f;
+// A draw's material: an instance id (instance::kWood ...), or this for the apples, whose ids are
+// 1 - instance::kMaxFruit.
+constexpr std::uint16_t kApples = 1;
 
 // ---- shaders ---------------------------------------------------------------------------------
 
@@ -518,7 +521,7 @@ struct Renderer::Impl {
   Eigen::Vector3d backdrop_extent = Eigen::Vector3d::Zero();  // added to the shadow map's box
   GLuint static_vao = 0, static_vbo = 0;
   GLuint fruit_vao = 0, fruit_vbo = 0, fruit_ibo = 0, instance_vbo = 0;
-  // A vertex buffer's runs of one material each (an instance id; 1 for apples).
+  // A vertex buffer's runs of one material each.
   struct Range {
     GLint first = 0;
     GLsizei count = 0;
@@ -1178,12 +1181,12 @@ void Renderer::Impl::DrawScene(const ProgramFor& program, const Mat4& view, cons
     // The apples, then their stems (wood).
     glBindVertexArray(fruit_vao);
     const auto n = static_cast<GLsizei>(instances.size());
-    use(true, 1);
+    use(true, kApples);
     glDrawElementsInstanced(GL_TRIANGLES, fruit_sphere_indices, GL_UNSIGNED_INT, nullptr, n);
     use(true, instance::kWood);
+    const auto* stem = reinterpret_cast<const void*>(fruit_sphere_indices * sizeof(std::uint32_t));
     glDrawElementsInstanced(GL_TRIANGLES, fruit_mesh_indices - fruit_sphere_indices,
-                            GL_UNSIGNED_INT,
-                            reinterpret_cast<const void*>(fruit_sphere_indices * sizeof(std::uint32_t)), n);
+                            GL_UNSIGNED_INT, stem, n);
   }
   glBindVertexArray(0);
 }
@@ -1213,8 +1216,10 @@ void Renderer::Impl::RenderShadowMap() {
   glViewport(0, 0, kShadowSize, kShadowSize);
   glClear(GL_DEPTH_BUFFER_BIT);
   glFrontFace(GL_CCW);
-  DrawScene([this](bool fruit, std::uint16_t) { return fruit ? fruit_shadow_prog : static_shadow_prog; },
-            light_vp, Mat4::Identity(), false);
+  const auto depth_only = [this](bool fruit, std::uint16_t) {
+    return fruit ? fruit_shadow_prog : static_shadow_prog;
+  };
+  DrawScene(depth_only, light_vp, Mat4::Identity(), false);
   shadow_dirty = false;
 }
 
