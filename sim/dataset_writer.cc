@@ -205,9 +205,18 @@ DatasetResult WriteDatasetFrames(const Scenario& s, const DatasetOptions& opt, i
   int loaded_scene = -1, backdrop_scene = -1;
   Orchard orchard;
   std::vector<int> mine;  // this part's frames
+  std::vector<std::string> condition_of(opt.frames);
   for (int i = 0; i < opt.frames; ++i) {
-    if ((i / opt.frames_per_scene) % parts == part) mine.push_back(i);
+    if ((i / opt.frames_per_scene) % parts != part) continue;
+    mine.push_back(i);
+    condition_of[i] = FrameCondition(opt, s.seed, i);
   }
+  // A scene's frames of one condition one after another: they share the sun, so its shadow map
+  // is drawn once for them. A frame does not depend on the order it is written in.
+  std::stable_sort(mine.begin(), mine.end(), [&](int a, int b) {
+    const int sa = a / opt.frames_per_scene, sb = b / opt.frames_per_scene;
+    return sa != sb ? sa < sb : condition_of[a] < condition_of[b];
+  });
   int done = 0;
   for (int i : mine) {
     const std::string name = FrameName(i);
@@ -228,7 +237,7 @@ DatasetResult WriteDatasetFrames(const Scenario& s, const DatasetOptions& opt, i
     const bool base = i % 2 == 0;
     const CameraConfig& cam = base ? s.cameras.base : s.cameras.wrist;
     const Eigen::Isometry3d X_WC = SampleView(s, orchard, base, rng);
-    const std::string condition = FrameCondition(opt, s.seed, i);
+    const std::string& condition = condition_of[i];
     RenderConfig render = s.render;
     render.randomise = opt.randomise;
     ColourSensorConfig sensor = s.cameras.colour;
