@@ -1252,14 +1252,14 @@ void Renderer::Impl::SetUniforms(GLuint p, const Eigen::Vector3f& cam, bool line
   glUniform3f(glGetUniformLocation(p, "u_cam_pos"), cam.x(), cam.y(), cam.z());
   const Eigen::Vector3f& g = lighting.colour_gain;
   glUniform3f(glGetUniformLocation(p, "u_gain"), g.x(), g.y(), g.z());
-  glUniform1i(glGetUniformLocation(p, "u_shadows"), lighting.shadows ? 1 : 0);
   glUniform1i(glGetUniformLocation(p, "u_shadow_map"), 0);
   glUniform1i(glGetUniformLocation(p, "u_ao"), 1);
   glUniform3f(glGetUniformLocation(p, "u_ao_min"), ao_min.x(), ao_min.y(), ao_min.z());
   glUniform3f(glGetUniformLocation(p, "u_ao_scale"), ao_scale.x(), ao_scale.y(), ao_scale.z());
+  // The colour programs' fragment shaders hold the switches as constants (ColourProgram); the
+  // sky's reads u_linear and the vertex shaders u_field.
   glUniform1i(glGetUniformLocation(p, "u_linear"), linear ? 1 : 0);
   glUniform1i(glGetUniformLocation(p, "u_field"), lighting.field_scene ? 1 : 0);
-  glUniform1i(glGetUniformLocation(p, "u_occlusion"), lighting.field_scene && lighting.ambient_occlusion ? 1 : 0);
   glUniform1i(glGetUniformLocation(p, "u_ground"), static_cast<int>(lighting.ground));
   glUniform1i(glGetUniformLocation(p, "u_sky"), static_cast<int>(lighting.sky));
   glUniform1f(glGetUniformLocation(p, "u_sky_zenith"), static_cast<float>(lighting.sky_luminance));
